@@ -1,0 +1,85 @@
+cmake_minimum_required(VERSION 3.22)
+project(bigrasp VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Grasp force optimisation for bimanual grasps, validated in Bullet")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BIGRASP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BIGRASP_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" OFF)
+option(BIGRASP_BUILD_TESTS "Build the tests" ON)
+option(BIGRASP_WERROR "Treat warnings in project code as errors (CI sets this)" OFF)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+include(plugin/cmake/bigraspDependencies.cmake)
+find_package(CLI11 REQUIRED)
+
+# Warning and sanitizer flags for project targets only, never for dependencies.
+add_library(bigrasp_warnings INTERFACE)
+target_compile_options(bigrasp_warnings INTERFACE
+  $<BUILD_INTERFACE:-Wall -Wextra -Wpedantic $<$<BOOL:${BIGRASP_WERROR}>:-Werror>>)
+if(BIGRASP_SANITIZE)
+  target_compile_options(bigrasp_warnings INTERFACE
+    $<BUILD_INTERFACE:-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined>)
+  target_link_options(bigrasp_warnings INTERFACE
+    $<BUILD_INTERFACE:-fsanitize=address,undefined>)
+endif()
+
+# Usage: bigrasp_add_library(<module> DEPS ... PRIVATE_DEPS ...) for <module>/src/*.cc.
+function(bigrasp_add_library module)
+  cmake_parse_arguments(ARG "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
+  file(GLOB _sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${module}/src/*.cc)
+  if(NOT _sources)
+    # A module with no code yet is an interface target over its dependencies.
+    add_library(bigrasp_${module} INTERFACE)
+    add_library(bigrasp::${module} ALIAS bigrasp_${module})
+    set_target_properties(bigrasp_${module} PROPERTIES EXPORT_NAME ${module})
+    target_include_directories(bigrasp_${module} INTERFACE
+      $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/${module}/include>
+      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+    target_link_libraries(bigrasp_${module} INTERFACE ${ARG_DEPS})
+    install(TARGETS bigrasp_${module} EXPORT bigraspTargets)
+    install(DIRECTORY ${PROJECT_SOURCE_DIR}/${module}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+    return()
+  endif()
+  add_library(bigrasp_${module} ${_sources})
+  add_library(bigrasp::${module} ALIAS bigrasp_${module})
+  set_target_properties(bigrasp_${module} PROPERTIES EXPORT_NAME ${module} OUTPUT_NAME bigrasp_${module})
+  target_include_directories(bigrasp_${module} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/${module}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(bigrasp_${module} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS} bigrasp_warnings)
+  target_compile_features(bigrasp_${module} PUBLIC cxx_std_17)
+  install(TARGETS bigrasp_${module} EXPORT bigraspTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/${module}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endfunction()
+
+add_subdirectory(gfo)
+add_subdirectory(physics)
+add_subdirectory(plugin)
+
+install(TARGETS bigrasp_warnings EXPORT bigraspTargets)
+install(EXPORT bigraspTargets NAMESPACE bigrasp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bigrasp)
+configure_package_config_file(plugin/cmake/bigraspConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/bigraspConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bigrasp)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/bigraspConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/bigraspConfig.cmake ${PROJECT_BINARY_DIR}/bigraspConfigVersion.cmake
+              plugin/cmake/bigraspDependencies.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bigrasp)
+
+if(BIGRASP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(BIGRASP_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

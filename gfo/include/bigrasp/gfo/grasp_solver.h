@@ -1,0 +1,92 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "bigrasp/gfo/grasp_problem.h"
+
+namespace bigrasp::gfo {
+
+/// Which formulation to solve (design.md 2.1 and 2.2).
+enum class Method { kExact, kPaper };
+/// Which cost: Phi_0 = max |tau_ik| / tau_max_ik ("linf") or Phi_1 = ||tau||_2 ("l2").
+enum class Cost { kLinf, kL2 };
+
+enum class SolveStatus { kOptimal, kInfeasible, kNumericalError };
+enum class InfeasibleReason {
+  kNone,
+  kTorqueLimits,   ///< equilibrium exists but needs Phi_0 > 1 (see GraspSolution::phi0)
+  kNoEquilibrium,  ///< no friction-respecting forces balance w_e at all
+};
+
+const char* ToString(Method m);        ///< "exact" | "paper"
+const char* ToString(Cost c);          ///< "linf" | "l2"
+const char* ToString(SolveStatus s);   ///< "optimal" | "infeasible" | "numerical_error"
+const char* ToString(InfeasibleReason r);  ///< "" | "torque_limits" | "no_equilibrium"
+bool ParseMethod(const std::string& s, Method* m);
+bool ParseCost(const std::string& s, Cost* c);
+
+/// Force and torques of one contact in a solution.
+struct ContactSolution {
+  Eigen::Vector3d f_W = Eigen::Vector3d::Zero();  ///< force the finger applies to the object (N)
+  double m_n = 0.0;                               ///< soft finger: moment about nhat_W (N m)
+  Eigen::VectorXd tau;                            ///< joint torques of the finger (N m)
+};
+
+struct GraspSolution;
+
+/// Options for Solve(). Defaults are what `bigrasp solve` uses.
+struct SolveOptions {
+  Method method = Method::kExact;
+  Cost cost = Cost::kLinf;
+  bool compute_capacity = true;    ///< solve one more cone program for the load capacity
+  int max_iterations = 200;        ///< interior-point (exact) or MMA evaluations / 10 (paper)
+  double tolerance = 1e-9;         ///< relative gap / residual tolerance of the exact solver
+  /// Exact method: a previous solution of a nearby problem (same contact count) to start from.
+  const GraspSolution* warm_start = nullptr;
+  // Paper method (NLopt MMA):
+  double paper_equality_eps = 1e-8;  ///< relaxation ||G f + w_e||^2 <= eps (N^2)
+  double paper_xtol_rel = 1e-8;
+  int paper_max_evaluations = 20000;
+
+  bool IsValid(std::string* why) const;
+};
+
+/// The answer: design.md 3.2. A grasp that cannot be held is a status, never an exception.
+struct GraspSolution {
+  SolveStatus status = SolveStatus::kNumericalError;
+  InfeasibleReason reason = InfeasibleReason::kNone;
+  std::string message;  ///< human-readable detail of the status
+  Method method = Method::kExact;
+  Cost cost = Cost::kLinf;
+
+  std::vector<ContactSolution> contacts;  ///< one per problem contact, in order
+  double objective = std::numeric_limits<double>::quiet_NaN();  ///< Phi_0 (linf) or Phi_1 (l2)
+  double phi0 = std::numeric_limits<double>::quiet_NaN();  ///< max |tau| / tau_max of the answer
+  double phi1 = std::numeric_limits<double>::quiet_NaN();  ///< ||tau||_2 of the answer (N m)
+  double wrench_residual = std::numeric_limits<double>::quiet_NaN();  ///< ||G f + w_e||_2
+  std::map<std::string, double> hand_force;  ///< H_j = sum of ||f_i|| over hand j's contacts (N)
+  double fdi = std::numeric_limits<double>::quiet_NaN();  ///< min_j H_j / max_j H_j; NaN for < 2 hands
+  double capacity = std::numeric_limits<double>::quiet_NaN();  ///< largest s with s*w_e holdable
+
+  int iterations = 0;
+  double duality_gap = std::numeric_limits<double>::quiet_NaN();   ///< exact: final |gap|
+  double primal_residual = std::numeric_limits<double>::quiet_NaN();
+  double dual_residual = std::numeric_limits<double>::quiet_NaN();
+
+  /// Paper-method findings (computed for every method; they are 0 for a correct exact answer).
+  int cone_violations = 0;         ///< contacts whose force lies outside its own friction cone
+  int pulling_contacts = 0;        ///< contacts with f.n < 0 (the finger pulls)
+  double null_space_torque = 0.0;  ///< ||tau - J^T f||_2: torque that produces no modelled force
+
+  std::string BriefReport() const;  ///< one line: status, objective, residual, iterations
+};
+
+/// Solves the grasp force problem. Validates the input first: an invalid problem
+/// or options throws std::invalid_argument naming the field.
+GraspSolution Solve(const GraspProblem& problem, const SolveOptions& options = {});
+
+}  // namespace bigrasp::gfo

@@ -1,0 +1,27 @@
+#pragma once
+// Subcommand registration for the bigrasp CLI.
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace bigrasp::cli {
+
+/// Exit codes shared by every subcommand.
+enum ExitCode : int { kOk = 0, kFail = 1, kBadInput = 2 };
+
+/// Collects the callback of the subcommand that was chosen on the command line.
+class Registry {
+ public:
+  void Add(CLI::App* sub, std::function<int()> run) {
+    sub->callback([this, run] { chosen_ = run; });
+  }
+  int Run() const { return chosen_ ? chosen_() : kBadInput; }
+
+ private:
+  std::function<int()> chosen_;
+};
+
+// One function per subcommand, defined in <name>_command.cc and called from
+// RegisterCommands in main.cc.
+
+
+}  // namespace bigrasp::cli

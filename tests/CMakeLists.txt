@@ -1,0 +1,29 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per module: tests/<module>/*_test.cc -> bigrasp_<module>_tests.
+# Tests find checked-in data through BIGRASP_SOURCE_DIR.
+function(bigrasp_add_module_tests module)
+  file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc)
+  if(NOT _sources)
+    return()
+  endif()
+  add_executable(bigrasp_${module}_tests ${_sources})
+  target_link_libraries(bigrasp_${module}_tests PRIVATE ${ARGN} GTest::gtest GTest::gtest_main
+                        bigrasp_warnings)
+  target_compile_definitions(bigrasp_${module}_tests PRIVATE
+    BIGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BIGRASP_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(bigrasp_${module}_tests TEST_PREFIX "${module}." DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS "unit;${module}")
+endfunction()
+
+bigrasp_add_module_tests(gfo bigrasp::gfo)
+bigrasp_add_module_tests(physics bigrasp::physics)
+bigrasp_add_module_tests(plugin bigrasp::plugin nlohmann_json::nlohmann_json)
+
+# The installed package works for a downstream project.
+add_test(NAME consumer.find_package
+         COMMAND ${CMAKE_COMMAND} -DBIGRASP_BINARY_DIR=${PROJECT_BINARY_DIR}
+                 -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+set_tests_properties(consumer.find_package PROPERTIES LABELS "package" TIMEOUT 600)
