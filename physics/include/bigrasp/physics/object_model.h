@@ -1,0 +1,158 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+
+#include <BulletCollision/CollisionShapes/btConvexInternalShape.h>
+
+#include "bigrasp/physics/triangle_mesh.h"
+
+class btCollisionShape;
+class btRigidBody;
+
+namespace bigrasp::physics {
+
+/// Bullet convex shape with the EXACT support function of a solid ellipsoid
+/// x' A^-2 x <= 1, A = diag(a, b, c): s(d) = A^2 d / |A d| (not a sampled hull).
+///
+/// Margin handling: Bullet's GJK/EPA works on a "core" shape and rounds it by
+/// the collision margin m. The core here is the ellipsoid with semi-axes
+/// (a - m, b - m, c - m), so core + m reproduces the requested ellipsoid
+/// exactly at the six axis vertices and to within a few micrometres elsewhere
+/// (the offset of an ellipsoid is not an ellipsoid; the test measures the
+/// deviation). localGetSupportingVertex() includes the margin,
+/// localGetSupportingVertexWithoutMargin() is the core. The AABB is exact
+/// (half-extent along world axis i: sqrt(sum_j (R_ij a_j)^2)), the inertia is
+/// the solid ellipsoid's about its centre. Local scaling multiplies the
+/// semi-axes. Shape type CUSTOM_CONVEX_SHAPE_TYPE.
+class EllipsoidShape : public btConvexInternalShape {
+ public:
+  BT_DECLARE_ALIGNED_ALLOCATOR();
+
+  /// semi_axes_m: (a, b, c) in m, each > margin_m; margin_m >= 0 (m).
+  /// Throws std::invalid_argument otherwise.
+  EllipsoidShape(const Eigen::Vector3d& semi_axes_m, double margin_m);
+
+  /// Full semi-axes (core + margin), m.
+  Eigen::Vector3d semi_axes_m() const;
+  /// Core semi-axes (full - margin), m.
+  Eigen::Vector3d core_semi_axes_m() const;
+
+  btVector3 localGetSupportingVertexWithoutMargin(const btVector3& vec) const override;
+  void batchedUnitVectorGetSupportingVertexWithoutMargin(const btVector3* vectors,
+                                                         btVector3* supportVerticesOut,
+                                                         int numVectors) const override;
+  void getAabb(const btTransform& t, btVector3& aabbMin, btVector3& aabbMax) const override;
+  void calculateLocalInertia(btScalar mass, btVector3& inertia) const override;
+  void setLocalScaling(const btVector3& scaling) override;
+  /// Changing the margin keeps the full semi-axes and moves the core.
+  void setMargin(btScalar margin) override;
+  const char* getName() const override { return "BigraspEllipsoid"; }
+
+ private:
+  btVector3 full_semi_axes_;  // unscaled full semi-axes, m
+};
+
+/// The grasped object: its shape (an ellipsoid or a closed triangle mesh), mass
+/// and inertia, and its Bullet collision shape.
+///
+/// Frames: O is the object's own frame (the mesh file's frame, or the
+/// ellipsoid's centre and axes). The reference point of the grasp is the centre
+/// of mass Com, p_OCom in O (zero for the ellipsoid). Bullet rigid bodies and
+/// multibody bases live in a centre-of-mass, principal-axis frame B: X_OB has
+/// origin p_OCom and the eigenvectors of I_Com_O as axes (identity for the
+/// ellipsoid). bullet_shape() is expressed in B.
+class ObjectModel {
+ public:
+  enum class Shape { kEllipsoid, kMesh };
+
+  /// Bullet collision margin used by every object shape (m). Small and known:
+  /// the ellipsoid folds it into its core (surface exact), the mesh hull is
+  /// grown by it (Bullet sees the hull 0.5 mm larger than the mesh).
+  static constexpr double kBulletMarginM = 0.5e-3;
+
+  /// A solid ellipsoid with semi-axes (a, b, c) in m along O's x, y, z (the
+  /// rugby ball: a prolate spheroid (0.14, 0.09, 0.09)). Throws
+  /// std::invalid_argument unless every semi-axis is finite and > 2 *
+  /// kBulletMarginM and mass_kg is finite and > 0.
+  static ObjectModel Ellipsoid(const Eigen::Vector3d& semi_axes_m, double mass_kg);
+
+  /// A closed triangle mesh from an OBJ or STL file (LoadTriangleMesh; the
+  /// options' require_closed must stay true). Throws MeshError for bad files
+  /// and std::invalid_argument for a bad mass.
+  static ObjectModel FromMeshFile(const std::string& path, double mass_kg,
+                                  const MeshLoadOptions& options = {});
+
+  /// A closed triangle mesh already in memory; `source` names it in errors.
+  static ObjectModel FromMesh(TriangleMesh mesh, double mass_kg, const std::string& source);
+
+  ObjectModel(ObjectModel&&) noexcept;
+  ObjectModel& operator=(ObjectModel&&) noexcept;
+  ~ObjectModel();
+
+  Shape shape() const { return shape_; }
+  /// "ellipsoid" or the mesh file path / source name.
+  const std::string& source() const { return source_; }
+  /// Semi-axes (m); only for Shape::kEllipsoid (throws std::logic_error otherwise).
+  const Eigen::Vector3d& semi_axes_m() const;
+  /// The mesh in O; only for Shape::kMesh (throws std::logic_error otherwise).
+  const TriangleMesh& mesh() const;
+  /// Convex hull of the mesh in O; only for Shape::kMesh.
+  const TriangleMesh& hull() const;
+
+  double mass_kg() const { return mass_kg_; }
+  double volume_m3() const { return volume_m3_; }
+  /// Centre of mass in O (m).
+  const Eigen::Vector3d& p_OCom() const { return p_OCom_; }
+  /// Inertia about the CoM expressed in O (kg m^2). Ellipsoid: diag(m/5 (b^2 +
+  /// c^2), m/5 (a^2 + c^2), m/5 (a^2 + b^2)); mesh: ComputeMassProperties.
+  const Eigen::Matrix3d& I_Com_O() const { return I_Com_O_; }
+
+  /// Pose of the Bullet body frame B (CoM, principal axes, right-handed) in O.
+  const Eigen::Isometry3d& X_OB() const { return X_OB_; }
+  /// Principal moments (kg m^2): the diagonal inertia in B that Bullet takes.
+  const Eigen::Vector3d& principal_moments() const { return principal_moments_; }
+  /// X_WB = X_WO * X_OB: the transform to give Bullet for an object pose X_WO.
+  Eigen::Isometry3d BodyPoseFromObjectPose(const Eigen::Isometry3d& X_WO) const;
+  /// X_WO = X_WB * X_OB^-1: the object pose from a Bullet body transform.
+  Eigen::Isometry3d ObjectPoseFromBodyPose(const Eigen::Isometry3d& X_WB) const;
+
+  /// The Bullet collision shape, expressed in B, owned by this model (it must
+  /// outlive every body using it). Ellipsoid: EllipsoidShape. Mesh: a
+  /// btConvexHullShape of the mesh's convex hull (CONVEX: concavities of the
+  /// mesh are filled in Bullet; no convex decomposition is done), margin
+  /// kBulletMarginM.
+  btCollisionShape& bullet_shape() const;
+
+  /// A dynamic rigid body (mass, principal moments, bullet_shape()) at object
+  /// pose X_WO, with the given friction coefficient (>= 0; Bullet multiplies
+  /// the two bodies' coefficients unless a combine callback is set), zero
+  /// restitution, zero damping, deactivation disabled. The caller adds it to a
+  /// world and must remove it before freeing it. Its motion state is null; use
+  /// getWorldTransform() and ObjectPoseFromBodyPose().
+  std::unique_ptr<btRigidBody> MakeRigidBody(const Eigen::Isometry3d& X_WO, double friction) const;
+
+ private:
+  ObjectModel();
+
+  Shape shape_ = Shape::kEllipsoid;
+  std::string source_;
+  Eigen::Vector3d semi_axes_m_ = Eigen::Vector3d::Zero();
+  std::unique_ptr<TriangleMesh> mesh_;
+  std::unique_ptr<TriangleMesh> hull_;
+  double mass_kg_ = 0.0;
+  double volume_m3_ = 0.0;
+  Eigen::Vector3d p_OCom_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d I_Com_O_ = Eigen::Matrix3d::Zero();
+  Eigen::Isometry3d X_OB_ = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d principal_moments_ = Eigen::Vector3d::Zero();
+  std::unique_ptr<btCollisionShape> bullet_shape_;
+};
+
+/// Inertia about the centre of a solid ellipsoid with semi-axes (a, b, c) m and
+/// mass_kg: diag(m/5 (b^2 + c^2), m/5 (a^2 + c^2), m/5 (a^2 + b^2)) (kg m^2).
+Eigen::Matrix3d SolidEllipsoidInertia(const Eigen::Vector3d& semi_axes_m, double mass_kg);
+
+}  // namespace bigrasp::physics
