@@ -1,0 +1,72 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "bigrasp/physics/articulated_body.h"
+
+namespace bigrasp::physics {
+
+/// A URDF that cannot be loaded. The message names the file and the offending link, joint or
+/// mesh file.
+class UrdfError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Options of LoadUrdf().
+struct UrdfLoadOptions {
+  /// Pose of the URDF ROOT LINK frame in world (not of a centre-of-mass frame).
+  Eigen::Isometry3d X_WR = Eigen::Isometry3d::Identity();
+  /// package name -> directory, for package://name/rest URIs of meshes.
+  std::map<std::string, std::string> package_paths;
+  /// When set, links without <inertial> get mass and inertia from their collision geometry at
+  /// this uniform density (kg/m^3). Otherwise a missing <inertial> is a UrdfError naming the link.
+  std::optional<double> derive_inertia_density_kg_m3;
+  /// Bullet collision margin of boxes, cylinders and convex hulls (m). Boxes and cylinders keep
+  /// their exact outer size (Bullet shrinks the core); convex hulls are inflated by this margin.
+  /// Spheres and capsules are exact (their radius is the margin).
+  double collision_margin_m = 0.0005;
+  /// Collisions between links of the same body that are not ancestor/descendant of each other
+  /// (links of different fingers). A link never collides with its ancestors (adjacent links
+  /// and, in a finger chain, every link closer to the root).
+  bool self_collision = true;
+  bool fixed_base = true;                  ///< the root link is fixed at X_WR
+  double linear_damping = 0.0;             ///< btMultiBody linear damping (Bullet default 0.04)
+  double angular_damping = 0.0;            ///< btMultiBody angular damping (Bullet default 0.04)
+  double max_coordinate_velocity = 100.0;  ///< joint speed clamp (rad/s or m/s)
+  bool use_gyro_term = true;               ///< include the gyroscopic term in the dynamics
+  /// Maximum impulse of each joint-limit constraint per step (N s or N m s).
+  double limit_max_impulse = 1e3;
+  /// Friction coefficient set on every link collider (Bullet multiplies the two bodies'
+  /// coefficients at a contact unless a combine callback says otherwise).
+  double friction = 1.0;
+
+  bool IsValid(std::string* why) const;
+};
+
+/// Loads a URDF into a btMultiBody (not yet added to any world; call AddToWorld).
+///
+/// Supports any tree of revolute, continuous, prismatic and fixed joints; other types (planar,
+/// floating) are a UrdfError naming the joint. Fixed joints are kept as fixed Bullet links (not
+/// merged), so every URDF link stays addressable by name and its own CoM frame.
+/// The inertia tensor of each link is diagonalised and the rotation folded into the link's
+/// centre-of-mass frame (LinkInfo::X_LC). Joint axes are normalised (zero axis: UrdfError).
+/// Colliders: box, sphere, cylinder, capsule and meshes (binary/ASCII STL, OBJ) as convex hulls.
+/// Joint limits become btMultiBodyJointLimitConstraint (revolute/prismatic with lower < upper).
+/// The body is created at q = 0 with zero velocity, can never sleep, and the btMultiBody
+/// defaults (damping, max coordinate velocity, gyro term, fixed base) are set from `options`.
+/// Throws UrdfError (bad file / content) or std::invalid_argument (bad options).
+std::unique_ptr<ArticulatedBody> LoadUrdf(const std::string& urdf_path,
+                                          const UrdfLoadOptions& options = UrdfLoadOptions());
+
+/// Resolves a URDF mesh filename: package://pkg/rest via package_paths, file:// and relative
+/// paths against the URDF's directory. Throws UrdfError naming the URI if the package is unknown.
+std::string ResolveUrdfUri(const std::string& uri, const std::string& urdf_path,
+                           const std::map<std::string, std::string>& package_paths);
+
+}  // namespace bigrasp::physics
