@@ -1,0 +1,211 @@
+#pragma once
+// The validator (issue 5): applies the optimiser's joint torques to the hands in a Bullet
+// double-precision multibody world, with the object a free rigid body under its load, and
+// measures from Bullet's own contact manifolds whether the grasp holds.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "bigrasp/gfo/grasp_problem.h"
+#include "bigrasp/gfo/grasp_solver.h"
+
+namespace bigrasp::physics {
+
+class ArticulatedBody;
+class ObjectModel;
+
+/// How each finger joint is driven (joint_controller.h):
+///   tau_cmd = tau_gfo + tau_gravity(q) + Kp (q0 - q) - Kd qdot, clamped to +-tau_max.
+enum class ControlMode {
+  kTorque,     ///< feedforward only: tau_gfo + gravity compensation + a small damping (Kp = 0)
+  kImpedance,  ///< feedforward plus joint stiffness about the grasp configuration (the default)
+  kPdOnly,     ///< no tau_gfo: gravity compensation + PD only (the negative control: must drop)
+};
+const char* ToString(ControlMode mode);  ///< "torque" | "impedance" | "pd_only"
+bool ParseControlMode(const std::string& s, ControlMode* mode);
+
+/// Joint-space gains of the finger controller.
+struct JointGains {
+  double kp = 0.0;  ///< stiffness about q0 (N m/rad, or N/m for a prismatic joint)
+  double kd = 0.0;  ///< damping (N m s/rad, or N s/m)
+};
+
+/// Pass/fail thresholds of one hold (issue 5 item 5). Each may be overridden per scenario.
+struct HoldThresholds {
+  double max_translation_mm = 5.0;  ///< largest allowed object translation from its start (mm)
+  double max_rotation_deg = 3.0;    ///< largest allowed object rotation from its start (deg)
+  bool allow_contact_loss = false;  ///< if false, any lost planned contact fails the hold
+  /// If false, any step after settling in which a planned contact is at its friction-cone
+  /// boundary (HoldReport::friction.violation_steps > 0) fails the hold.
+  bool allow_friction_violation = false;
+
+  bool IsValid(std::string* why) const;
+};
+
+/// Everything that defines a validation run. Defaults are what `bigrasp validate` uses.
+struct ValidatorOptions {
+  ControlMode mode = ControlMode::kImpedance;
+
+  /// Gains per mode (joint space, the same for every finger joint).
+  /// torque: no stiffness, and only enough damping to remove solver chatter; 2e-4 N m s/rad
+  /// damps a 0.1 m finger link at ~2e-2 N s/m at the tip, negligible against the grasp.
+  JointGains torque_gains{0.0, 2e-4};
+  /// impedance: 10 N m/rad at a joint 0.05-0.1 m from the tip is 1000-4000 N/m at the
+  /// fingertip, the range in which a two-fingertip prototype held to < 0.01-1.35 mm (issue 5).
+  /// Kd gives light damping of the finger's own links and keeps the explicit PD stable at 1 ms.
+  JointGains impedance_gains{10.0, 5e-3};
+  /// pd_only: the impedance gains, so that pd_only differs from impedance only by tau_gfo.
+  JointGains pd_only_gains{10.0, 5e-3};
+
+  // Simulation (WorldOptions of simulation_world.h).
+  double time_step_s = 1e-3;    ///< fixed step (s)
+  int solver_iterations = 100;  ///< multibody sequential-impulse iterations per step (reported)
+  double settle_s = 0.2;  ///< settle phase (s): the controller runs, metrics other than motion
+                          ///< and saturation are not judged yet
+  double hold_s = 2.0;    ///< hold phase after settling (s)
+
+  // Disturbances (issue 5 item 3).
+  /// 1: the gravity load only. 6: additionally the six-direction test: the load m g acts along
+  /// +x, -x, +y, -y, +z, -z of the WORLD frame in turn (the object's own gravity vector is
+  /// turned; the hands stay in real gravity), each with its own GFO solve and its own hold.
+  int directions = 1;
+  /// An extra wrench on the object, added to the load of every run: [force (N); moment about
+  /// the object's centre of mass (N m)], world frame. Applied in Bullet every step and included
+  /// in the GFO problem's w_e.
+  gfo::Vector6d extra_wrench_W = gfo::Vector6d::Zero();
+  /// Load ramp (the paper's +100 g steps): after the gravity run, the object mass is raised by
+  /// ramp_increment_kg ramp_steps times; each step is re-solved with the previous solution as
+  /// warm start and held from the start pose. 0 disables the ramp.
+  int ramp_steps = 0;
+  double ramp_increment_kg = 0.1;  ///< (kg)
+
+  // Measurement.
+  /// A planned contact is present in a step when Bullet's manifold between its fingertip link
+  /// and the object has a point at distance <= this (m). 1 mm: twice the object's 0.5 mm Bullet
+  /// margin, so a contact resting on the margin is never counted as gone.
+  double contact_distance_tolerance_m = 1e-3;
+  /// A planned contact is lost after this many consecutive steps (after settling) without any
+  /// manifold point within the tolerance. 20 steps = 20 ms at 1 ms: longer than a solver
+  /// chatter flicker, shorter than any drop.
+  int contact_lost_steps = 20;
+  /// Bullet projects the friction impulse onto the cone, so |f_t| / (mu f_n) never exceeds 1
+  /// by more than rounding; a contact whose utilisation is >= 1 - this (dimensionless) is held
+  /// at the cone boundary, i.e. slides, and that step counts as a friction violation.
+  double friction_boundary_tolerance = 1e-3;
+  /// Planned forces smaller than this fraction of the largest planned force in the run are
+  /// compared against that floor, so a near-zero planned force does not turn a small absolute
+  /// error into a huge relative one (force_error.max_rel).
+  double force_error_floor_fraction = 0.05;
+
+  HoldThresholds thresholds;
+  /// Runs the gravity hold twice in fresh worlds and compares the two HoldReports bit for bit
+  /// (ValidationReport::deterministic).
+  bool check_determinism = false;
+  /// Progress callback period (s of wall time); progress is reported only for runs longer than
+  /// this. <= 0 disables it.
+  double progress_period_s = 1.0;
+
+  /// How the GFO problem of each run is solved (method, cost, tolerances).
+  gfo::SolveOptions solve;
+
+  /// The gains of `mode`.
+  const JointGains& gains() const;
+  bool IsValid(std::string* why) const;
+};
+
+/// Metrics of one planned contact over one hold.
+struct ContactHoldMetrics {
+  std::string hand;
+  std::string finger;
+  /// max over the steps after settling of |f_t| / (mu f_n) from Bullet's impulses; 0 while
+  /// the contact carries no normal force.
+  double max_utilization = 0.0;
+  int violation_steps = 0;  ///< steps after settling at the cone boundary (see options)
+  bool lost = false;        ///< no manifold point within tolerance for contact_lost_steps steps
+  int absent_steps = 0;     ///< steps after settling without a manifold point within tolerance
+  /// Largest displacement (mm) of the contact point, tracked in the object frame, from where
+  /// it was at the end of settling (includes rolling of the fingertip, not only sliding).
+  double slip_mm = 0.0;
+  Eigen::Vector3d planned_force_W = Eigen::Vector3d::Zero();  ///< f_i of the GFO answer (N)
+  /// Mean over the hold of the force the finger applied to the object in Bullet (N, world):
+  /// (m_appliedImpulse n + m_appliedImpulseLateral1 d1 + m_appliedImpulseLateral2 d2) / dt,
+  /// summed over the manifold's points.
+  Eigen::Vector3d mean_measured_force_W = Eigen::Vector3d::Zero();
+  /// max over the steps after settling of |f_meas - f_plan| / max(|f_plan|, floor).
+  double force_error_max_rel = 0.0;
+  /// |mean f_meas - f_plan| / max(|f_plan|, floor): the error of the hold-averaged force.
+  double force_error_mean_rel = 0.0;
+};
+
+enum class Verdict { kPass, kFail };
+const char* ToString(Verdict verdict);  ///< "pass" | "fail"
+
+/// One hold (one load case): metrics over the settle and hold phases.
+struct HoldReport {
+  std::string load;                           ///< "gravity", "+x", ..., "-z", or "ramp+0.300kg"
+  gfo::Vector6d w_e = gfo::Vector6d::Zero();  ///< the load of this run (N, N m about the CoM)
+  double mass_kg = 0.0;                       ///< object mass in this run
+  bool simulated = false;  ///< false when there were no torques to apply (no GFO answer)
+
+  struct Motion {
+    double max = 0.0;    ///< over settle and hold
+    double final = 0.0;  ///< at the end of the hold
+  };
+  Motion translation_mm;  ///< |p_WO(t) - p_WO(0)| of the object's CoM (mm)
+  Motion rotation_deg;    ///< angle of R_WO(0)^T R_WO(t) (deg)
+
+  struct Friction {
+    double max_utilization = 0.0;  ///< max over contacts of ContactHoldMetrics::max_utilization
+    int violation_steps = 0;       ///< steps in which at least one contact was at the boundary
+  } friction;
+  int contacts_lost = 0;     ///< planned contacts lost after settling
+  int saturation_steps = 0;  ///< steps in which at least one joint command was clamped
+  double max_slip_mm = 0.0;  ///< max over contacts of slip_mm
+  struct ForceError {
+    double max_rel = 0.0;       ///< max over contacts of force_error_max_rel
+    double max_mean_rel = 0.0;  ///< max over contacts of force_error_mean_rel
+  } force_error;
+  /// Unplanned contacts: steps in which a non-fingertip link (or an unplanned finger) touched
+  /// the object with a non-zero normal impulse.
+  int unplanned_contact_steps = 0;
+  std::vector<ContactHoldMetrics> contacts;  ///< one per planned contact, in problem order
+
+  int steps = 0;  ///< simulated steps (settle + hold)
+  double simulated_s = 0.0;
+  double wall_time_s = 0.0;
+
+  Verdict verdict = Verdict::kFail;
+  std::vector<std::string> reasons;  ///< why it failed, one line each; empty on pass
+};
+
+/// One disturbance case: its GFO answer and its hold.
+struct LoadCaseReport {
+  gfo::GraspSolution solution;
+  HoldReport hold;
+};
+
+/// The whole validation.
+struct ValidationReport {
+  Verdict verdict = Verdict::kFail;
+  std::vector<std::string> reasons;  ///< the failing cases and why
+  gfo::Method method = gfo::Method::kExact;
+  gfo::Cost cost = gfo::Cost::kLinf;
+  ControlMode mode = ControlMode::kImpedance;
+  JointGains gains;  ///< the gains used
+  double mass_kg = 0.0;
+
+  gfo::GraspSolution solver;               ///< the GFO answer for the gravity load (+ extra wrench)
+  HoldReport hold;                         ///< its hold
+  std::vector<LoadCaseReport> directions;  ///< the six-direction test (options.directions == 6)
+  std::vector<LoadCaseReport> ramp;        ///< the load ramp (options.ramp_steps > 0)
+
+  double time_step_s = 0.0;
+  int solver_iterations = 0;  ///< Bullet's multibody solver iterations per step
+  bool determinism_checked = false;
+  bool deterministic = false;  ///< valid when determinism_checked
+  double wall_time_s = 0.0;
+};
+
+}  // namespace bigrasp::physics
