@@ -1,0 +1,157 @@
+#pragma once
+// The three ways to say where a hand's fingers are (issue 4 item 6): explicit
+// joint angles, auto-close along a joint-space direction until FCL reports
+// contact, and contact targets reached by damped least-squares IK.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace bigrasp::physics {
+
+class ArticulatedBody;
+class ContactQuery;
+struct ContactQueryOptions;
+struct Fingertip;
+
+/// How a hand's grasp configuration is specified.
+enum class GraspSetupMode {
+  kJointPositions,  ///< joint angles given explicitly; contacts are only checked
+  kAutoClose,       ///< each finger closes from a pre-grasp until its tip touches
+  kContactTargets,  ///< each fingertip is put on a target point by IK
+};
+/// "joint_positions" | "auto_close" | "contact_targets"
+const char* ToString(GraspSetupMode mode);
+bool ParseGraspSetupMode(const std::string& s, GraspSetupMode* mode);
+
+/// Auto-close: q(s) = clamp(q_pre + s * d / |d|, limits), s >= 0 increasing in
+/// coarse steps until the fingertip sphere's signed distance to the object
+/// becomes <= 0; the last step is then bisected.
+struct AutoCloseOptions {
+  double step_rad = 0.01;  ///< coarse step of s (rad of joint-space travel); a 12 mm tip
+                           ///< 120 mm from the base moves ~1.2 mm per step, less than its radius
+  double max_travel_rad = 4.0;  ///< give up (status kNoContact) after this much travel (rad)
+  double tolerance_m = 1e-4;    ///< bisection stops when the final signed distance is in
+                                ///< [-tolerance_m, 0] (m): 0.1 mm, issue 4 item 6
+
+  bool IsValid(std::string* why) const;
+};
+
+/// Contact targets: damped least-squares IK on the fingertip sphere centre,
+/// dq = J^T (J J^T + lambda^2 I)^-1 e, clamped to the joint limits each step.
+struct InverseKinematicsOptions {
+  double damping_m = 5e-3;       ///< lambda (m): regularises near singular configurations
+  int max_iterations = 500;      ///< per finger and per seed
+  double tolerance_m = 1e-6;     ///< stop when |c(q) - c_target| <= tolerance_m (m)
+  double max_step_rad = 0.1;     ///< largest joint change per iteration (rad), keeps steps local
+  double max_residual_m = 2e-4;  ///< a finger whose best residual exceeds this is kUnreachable (m)
+  int num_seeds = 5;             ///< deterministic restarts: the start pose, then limit mid-points
+                                 ///< and blends of them, until one reaches tolerance
+
+  bool IsValid(std::string* why) const;
+};
+
+/// A contact target on the object surface.
+struct ContactTarget {
+  enum class Kind {
+    kPoint,   ///< p_O, projected onto the surface (closest point)
+    kAngles,  ///< ContactQuery::SurfacePoint(azimuth, elevation): the parametric point on
+              ///< an ellipsoid, the ray from the CoM on a mesh
+  };
+  Kind kind = Kind::kPoint;
+  Eigen::Vector3d p_O = Eigen::Vector3d::Zero();  ///< kPoint: object frame O (m)
+  double azimuth_rad = 0.0;                       ///< kAngles
+  double elevation_rad = 0.0;                     ///< kAngles
+
+  static ContactTarget Point(const Eigen::Vector3d& p_O);
+  static ContactTarget Angles(double azimuth_rad, double elevation_rad);
+};
+
+/// Where the fingers of one hand go. Finger names are those of the hand's
+/// fingertips (FindFingertips), e.g. "index", "middle", "ring", "thumb".
+struct GraspSetup {
+  GraspSetupMode mode = GraspSetupMode::kJointPositions;
+  /// URDF joint name -> angle (rad). kJointPositions: the configuration itself;
+  /// kAutoClose: the pre-grasp; kContactTargets: the IK start pose. Joints not
+  /// named start at 0 clamped into their limits.
+  std::map<std::string, double> joint_positions;
+  /// kAutoClose: finger -> (joint name -> direction component). A finger not
+  /// named closes along +1 on every joint of its chain except the first (the
+  /// abduction joint on fingers; see assets/hands/README.md for the convention).
+  std::map<std::string, std::map<std::string, double>> close_directions;
+  /// kContactTargets: finger -> target on the object. The target is projected
+  /// onto the surface; the sphere centre goes to p_target + radius * outward normal.
+  std::map<std::string, ContactTarget> targets;
+  /// Fingers that must end in contact; empty means every fingertip of the hand.
+  /// Other fingers stay at their start pose (status kFree) and give no contact.
+  std::vector<std::string> fingers;
+  /// kJointPositions: a tip deeper in the object than this is kPenetrating (m).
+  double max_penetration_m = 0.5e-3;
+  AutoCloseOptions auto_close;
+  InverseKinematicsOptions ik;
+
+  bool IsValid(std::string* why) const;
+};
+
+enum class FingerSetupStatus {
+  kInContact,    ///< the fingertip touches the object (within the contact tolerance)
+  kNoContact,    ///< auto-close ran to its joint limits / travel without touching, or the
+                 ///< given joint angles leave the tip off the object
+  kPenetrating,  ///< the given joint angles push the tip into the object beyond tolerance
+  kUnreachable,  ///< IK could not bring the tip to its target within max_residual_m
+  kFree,         ///< not asked to touch (not in GraspSetup::fingers)
+};
+const char* ToString(FingerSetupStatus status);
+
+/// Outcome for one finger.
+struct FingerSetupResult {
+  std::string finger;
+  FingerSetupStatus status = FingerSetupStatus::kNoContact;
+  double signed_distance_m = 0.0;  ///< fingertip sphere to object at the final configuration (m)
+  double residual_m = 0.0;         ///< IK: |c(q) - c_target| at the end (m); 0 otherwise
+  int iterations = 0;              ///< IK iterations or auto-close steps + bisections
+  std::string message;             ///< human-readable detail
+};
+
+/// Outcome for one hand.
+struct GraspSetupResult {
+  std::vector<FingerSetupResult> fingers;
+  std::map<std::string, double> joint_positions;  ///< final configuration, every joint (rad)
+  bool AllInContact() const;
+  std::string Summary() const;  ///< "index: in_contact (d=+0.00 mm); thumb: unreachable ..."
+};
+
+/// Runs `setup` on one hand against the object at X_WO and leaves the hand at the
+/// resulting configuration. Only the fingers' own joints move. Deterministic.
+/// Throws std::invalid_argument for a bad setup, naming the field (an unknown
+/// joint or finger, a finger without a target); a finger that does not end in
+/// contact is a status in the result, never an exception.
+GraspSetupResult RunGraspSetup(ArticulatedBody& hand, const ContactQuery& object,
+                               const Eigen::Isometry3d& X_WO, const GraspSetup& setup,
+                               const ContactQueryOptions& contact_options);
+
+/// Auto-closes one finger from the hand's current configuration along the joint
+/// direction `direction_dofs` (num_dofs entries, dof order; only the finger's
+/// own dofs may be non-zero), then bisects to options.tolerance_m.
+FingerSetupResult AutoCloseFinger(ArticulatedBody& hand, const Fingertip& tip,
+                                  const ContactQuery& object, const Eigen::Isometry3d& X_WO,
+                                  const Eigen::Ref<const Eigen::VectorXd>& direction_dofs,
+                                  const AutoCloseOptions& options,
+                                  const ContactQueryOptions& contact_options);
+
+/// Puts one fingertip sphere on the target (projected onto the surface) by
+/// damped least-squares IK within the joint limits, starting
+/// from the hand's current configuration; then checks the contact with FCL.
+FingerSetupResult ReachContactTarget(ArticulatedBody& hand, const Fingertip& tip,
+                                     const ContactQuery& object, const Eigen::Isometry3d& X_WO,
+                                     const ContactTarget& target,
+                                     const InverseKinematicsOptions& options,
+                                     const ContactQueryOptions& contact_options);
+
+/// Lower and upper position limits of every dof (rad or m); +-inf where the
+/// joint has none.
+void JointLimits(const ArticulatedBody& hand, Eigen::VectorXd* lower, Eigen::VectorXd* upper);
+
+}  // namespace bigrasp::physics

@@ -1,0 +1,551 @@
+#include "bigrasp/physics/grasp_setup.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "bigrasp/physics/articulated_body.h"
+#include "bigrasp/physics/contact_query.h"
+#include "bigrasp/physics/kinematics.h"
+
+namespace bigrasp::physics {
+namespace {
+
+bool Fail(std::string* why, const std::string& message) {
+  if (why != nullptr) *why = message;
+  return false;
+}
+
+std::string Mm(double metres) {
+  std::ostringstream out;
+  out << std::showpos << std::fixed << std::setprecision(3) << metres * 1e3 << " mm";
+  return out.str();
+}
+
+Eigen::VectorXd Clamp(const Eigen::VectorXd& q, const Eigen::VectorXd& lower,
+                      const Eigen::VectorXd& upper) {
+  return q.cwiseMax(lower).cwiseMin(upper);
+}
+
+// Signed distance of the fingertip sphere at the hand's current configuration.
+SphereContact QueryTip(const ArticulatedBody& hand, const Fingertip& tip,
+                       const ContactQuery& object, const Eigen::Isometry3d& X_WO,
+                       const ContactQueryOptions& contact_options) {
+  return object.Query(X_WO, TipCenter_W(hand, tip), tip.radius_m, contact_options);
+}
+
+// Surface point and outward normal of a target, object frame.
+SurfaceProjection ResolveTarget(const ContactQuery& object, const ContactTarget& target) {
+  if (target.kind == ContactTarget::Kind::kPoint) return object.ProjectToSurface(target.p_O);
+  const Eigen::Vector3d p_OS = object.SurfacePoint(target.azimuth_rad, target.elevation_rad);
+  SurfaceProjection projection = object.ProjectToSurface(p_OS);
+  // SurfacePoint is on the surface already; keep it exactly and take the normal there.
+  projection.p_OS = p_OS;
+  return projection;
+}
+
+// One damped least-squares run from the hand's current configuration. Moves only
+// tip.dofs; returns the final residual |c - c_target| (m).
+double DampedLeastSquares(ArticulatedBody& hand, const Fingertip& tip,
+                          const Eigen::Vector3d& c_target_W, const Eigen::VectorXd& lower,
+                          const Eigen::VectorXd& upper, const InverseKinematicsOptions& options,
+                          int* iterations) {
+  const int k = static_cast<int>(tip.dofs.size());
+  Eigen::VectorXd q = hand.GetJointPositions();
+  double residual = (c_target_W - TipCenter_W(hand, tip)).norm();
+  const double lambda2 = options.damping_m * options.damping_m;
+  for (int it = 0; it < options.max_iterations && residual > options.tolerance_m; ++it) {
+    ++*iterations;
+    const Eigen::Vector3d c_W = TipCenter_W(hand, tip);
+    const Eigen::Vector3d e = c_target_W - c_W;
+    Eigen::Matrix3Xd J = PointJacobian(hand, tip.link_index, c_W, tip.dofs);
+    // Active set: a joint resting on a limit whose descent direction points out
+    // of the range is frozen for this step, so the others take up the motion.
+    const Eigen::VectorXd g = J.transpose() * e;
+    for (int j = 0; j < k; ++j) {
+      const int d = tip.dofs[j];
+      const double span = 1e-9;  // rad: "on the limit" after clamping, well below any step
+      if ((q[d] <= lower[d] + span && g[j] < 0) || (q[d] >= upper[d] - span && g[j] > 0)) {
+        J.col(j).setZero();
+      }
+    }
+    const Eigen::Matrix3d A = J * J.transpose() + lambda2 * Eigen::Matrix3d::Identity();
+    Eigen::VectorXd dq = J.transpose() * A.ldlt().solve(e);
+    const double largest = dq.cwiseAbs().maxCoeff();
+    if (largest > options.max_step_rad) dq *= options.max_step_rad / largest;
+    for (int j = 0; j < k; ++j) q[tip.dofs[j]] += dq[j];
+    q = Clamp(q, lower, upper);
+    hand.SetJointPositions(q);
+    const double next = (c_target_W - TipCenter_W(hand, tip)).norm();
+    // A step that no longer reduces the residual by a meaningful amount means
+    // the target is out of reach (or at a joint limit): stop, keep the pose.
+    if (next > residual - 1e-12 && largest < 1e-10) {
+      residual = next;
+      break;
+    }
+    residual = next;
+  }
+  return residual;
+}
+
+}  // namespace
+
+const char* ToString(GraspSetupMode mode) {
+  switch (mode) {
+    case GraspSetupMode::kJointPositions:
+      return "joint_positions";
+    case GraspSetupMode::kAutoClose:
+      return "auto_close";
+    case GraspSetupMode::kContactTargets:
+      return "contact_targets";
+  }
+  return "?";
+}
+
+bool ParseGraspSetupMode(const std::string& s, GraspSetupMode* mode) {
+  for (GraspSetupMode m : {GraspSetupMode::kJointPositions, GraspSetupMode::kAutoClose,
+                           GraspSetupMode::kContactTargets}) {
+    if (s == ToString(m)) {
+      *mode = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* ToString(FingerSetupStatus status) {
+  switch (status) {
+    case FingerSetupStatus::kInContact:
+      return "in_contact";
+    case FingerSetupStatus::kNoContact:
+      return "no_contact";
+    case FingerSetupStatus::kPenetrating:
+      return "penetrating";
+    case FingerSetupStatus::kUnreachable:
+      return "unreachable";
+    case FingerSetupStatus::kFree:
+      return "free";
+  }
+  return "?";
+}
+
+ContactTarget ContactTarget::Point(const Eigen::Vector3d& p_O) {
+  ContactTarget t;
+  t.kind = Kind::kPoint;
+  t.p_O = p_O;
+  return t;
+}
+
+ContactTarget ContactTarget::Angles(double azimuth_rad, double elevation_rad) {
+  ContactTarget t;
+  t.kind = Kind::kAngles;
+  t.azimuth_rad = azimuth_rad;
+  t.elevation_rad = elevation_rad;
+  return t;
+}
+
+bool AutoCloseOptions::IsValid(std::string* why) const {
+  if (!(std::isfinite(step_rad) && step_rad > 0))
+    return Fail(why, "auto_close.step_rad: must be > 0");
+  if (!(std::isfinite(max_travel_rad) && max_travel_rad >= step_rad)) {
+    return Fail(why, "auto_close.max_travel_rad: must be >= step_rad");
+  }
+  if (!(std::isfinite(tolerance_m) && tolerance_m > 0)) {
+    return Fail(why, "auto_close.tolerance_m: must be > 0");
+  }
+  return true;
+}
+
+bool InverseKinematicsOptions::IsValid(std::string* why) const {
+  if (!(std::isfinite(damping_m) && damping_m >= 0)) return Fail(why, "ik.damping_m: must be >= 0");
+  if (max_iterations < 1) return Fail(why, "ik.max_iterations: must be >= 1");
+  if (!(std::isfinite(tolerance_m) && tolerance_m > 0))
+    return Fail(why, "ik.tolerance_m: must be > 0");
+  if (!(std::isfinite(max_step_rad) && max_step_rad > 0)) {
+    return Fail(why, "ik.max_step_rad: must be > 0");
+  }
+  if (!(std::isfinite(max_residual_m) && max_residual_m >= tolerance_m)) {
+    return Fail(why, "ik.max_residual_m: must be >= ik.tolerance_m");
+  }
+  if (num_seeds < 1) return Fail(why, "ik.num_seeds: must be >= 1");
+  return true;
+}
+
+bool GraspSetup::IsValid(std::string* why) const {
+  for (const auto& [joint, q] : joint_positions) {
+    if (!std::isfinite(q)) return Fail(why, "joint_positions." + joint + ": not finite");
+  }
+  for (const auto& [finger, target] : targets) {
+    const bool finite =
+        target.kind == ContactTarget::Kind::kPoint
+            ? target.p_O.allFinite()
+            : std::isfinite(target.azimuth_rad) && std::isfinite(target.elevation_rad);
+    if (!finite) return Fail(why, "targets." + finger + ": not finite");
+  }
+  for (const auto& [finger, direction] : close_directions) {
+    double norm2 = 0.0;
+    for (const auto& [joint, d] : direction) {
+      if (!std::isfinite(d))
+        return Fail(why, "close_directions." + finger + "." + joint + ": not finite");
+      norm2 += d * d;
+    }
+    if (!(norm2 > 0)) return Fail(why, "close_directions." + finger + ": zero direction");
+  }
+  if (mode != GraspSetupMode::kContactTargets && !targets.empty()) {
+    return Fail(why, "targets: only for mode contact_targets");
+  }
+  if (mode != GraspSetupMode::kAutoClose && !close_directions.empty()) {
+    return Fail(why, "close_directions: only for mode auto_close");
+  }
+  std::set<std::string> seen;
+  for (const std::string& f : fingers) {
+    if (!seen.insert(f).second) return Fail(why, "fingers: '" + f + "' listed twice");
+  }
+  if (!(std::isfinite(max_penetration_m) && max_penetration_m >= 0)) {
+    return Fail(why, "max_penetration_m: must be >= 0");
+  }
+  std::string detail;
+  if (!auto_close.IsValid(&detail)) return Fail(why, detail);
+  if (!ik.IsValid(&detail)) return Fail(why, detail);
+  return true;
+}
+
+bool GraspSetupResult::AllInContact() const {
+  for (const FingerSetupResult& f : fingers) {
+    if (f.status != FingerSetupStatus::kInContact && f.status != FingerSetupStatus::kFree) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::string GraspSetupResult::Summary() const {
+  std::ostringstream out;
+  for (size_t i = 0; i < fingers.size(); ++i) {
+    const FingerSetupResult& f = fingers[i];
+    if (i > 0) out << "; ";
+    out << f.finger << ": " << ToString(f.status) << " (d=" << Mm(f.signed_distance_m);
+    if (f.residual_m > 0) out << ", residual " << Mm(f.residual_m);
+    out << ")";
+  }
+  return out.str();
+}
+
+void JointLimits(const ArticulatedBody& hand, Eigen::VectorXd* lower, Eigen::VectorXd* upper) {
+  const double inf = std::numeric_limits<double>::infinity();
+  lower->setConstant(hand.num_dofs(), -inf);
+  upper->setConstant(hand.num_dofs(), inf);
+  for (const JointInfo& joint : hand.joints()) {
+    if (joint.dof_index < 0 || !joint.has_position_limits) continue;
+    (*lower)[joint.dof_index] = joint.lower;
+    (*upper)[joint.dof_index] = joint.upper;
+  }
+}
+
+FingerSetupResult AutoCloseFinger(ArticulatedBody& hand, const Fingertip& tip,
+                                  const ContactQuery& object, const Eigen::Isometry3d& X_WO,
+                                  const Eigen::Ref<const Eigen::VectorXd>& direction_dofs,
+                                  const AutoCloseOptions& options,
+                                  const ContactQueryOptions& contact_options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument(why);
+  if (direction_dofs.size() != hand.num_dofs()) {
+    throw std::invalid_argument("auto-close direction: expected " +
+                                std::to_string(hand.num_dofs()) + " entries");
+  }
+  const double norm = direction_dofs.norm();
+  if (!(std::isfinite(norm) && norm > 0)) {
+    throw std::invalid_argument("auto-close direction of finger " + tip.finger +
+                                ": zero or not finite");
+  }
+  const Eigen::VectorXd d = direction_dofs / norm;
+  Eigen::VectorXd lower, upper;
+  JointLimits(hand, &lower, &upper);
+  const Eigen::VectorXd q0 = hand.GetJointPositions();
+
+  FingerSetupResult result;
+  result.finger = tip.finger;
+  auto distance_at = [&](double s) {
+    hand.SetJointPositions(Clamp(q0 + s * d, lower, upper));
+    ++result.iterations;
+    return QueryTip(hand, tip, object, X_WO, contact_options).signed_distance_m;
+  };
+
+  double s_lo = 0.0;
+  double d_lo = distance_at(0.0);
+  if (d_lo <= 0.0) {
+    // The pre-grasp already touches: no closing needed, or it is inside the object.
+    result.signed_distance_m = d_lo;
+    if (d_lo >= -options.tolerance_m) {
+      result.status = FingerSetupStatus::kInContact;
+      result.message = "touches at the pre-grasp";
+    } else {
+      result.status = FingerSetupStatus::kPenetrating;
+      result.message = "pre-grasp is already " + Mm(-d_lo) + " inside the object";
+    }
+    return result;
+  }
+
+  // Coarse search for the first step whose distance is <= 0.
+  double s_hi = -1.0;
+  Eigen::VectorXd q_prev = Clamp(q0, lower, upper);
+  while (s_lo < options.max_travel_rad) {
+    const double s = std::min(s_lo + options.step_rad, options.max_travel_rad);
+    const Eigen::VectorXd q = Clamp(q0 + s * d, lower, upper);
+    const bool stuck = (q - q_prev).cwiseAbs().maxCoeff() == 0.0;  // every joint at its limit
+    const double dist = distance_at(s);
+    if (dist <= 0.0) {
+      s_hi = s;
+      break;
+    }
+    if (stuck) break;
+    s_lo = s;
+    d_lo = dist;
+    q_prev = q;
+  }
+  if (s_hi < 0.0) {
+    hand.SetJointPositions(Clamp(q0 + s_lo * d, lower, upper));
+    result.status = FingerSetupStatus::kNoContact;
+    result.signed_distance_m = d_lo;
+    result.message = "closed to its joint limits without touching; " + Mm(d_lo) + " left";
+    return result;
+  }
+
+  // Bisection on s: the tip distance is continuous in s, positive at s_lo and
+  // <= 0 at s_hi. Stop as soon as it lies in [-tolerance, 0].
+  double s_best = s_hi;
+  double d_best = distance_at(s_hi);
+  for (int i = 0; i < 200 && d_best < -options.tolerance_m; ++i) {
+    const double s_mid = 0.5 * (s_lo + s_hi);
+    if (s_mid <= s_lo || s_mid >= s_hi) break;  // bracket exhausted in double precision
+    const double dist = distance_at(s_mid);
+    if (dist > 0.0) {
+      s_lo = s_mid;
+    } else {
+      s_hi = s_mid;
+      s_best = s_mid;
+      d_best = dist;
+    }
+  }
+  hand.SetJointPositions(Clamp(q0 + s_best * d, lower, upper));
+  result.signed_distance_m = d_best;
+  if (d_best >= -options.tolerance_m) {
+    result.status = FingerSetupStatus::kInContact;
+    result.message = "closed " + std::to_string(s_best) + " rad to contact";
+  } else {
+    // Only possible if the distance jumps (the tip enters a thin part between two samples).
+    result.status = FingerSetupStatus::kPenetrating;
+    result.message = "bisection could not bring the penetration below " + Mm(options.tolerance_m);
+  }
+  return result;
+}
+
+FingerSetupResult ReachContactTarget(ArticulatedBody& hand, const Fingertip& tip,
+                                     const ContactQuery& object, const Eigen::Isometry3d& X_WO,
+                                     const ContactTarget& target,
+                                     const InverseKinematicsOptions& options,
+                                     const ContactQueryOptions& contact_options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument(why);
+  const SurfaceProjection surface = ResolveTarget(object, target);
+  const Eigen::Vector3d p_WT = X_WO * surface.p_OS;
+  const Eigen::Vector3d c_target_W = X_WO * (surface.p_OS + tip.radius_m * surface.nhat_O_out);
+
+  Eigen::VectorXd lower, upper;
+  JointLimits(hand, &lower, &upper);
+  const Eigen::VectorXd q_start = Clamp(hand.GetJointPositions(), lower, upper);
+  // Seed k blends the start pose towards the middle of the finger's joint ranges
+  // (start itself for k = 0); joints without limits keep the start value.
+  Eigen::VectorXd q_mid = q_start;
+  for (int dof : tip.dofs) {
+    if (std::isfinite(lower[dof]) && std::isfinite(upper[dof])) {
+      q_mid[dof] = 0.5 * (lower[dof] + upper[dof]);
+    }
+  }
+
+  FingerSetupResult result;
+  result.finger = tip.finger;
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd q_best = q_start;
+  for (int seed = 0; seed < options.num_seeds && best > options.tolerance_m; ++seed) {
+    const double alpha =
+        options.num_seeds == 1 ? 0.0 : static_cast<double>(seed) / (options.num_seeds - 1);
+    Eigen::VectorXd q = q_start;
+    for (int dof : tip.dofs) q[dof] = (1.0 - alpha) * q_start[dof] + alpha * q_mid[dof];
+    hand.SetJointPositions(q);
+    const double residual =
+        DampedLeastSquares(hand, tip, c_target_W, lower, upper, options, &result.iterations);
+    if (residual < best) {
+      best = residual;
+      q_best = hand.GetJointPositions();
+    }
+  }
+  hand.SetJointPositions(q_best);
+  result.residual_m = best;
+
+  const SphereContact contact = QueryTip(hand, tip, object, X_WO, contact_options);
+  result.signed_distance_m = contact.signed_distance_m;
+  std::ostringstream msg;
+  if (best > options.max_residual_m) {
+    result.status = FingerSetupStatus::kUnreachable;
+    msg << "cannot reach its target: the tip centre stays " << Mm(best)
+        << " from where it must be (tip " << Mm(contact.signed_distance_m)
+        << " from the surface) after " << result.iterations << " IK iterations";
+  } else if (contact.signed_distance_m < -contact_options.contact_tolerance_m) {
+    // On a convex surface the sphere at p + r n touches only at p; on a concave
+    // one tighter than the tip it overlaps elsewhere.
+    result.status = FingerSetupStatus::kPenetrating;
+    msg << "reaches the target but overlaps the object by " << Mm(-contact.signed_distance_m)
+        << " (surface concave at the tip's scale?)";
+  } else if (!contact.in_contact) {
+    result.status = FingerSetupStatus::kNoContact;
+    msg << "reached the target but FCL reports " << Mm(contact.signed_distance_m) << " gap";
+  } else {
+    result.status = FingerSetupStatus::kInContact;
+    msg << "on target, residual " << Mm(best) << ", contact " << Mm((contact.p_WC - p_WT).norm())
+        << " from the target point";
+  }
+  result.message = msg.str();
+  return result;
+}
+
+GraspSetupResult RunGraspSetup(ArticulatedBody& hand, const ContactQuery& object,
+                               const Eigen::Isometry3d& X_WO, const GraspSetup& setup,
+                               const ContactQueryOptions& contact_options) {
+  std::string why;
+  if (!setup.IsValid(&why)) throw std::invalid_argument(why);
+  const std::vector<Fingertip> tips = FindFingertips(hand);
+
+  // Start configuration: 0 clamped into the limits, then the named joints.
+  Eigen::VectorXd lower, upper;
+  JointLimits(hand, &lower, &upper);
+  Eigen::VectorXd q = Clamp(Eigen::VectorXd::Zero(hand.num_dofs()), lower, upper);
+  for (const auto& [joint, value] : setup.joint_positions) {
+    int dof = -1;
+    try {
+      dof = hand.JointDofIndex(joint);
+    } catch (const std::out_of_range&) {
+      throw std::invalid_argument("joint_positions." + joint + ": no movable joint of that name");
+    }
+    if (value < lower[dof] - 1e-12 || value > upper[dof] + 1e-12) {
+      std::ostringstream msg;
+      msg << "joint_positions." << joint << ": " << value << " rad outside the limits ["
+          << lower[dof] << ", " << upper[dof] << "]";
+      throw std::invalid_argument(msg.str());
+    }
+    q[dof] = value;
+  }
+  hand.SetJointPositions(q);
+
+  auto find_tip = [&](const std::string& finger, const std::string& field) -> const Fingertip& {
+    for (const Fingertip& t : tips) {
+      if (t.finger == finger) return t;
+    }
+    std::string names;
+    for (const Fingertip& t : tips) names += (names.empty() ? "" : ", ") + t.finger;
+    throw std::invalid_argument(field + ": no finger '" + finger + "' (fingers: " + names + ")");
+  };
+  std::set<std::string> required;
+  for (const std::string& f : setup.fingers) required.insert(find_tip(f, "fingers").finger);
+  if (setup.fingers.empty()) {
+    for (const Fingertip& t : tips) required.insert(t.finger);
+  }
+  for (const auto& [finger, target] : setup.targets) find_tip(finger, "targets");
+  for (const auto& [finger, direction] : setup.close_directions)
+    find_tip(finger, "close_directions");
+
+  // A dof shared by several fingers (e.g. a wrist) is never moved by one finger's
+  // set-up, so the fingers stay independent and the order does not matter.
+  std::map<int, int> dof_users;
+  for (const Fingertip& t : tips) {
+    for (int dof : t.dofs) ++dof_users[dof];
+  }
+
+  GraspSetupResult result;
+  for (const Fingertip& full_tip : tips) {
+    Fingertip tip = full_tip;
+    tip.dofs.clear();
+    tip.joints.clear();
+    for (size_t j = 0; j < full_tip.dofs.size(); ++j) {
+      if (dof_users[full_tip.dofs[j]] == 1) {
+        tip.dofs.push_back(full_tip.dofs[j]);
+        tip.joints.push_back(full_tip.joints[j]);
+      }
+    }
+    FingerSetupResult finger;
+    finger.finger = tip.finger;
+    if (required.count(tip.finger) == 0) {
+      finger.status = FingerSetupStatus::kFree;
+      finger.signed_distance_m =
+          QueryTip(hand, tip, object, X_WO, contact_options).signed_distance_m;
+      finger.message = "not required to touch";
+      result.fingers.push_back(finger);
+      continue;
+    }
+    switch (setup.mode) {
+      case GraspSetupMode::kJointPositions: {
+        const SphereContact c = QueryTip(hand, tip, object, X_WO, contact_options);
+        finger.signed_distance_m = c.signed_distance_m;
+        if (c.signed_distance_m < -setup.max_penetration_m) {
+          finger.status = FingerSetupStatus::kPenetrating;
+          finger.message = "the given joint angles put the tip " + Mm(-c.signed_distance_m) +
+                           " inside the object";
+        } else if (!c.in_contact) {
+          finger.status = FingerSetupStatus::kNoContact;
+          finger.message = "the given joint angles leave the tip " + Mm(c.signed_distance_m) +
+                           " from the object";
+        } else {
+          finger.status = FingerSetupStatus::kInContact;
+          finger.message = "in contact at the given joint angles";
+        }
+        break;
+      }
+      case GraspSetupMode::kAutoClose: {
+        Eigen::VectorXd direction = Eigen::VectorXd::Zero(hand.num_dofs());
+        const auto named = setup.close_directions.find(tip.finger);
+        if (named != setup.close_directions.end()) {
+          for (const auto& [joint, value] : named->second) {
+            const auto it = std::find(tip.joints.begin(), tip.joints.end(), joint);
+            if (it == tip.joints.end()) {
+              throw std::invalid_argument("close_directions." + tip.finger + "." + joint +
+                                          ": not a joint of that finger");
+            }
+            direction[tip.dofs[it - tip.joints.begin()]] = value;
+          }
+        } else {
+          // Default: flex every joint of the chain but its first (abduction).
+          for (size_t j = 1; j < tip.dofs.size(); ++j) direction[tip.dofs[j]] = 1.0;
+          if (tip.dofs.size() == 1) direction[tip.dofs[0]] = 1.0;
+        }
+        finger =
+            AutoCloseFinger(hand, tip, object, X_WO, direction, setup.auto_close, contact_options);
+        // The bisected contact must also be what the scene's contact test sees.
+        if (finger.status == FingerSetupStatus::kInContact &&
+            finger.signed_distance_m > contact_options.contact_tolerance_m) {
+          finger.status = FingerSetupStatus::kNoContact;
+        }
+        break;
+      }
+      case GraspSetupMode::kContactTargets: {
+        const auto target = setup.targets.find(tip.finger);
+        if (target == setup.targets.end()) {
+          throw std::invalid_argument("targets." + tip.finger +
+                                      ": missing (every finger that must touch needs a target)");
+        }
+        finger =
+            ReachContactTarget(hand, tip, object, X_WO, target->second, setup.ik, contact_options);
+        break;
+      }
+    }
+    result.fingers.push_back(finger);
+  }
+  result.joint_positions = hand.JointPositionMap();
+  return result;
+}
+
+}  // namespace bigrasp::physics

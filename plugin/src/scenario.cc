@@ -1,0 +1,599 @@
+#include "bigrasp/plugin/scenario.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <set>
+#include <sstream>
+
+namespace bigrasp::plugin {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string FormatMessage(const std::string& file, int line, const std::string& field,
+                          const std::string& message) {
+  std::ostringstream out;
+  out << file;
+  if (line > 0) out << ":" << line;
+  out << ": ";
+  if (!field.empty()) out << field << ": ";
+  out << message;
+  return out.str();
+}
+
+// Reads YAML nodes with messages that name the file, the line and the field.
+class Reader {
+ public:
+  Reader(std::string file, std::string base_dir)
+      : file_(std::move(file)), base_dir_(std::move(base_dir)) {}
+
+  const std::string& file() const { return file_; }
+
+  [[noreturn]] void Fail(const YAML::Node& at, const std::string& field,
+                         const std::string& message) const {
+    throw ScenarioError(file_, Line(at), field, message);
+  }
+
+  static int Line(const YAML::Node& node) {
+    // Mark() throws on an invalid (missing) node; lines are 0-based in yaml-cpp.
+    if (!node.IsDefined()) return 0;
+    const YAML::Mark mark = node.Mark();
+    return mark.line >= 0 ? mark.line + 1 : 0;
+  }
+
+  // A mapping whose keys are all in `allowed`, each at most once.
+  void CheckMap(const YAML::Node& node, const std::string& field,
+                std::initializer_list<const char*> allowed) const {
+    if (!node.IsMap()) Fail(node, field, "expected a mapping");
+    std::set<std::string> seen;
+    for (const auto& kv : node) {
+      const std::string key = KeyOf(kv.first, field);
+      bool known = false;
+      for (const char* a : allowed) known = known || key == a;
+      if (!known) {
+        std::string list;
+        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        Fail(kv.first, Join(field, key), "unknown key (allowed: " + list + ")");
+      }
+      if (!seen.insert(key).second) Fail(kv.first, Join(field, key), "duplicate key");
+    }
+  }
+
+  // A mapping with arbitrary (unique) keys; returns them in file order.
+  std::vector<std::pair<std::string, YAML::Node>> Entries(const YAML::Node& node,
+                                                          const std::string& field) const {
+    if (!node.IsMap()) Fail(node, field, "expected a mapping");
+    std::vector<std::pair<std::string, YAML::Node>> out;
+    std::set<std::string> seen;
+    for (const auto& kv : node) {
+      const std::string key = KeyOf(kv.first, field);
+      if (!seen.insert(key).second) Fail(kv.first, Join(field, key), "duplicate key");
+      out.emplace_back(key, kv.second);
+    }
+    return out;
+  }
+
+  std::string KeyOf(const YAML::Node& key, const std::string& field) const {
+    if (!key.IsScalar()) Fail(key, field, "keys must be plain strings");
+    return key.Scalar();
+  }
+
+  static std::string Join(const std::string& field, const std::string& key) {
+    return field.empty() ? key : field + "." + key;
+  }
+  static std::string Index(const std::string& field, size_t i) {
+    return field + "[" + std::to_string(i) + "]";
+  }
+
+  YAML::Node Required(const YAML::Node& map, const std::string& field, const char* key) const {
+    const YAML::Node value = map[key];
+    if (!value.IsDefined()) Fail(map, Join(field, key), "required key is missing");
+    return value;
+  }
+
+  double Number(const YAML::Node& node, const std::string& field) const {
+    double value = 0.0;
+    if (!node.IsScalar() || !YAML::convert<double>::decode(node, value)) {
+      Fail(node, field, "expected a number");
+    }
+    if (!std::isfinite(value)) Fail(node, field, "not finite (" + node.Scalar() + ")");
+    return value;
+  }
+  double Positive(const YAML::Node& node, const std::string& field) const {
+    const double value = Number(node, field);
+    if (!(value > 0)) Fail(node, field, "must be > 0 (got " + node.Scalar() + ")");
+    return value;
+  }
+  double NonNegative(const YAML::Node& node, const std::string& field) const {
+    const double value = Number(node, field);
+    if (!(value >= 0)) Fail(node, field, "must be >= 0 (got " + node.Scalar() + ")");
+    return value;
+  }
+  int Integer(const YAML::Node& node, const std::string& field, int min_value) const {
+    int value = 0;
+    if (!node.IsScalar() || !YAML::convert<int>::decode(node, value)) {
+      Fail(node, field, "expected an integer");
+    }
+    if (value < min_value) {
+      Fail(node, field, "must be >= " + std::to_string(min_value) + " (got " + node.Scalar() + ")");
+    }
+    return value;
+  }
+  bool Bool(const YAML::Node& node, const std::string& field) const {
+    bool value = false;
+    if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value)) {
+      Fail(node, field, "expected true or false");
+    }
+    return value;
+  }
+  std::string String(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsScalar()) Fail(node, field, "expected a string");
+    return node.Scalar();
+  }
+  std::string OneOf(const YAML::Node& node, const std::string& field,
+                    std::initializer_list<const char*> choices) const {
+    const std::string value = String(node, field);
+    std::string list;
+    for (const char* c : choices) {
+      if (value == c) return value;
+      list += (list.empty() ? "" : " | ") + std::string(c);
+    }
+    Fail(node, field, "expected one of " + list + " (got '" + value + "')");
+  }
+  Eigen::VectorXd Numbers(const YAML::Node& node, const std::string& field, int count) const {
+    const std::string expected = "expected " + std::to_string(count) + " numbers";
+    if (!node.IsSequence() || static_cast<int>(node.size()) != count) Fail(node, field, expected);
+    Eigen::VectorXd out(count);
+    for (int i = 0; i < count; ++i) out[i] = Number(node[i], Index(field, i));
+    return out;
+  }
+  // A path relative to the scenario file's directory; it must exist.
+  std::string ExistingPath(const YAML::Node& node, const std::string& field) const {
+    const std::string raw = String(node, field);
+    if (raw.empty()) Fail(node, field, "empty path");
+    std::filesystem::path p(raw);
+    if (p.is_relative()) p = std::filesystem::path(base_dir_) / p;
+    p = p.lexically_normal();
+    std::error_code ec;
+    if (!std::filesystem::exists(p, ec)) Fail(node, field, "file not found: " + p.string());
+    return p.string();
+  }
+  std::string Directory(const YAML::Node& node, const std::string& field) const {
+    const std::string path = ExistingPath(node, field);
+    std::error_code ec;
+    if (!std::filesystem::is_directory(path, ec)) Fail(node, field, "not a directory: " + path);
+    return path;
+  }
+
+ private:
+  std::string file_;
+  std::string base_dir_;
+};
+
+Eigen::Isometry3d ReadPose(const Reader& r, const YAML::Node& node, const std::string& field) {
+  r.CheckMap(node, field, {"xyz", "quat_wxyz", "rpy", "rpy_deg"});
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  if (node["xyz"]) X.translation() = r.Numbers(node["xyz"], Reader::Join(field, "xyz"), 3);
+  const int rotations =
+      (node["quat_wxyz"] ? 1 : 0) + (node["rpy"] ? 1 : 0) + (node["rpy_deg"] ? 1 : 0);
+  if (rotations > 1) r.Fail(node, field, "give at most one of quat_wxyz, rpy, rpy_deg");
+  if (node["quat_wxyz"]) {
+    const std::string f = Reader::Join(field, "quat_wxyz");
+    const Eigen::VectorXd q = r.Numbers(node["quat_wxyz"], f, 4);
+    // Hand-written quaternions carry a few digits; accept |q| within 1e-3 of 1 and
+    // normalise, reject anything further off as a typo.
+    if (std::abs(q.norm() - 1.0) > 1e-3) {
+      r.Fail(node["quat_wxyz"], f,
+             "not a unit quaternion (|q| = " + std::to_string(q.norm()) + ")");
+    }
+    X.linear() = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  } else if (node["rpy"] || node["rpy_deg"]) {
+    const bool degrees = static_cast<bool>(node["rpy_deg"]);
+    const std::string key = degrees ? "rpy_deg" : "rpy";
+    Eigen::Vector3d rpy = r.Numbers(node[key], Reader::Join(field, key), 3);
+    if (degrees) rpy *= kPi / 180.0;
+    // URDF convention: fixed axes x (roll), y (pitch), z (yaw): R = Rz Ry Rx.
+    X.linear() = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
+                     .toRotationMatrix();
+  }
+  return X;
+}
+
+physics::ObjectSpec ReadObject(const Reader& r, const YAML::Node& node, const std::string& field) {
+  r.CheckMap(node, field, {"shape", "semi_axes", "mesh_file", "mass_kg", "weight_n", "pose"});
+  physics::ObjectSpec object;
+  const std::string shape = r.OneOf(r.Required(node, field, "shape"), Reader::Join(field, "shape"),
+                                    {"ellipsoid", "mesh"});
+  if (shape == "ellipsoid") {
+    object.shape = physics::ObjectShape::kEllipsoid;
+    if (node["mesh_file"]) {
+      r.Fail(node["mesh_file"], Reader::Join(field, "mesh_file"), "only for shape: mesh");
+    }
+    const std::string f = Reader::Join(field, "semi_axes");
+    const YAML::Node axes = r.Required(node, field, "semi_axes");
+    object.semi_axes_m = r.Numbers(axes, f, 3);
+    for (int i = 0; i < 3; ++i) {
+      if (!(object.semi_axes_m[i] > 0)) r.Fail(axes[i], Reader::Index(f, i), "must be > 0 (m)");
+    }
+  } else {
+    object.shape = physics::ObjectShape::kMesh;
+    if (node["semi_axes"]) {
+      r.Fail(node["semi_axes"], Reader::Join(field, "semi_axes"), "only for shape: ellipsoid");
+    }
+    object.mesh_file =
+        r.ExistingPath(r.Required(node, field, "mesh_file"), Reader::Join(field, "mesh_file"));
+  }
+  const bool has_mass = static_cast<bool>(node["mass_kg"]);
+  const bool has_weight = static_cast<bool>(node["weight_n"]);
+  if (has_mass == has_weight) {
+    r.Fail(node, Reader::Join(field, "mass_kg"), "give exactly one of mass_kg and weight_n");
+  }
+  if (has_mass) {
+    object.mass_kg = r.Positive(node["mass_kg"], Reader::Join(field, "mass_kg"));
+  } else {
+    object.mass_kg =
+        r.Positive(node["weight_n"], Reader::Join(field, "weight_n")) / physics::kStandardGravity;
+  }
+  if (node["pose"]) object.X_WO = ReadPose(r, node["pose"], Reader::Join(field, "pose"));
+  return object;
+}
+
+void ReadAutoClose(const Reader& r, const YAML::Node& node, const std::string& field,
+                   physics::AutoCloseOptions* o) {
+  r.CheckMap(node, field, {"step_rad", "max_travel_rad", "tolerance_m"});
+  if (node["step_rad"]) o->step_rad = r.Positive(node["step_rad"], Reader::Join(field, "step_rad"));
+  if (node["max_travel_rad"]) {
+    o->max_travel_rad = r.Positive(node["max_travel_rad"], Reader::Join(field, "max_travel_rad"));
+  }
+  if (node["tolerance_m"]) {
+    o->tolerance_m = r.Positive(node["tolerance_m"], Reader::Join(field, "tolerance_m"));
+  }
+}
+
+void ReadIk(const Reader& r, const YAML::Node& node, const std::string& field,
+            physics::InverseKinematicsOptions* o) {
+  r.CheckMap(node, field,
+             {"damping_m", "max_iterations", "tolerance_m", "max_step_rad", "max_residual_m",
+              "num_seeds"});
+  if (node["damping_m"])
+    o->damping_m = r.NonNegative(node["damping_m"], Reader::Join(field, "damping_m"));
+  if (node["max_iterations"]) {
+    o->max_iterations = r.Integer(node["max_iterations"], Reader::Join(field, "max_iterations"), 1);
+  }
+  if (node["tolerance_m"]) {
+    o->tolerance_m = r.Positive(node["tolerance_m"], Reader::Join(field, "tolerance_m"));
+  }
+  if (node["max_step_rad"]) {
+    o->max_step_rad = r.Positive(node["max_step_rad"], Reader::Join(field, "max_step_rad"));
+  }
+  if (node["max_residual_m"]) {
+    o->max_residual_m = r.Positive(node["max_residual_m"], Reader::Join(field, "max_residual_m"));
+  }
+  if (node["num_seeds"])
+    o->num_seeds = r.Integer(node["num_seeds"], Reader::Join(field, "num_seeds"), 1);
+}
+
+physics::ContactTarget ReadTarget(const Reader& r, const YAML::Node& node,
+                                  const std::string& field) {
+  r.CheckMap(node, field, {"point", "angles_deg"});
+  const bool has_point = static_cast<bool>(node["point"]);
+  const bool has_angles = static_cast<bool>(node["angles_deg"]);
+  if (has_point == has_angles) r.Fail(node, field, "give exactly one of point and angles_deg");
+  if (has_point) {
+    return physics::ContactTarget::Point(r.Numbers(node["point"], Reader::Join(field, "point"), 3));
+  }
+  const Eigen::VectorXd angles =
+      r.Numbers(node["angles_deg"], Reader::Join(field, "angles_deg"), 2);
+  return physics::ContactTarget::Angles(angles[0] * kPi / 180.0, angles[1] * kPi / 180.0);
+}
+
+physics::GraspSetup ReadGrasp(const Reader& r, const YAML::Node& node, const std::string& field) {
+  r.CheckMap(node, field,
+             {"mode", "joint_positions", "fingers", "targets", "close_directions", "auto_close",
+              "ik", "max_penetration_m"});
+  physics::GraspSetup setup;
+  const std::string mode_field = Reader::Join(field, "mode");
+  const std::string mode = r.OneOf(r.Required(node, field, "mode"), mode_field,
+                                   {"joint_positions", "auto_close", "contact_targets"});
+  physics::ParseGraspSetupMode(mode, &setup.mode);
+  if (node["joint_positions"]) {
+    const std::string f = Reader::Join(field, "joint_positions");
+    for (const auto& [joint, value] : r.Entries(node["joint_positions"], f)) {
+      setup.joint_positions[joint] = r.Number(value, f + "." + joint);
+    }
+  }
+  if (node["fingers"]) {
+    const std::string f = Reader::Join(field, "fingers");
+    const YAML::Node list = node["fingers"];
+    if (!list.IsSequence() || list.size() == 0) r.Fail(list, f, "expected a list of finger names");
+    std::set<std::string> seen;
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string name = r.String(list[i], Reader::Index(f, i));
+      if (!seen.insert(name).second) r.Fail(list[i], Reader::Index(f, i), "finger listed twice");
+      setup.fingers.push_back(name);
+    }
+  }
+  const bool targets_mode = setup.mode == physics::GraspSetupMode::kContactTargets;
+  const bool close_mode = setup.mode == physics::GraspSetupMode::kAutoClose;
+  if (node["targets"]) {
+    const std::string f = Reader::Join(field, "targets");
+    if (!targets_mode) r.Fail(node["targets"], f, "only for mode: contact_targets");
+    for (const auto& [finger, value] : r.Entries(node["targets"], f)) {
+      setup.targets[finger] = ReadTarget(r, value, f + "." + finger);
+    }
+  } else if (targets_mode) {
+    r.Fail(node, Reader::Join(field, "targets"), "required for mode: contact_targets");
+  }
+  if (node["close_directions"]) {
+    const std::string f = Reader::Join(field, "close_directions");
+    if (!close_mode) r.Fail(node["close_directions"], f, "only for mode: auto_close");
+    for (const auto& [finger, joints] : r.Entries(node["close_directions"], f)) {
+      std::map<std::string, double>& direction = setup.close_directions[finger];
+      double norm2 = 0.0;
+      for (const auto& [joint, value] : r.Entries(joints, f + "." + finger)) {
+        direction[joint] = r.Number(value, f + "." + finger + "." + joint);
+        norm2 += direction[joint] * direction[joint];
+      }
+      if (!(norm2 > 0)) r.Fail(joints, f + "." + finger, "direction is zero");
+    }
+  }
+  if (node["auto_close"]) {
+    const std::string f = Reader::Join(field, "auto_close");
+    if (!close_mode) r.Fail(node["auto_close"], f, "only for mode: auto_close");
+    ReadAutoClose(r, node["auto_close"], f, &setup.auto_close);
+  }
+  if (node["ik"]) {
+    const std::string f = Reader::Join(field, "ik");
+    if (!targets_mode) r.Fail(node["ik"], f, "only for mode: contact_targets");
+    ReadIk(r, node["ik"], f, &setup.ik);
+  }
+  if (node["max_penetration_m"]) {
+    setup.max_penetration_m =
+        r.NonNegative(node["max_penetration_m"], Reader::Join(field, "max_penetration_m"));
+  }
+  return setup;
+}
+
+physics::HandSpec ReadHand(const Reader& r, const YAML::Node& node, const std::string& field) {
+  r.CheckMap(node, field, {"name", "urdf", "base_pose", "package_paths", "grasp"});
+  physics::HandSpec hand;
+  hand.name = r.String(r.Required(node, field, "name"), Reader::Join(field, "name"));
+  if (hand.name.empty()) r.Fail(node["name"], Reader::Join(field, "name"), "empty name");
+  hand.urdf_path = r.ExistingPath(r.Required(node, field, "urdf"), Reader::Join(field, "urdf"));
+  hand.X_WR = ReadPose(r, r.Required(node, field, "base_pose"), Reader::Join(field, "base_pose"));
+  if (node["package_paths"]) {
+    const std::string f = Reader::Join(field, "package_paths");
+    for (const auto& [package, dir] : r.Entries(node["package_paths"], f)) {
+      hand.package_paths[package] = r.Directory(dir, f + "." + package);
+    }
+  }
+  hand.setup = ReadGrasp(r, r.Required(node, field, "grasp"), Reader::Join(field, "grasp"));
+  return hand;
+}
+
+ScenarioSolve ReadSolve(const Reader& r, const YAML::Node& node, const std::string& field) {
+  r.CheckMap(node, field, {"method", "cost", "soft_gamma_m"});
+  ScenarioSolve solve;
+  if (node["method"]) {
+    gfo::ParseMethod(r.OneOf(node["method"], Reader::Join(field, "method"), {"exact", "paper"}),
+                     &solve.method);
+  }
+  if (node["cost"]) {
+    gfo::ParseCost(r.OneOf(node["cost"], Reader::Join(field, "cost"), {"linf", "l2"}), &solve.cost);
+  }
+  if (node["soft_gamma_m"]) {
+    solve.soft_gamma_m = r.Positive(node["soft_gamma_m"], Reader::Join(field, "soft_gamma_m"));
+  }
+  return solve;
+}
+
+ScenarioValidate ReadValidate(const Reader& r, const YAML::Node& node, const std::string& field) {
+  r.CheckMap(
+      node, field,
+      {"mode", "kp", "kd", "time_step_s", "solver_iterations", "settle_s", "hold_s", "directions",
+       "extra_wrench", "ramp_steps", "ramp_increment_kg", "check_determinism", "thresholds"});
+  ScenarioValidate v;
+  auto f = [&](const char* key) { return Reader::Join(field, key); };
+  if (node["mode"]) v.mode = r.OneOf(node["mode"], f("mode"), {"torque", "impedance", "pd_only"});
+  if (node["kp"]) v.kp = r.NonNegative(node["kp"], f("kp"));
+  if (node["kd"]) v.kd = r.NonNegative(node["kd"], f("kd"));
+  if (node["time_step_s"]) v.time_step_s = r.Positive(node["time_step_s"], f("time_step_s"));
+  if (node["solver_iterations"]) {
+    v.solver_iterations = r.Integer(node["solver_iterations"], f("solver_iterations"), 1);
+  }
+  if (node["settle_s"]) v.settle_s = r.NonNegative(node["settle_s"], f("settle_s"));
+  if (node["hold_s"]) v.hold_s = r.Positive(node["hold_s"], f("hold_s"));
+  if (node["directions"]) {
+    const int d = r.Integer(node["directions"], f("directions"), 1);
+    if (d != 1 && d != 6) r.Fail(node["directions"], f("directions"), "expected 1 or 6");
+    v.directions = d;
+  }
+  if (node["extra_wrench"]) {
+    v.extra_wrench = gfo::Vector6d(r.Numbers(node["extra_wrench"], f("extra_wrench"), 6));
+  }
+  if (node["ramp_steps"]) v.ramp_steps = r.Integer(node["ramp_steps"], f("ramp_steps"), 0);
+  if (node["ramp_increment_kg"]) {
+    v.ramp_increment_kg = r.Positive(node["ramp_increment_kg"], f("ramp_increment_kg"));
+  }
+  if (node["check_determinism"]) {
+    v.check_determinism = r.Bool(node["check_determinism"], f("check_determinism"));
+  }
+  if (node["thresholds"]) {
+    const YAML::Node t = node["thresholds"];
+    const std::string tf = f("thresholds");
+    r.CheckMap(t, tf,
+               {"max_translation_mm", "max_rotation_deg", "allow_contact_loss",
+                "allow_friction_violation"});
+    auto g = [&](const char* key) { return Reader::Join(tf, key); };
+    if (t["max_translation_mm"]) {
+      v.max_translation_mm = r.NonNegative(t["max_translation_mm"], g("max_translation_mm"));
+    }
+    if (t["max_rotation_deg"]) {
+      v.max_rotation_deg = r.NonNegative(t["max_rotation_deg"], g("max_rotation_deg"));
+    }
+    if (t["allow_contact_loss"]) {
+      v.allow_contact_loss = r.Bool(t["allow_contact_loss"], g("allow_contact_loss"));
+    }
+    if (t["allow_friction_violation"]) {
+      v.allow_friction_violation =
+          r.Bool(t["allow_friction_violation"], g("allow_friction_violation"));
+    }
+  }
+  return v;
+}
+
+ScenarioExpect ReadExpect(const Reader& r, const YAML::Node& node, const std::string& field) {
+  ScenarioExpect e;
+  if (node.IsNull()) return e;  // `expect:` with nothing under it: a suite with no checks yet
+  r.CheckMap(node, field,
+             {"verdict", "solver_status", "max_translation_mm", "max_rotation_deg", "min_capacity",
+              "max_friction_violations"});
+  auto f = [&](const char* key) { return Reader::Join(field, key); };
+  if (node["verdict"]) e.verdict = r.OneOf(node["verdict"], f("verdict"), {"pass", "fail"});
+  if (node["solver_status"]) {
+    e.solver_status = r.OneOf(node["solver_status"], f("solver_status"),
+                              {"optimal", "infeasible", "numerical_error"});
+  }
+  if (node["max_translation_mm"]) {
+    e.max_translation_mm = r.NonNegative(node["max_translation_mm"], f("max_translation_mm"));
+  }
+  if (node["max_rotation_deg"]) {
+    e.max_rotation_deg = r.NonNegative(node["max_rotation_deg"], f("max_rotation_deg"));
+  }
+  if (node["min_capacity"]) e.min_capacity = r.NonNegative(node["min_capacity"], f("min_capacity"));
+  if (node["max_friction_violations"]) {
+    e.max_friction_violations =
+        r.Integer(node["max_friction_violations"], f("max_friction_violations"), 0);
+  }
+  return e;
+}
+
+// Reads the top level. `root` is const so that lookups never insert keys.
+Scenario ReadScenario(const Reader& r, const YAML::Node& root, const std::string& file) {
+  r.CheckMap(
+      root, "",
+      {"name", "description", "object", "hands", "mu", "gravity", "solve", "validate", "expect"});
+
+  Scenario s;
+  s.file = file;
+  s.name =
+      root["name"] ? r.String(root["name"], "name") : std::filesystem::path(file).stem().string();
+  if (s.name.empty()) r.Fail(root["name"], "name", "empty name");
+  if (root["description"]) s.description = r.String(root["description"], "description");
+
+  physics::SceneSpec& scene = s.scene;
+  scene.name = s.name;
+  scene.object = ReadObject(r, r.Required(root, "", "object"), "object");
+  scene.mu = r.NonNegative(r.Required(root, "", "mu"), "mu");
+  if (root["gravity"]) scene.gravity_W = r.Numbers(root["gravity"], "gravity", 3);
+
+  const YAML::Node hands = r.Required(root, "", "hands");
+  if (!hands.IsSequence() || hands.size() == 0) r.Fail(hands, "hands", "expected a list of hands");
+  std::set<std::string> names;
+  for (size_t i = 0; i < hands.size(); ++i) {
+    const std::string field = Reader::Index("hands", i);
+    scene.hands.push_back(ReadHand(r, hands[i], field));
+    if (!names.insert(scene.hands.back().name).second) {
+      r.Fail(hands[i]["name"], field + ".name",
+             "duplicate hand name '" + scene.hands.back().name + "'");
+    }
+  }
+
+  if (root["solve"]) s.solve = ReadSolve(r, root["solve"], "solve");
+  if (root["validate"]) s.validate = ReadValidate(r, root["validate"], "validate");
+  if (root["expect"]) {
+    s.has_expect = true;
+    s.expect = ReadExpect(r, root["expect"], "expect");
+  }
+
+  // Backstop: the physics-side checks (they cannot name a line).
+  std::string why;
+  if (!scene.IsValid(&why)) throw ScenarioError(file, 0, "", why);
+  return s;
+}
+
+}  // namespace
+
+ScenarioError::ScenarioError(const std::string& file, int line, const std::string& field,
+                             const std::string& message)
+    : std::runtime_error(FormatMessage(file, line, field, message)),
+      file_(file),
+      line_(line),
+      field_(field) {}
+
+bool ScenarioExpect::empty() const {
+  return !verdict && !solver_status && !max_translation_mm && !max_rotation_deg && !min_capacity &&
+         !max_friction_violations;
+}
+
+bool ScenarioValidate::empty() const {
+  return !mode && !kp && !kd && !time_step_s && !solver_iterations && !settle_s && !hold_s &&
+         !directions && !extra_wrench && !ramp_steps && !ramp_increment_kg && !check_determinism &&
+         !max_translation_mm && !max_rotation_deg && !allow_contact_loss &&
+         !allow_friction_violation;
+}
+
+void ApplyTo(const Scenario& scenario, physics::ValidatorOptions* options) {
+  const ScenarioValidate& v = scenario.validate;
+  // Modes were checked by the parser, so ParseControlMode cannot fail here.
+  if (v.mode) physics::ParseControlMode(*v.mode, &options->mode);
+  physics::JointGains* gains = &options->impedance_gains;
+  if (options->mode == physics::ControlMode::kTorque) gains = &options->torque_gains;
+  if (options->mode == physics::ControlMode::kPdOnly) gains = &options->pd_only_gains;
+  if (v.kp) gains->kp = *v.kp;
+  if (v.kd) gains->kd = *v.kd;
+  if (v.time_step_s) options->time_step_s = *v.time_step_s;
+  if (v.solver_iterations) options->solver_iterations = *v.solver_iterations;
+  if (v.settle_s) options->settle_s = *v.settle_s;
+  if (v.hold_s) options->hold_s = *v.hold_s;
+  if (v.directions) options->directions = *v.directions;
+  if (v.extra_wrench) options->extra_wrench_W = *v.extra_wrench;
+  if (v.ramp_steps) options->ramp_steps = *v.ramp_steps;
+  if (v.ramp_increment_kg) options->ramp_increment_kg = *v.ramp_increment_kg;
+  if (v.check_determinism) options->check_determinism = *v.check_determinism;
+  if (v.max_translation_mm) options->thresholds.max_translation_mm = *v.max_translation_mm;
+  if (v.max_rotation_deg) options->thresholds.max_rotation_deg = *v.max_rotation_deg;
+  if (v.allow_contact_loss) options->thresholds.allow_contact_loss = *v.allow_contact_loss;
+  if (v.allow_friction_violation) {
+    options->thresholds.allow_friction_violation = *v.allow_friction_violation;
+  }
+  options->solve.method = scenario.solve.method;
+  options->solve.cost = scenario.solve.cost;
+}
+
+Scenario ParseScenario(const std::string& yaml_text, const std::string& file,
+                       const std::string& base_dir) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    // e.msg is the parser's reason without yaml-cpp's own position prefix.
+    throw ScenarioError(file, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "invalid YAML: " + e.msg);
+  }
+  const Reader r(file, base_dir);
+  if (!root.IsDefined() || root.IsNull()) r.Fail(root, "", "empty scenario file");
+  return ReadScenario(r, root, file);
+}
+Scenario LoadScenario(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw ScenarioError(path, 0, "", "file not found");
+  if (std::filesystem::is_directory(path, ec)) {
+    throw ScenarioError(path, 0, "", "is a directory, not a scenario file");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(path, 0, "", "cannot open file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ScenarioError(path, 0, "", "read error");
+  std::string base_dir = std::filesystem::path(path).parent_path().string();
+  if (base_dir.empty()) base_dir = ".";
+  return ParseScenario(text.str(), path, base_dir);
+}
+
+}  // namespace bigrasp::plugin
