@@ -68,9 +68,11 @@ class ObjectModel {
  public:
   enum class Shape { kEllipsoid, kMesh };
 
-  /// Bullet collision margin used by every object shape (m). Small and known:
-  /// the ellipsoid folds it into its core (surface exact), the mesh hull is
-  /// grown by it (Bullet sees the hull 0.5 mm larger than the mesh).
+  /// Bullet collision margin used by every object shape (m). Small and known,
+  /// and folded into the core so Bullet's rounded surface matches the object:
+  /// the ellipsoid's core has semi-axes reduced by it; the mesh hull's faces
+  /// are moved inward by it (ConvexHull(mesh, margin)), so the Bullet surface
+  /// lies on the hull's faces and rounds its edges and corners with this radius.
   static constexpr double kBulletMarginM = 0.5e-3;
 
   /// A solid ellipsoid with semi-axes (a, b, c) in m along O's x, y, z (the
@@ -121,9 +123,9 @@ class ObjectModel {
 
   /// The Bullet collision shape, expressed in B, owned by this model (it must
   /// outlive every body using it). Ellipsoid: EllipsoidShape. Mesh: a
-  /// btConvexHullShape of the mesh's convex hull (CONVEX: concavities of the
-  /// mesh are filled in Bullet; no convex decomposition is done), margin
-  /// kBulletMarginM.
+  /// btConvexHullShape of the mesh's convex hull shrunk by kBulletMarginM, with
+  /// that margin and polyhedral features initialised (CONVEX: concavities of
+  /// the mesh are filled in Bullet; no convex decomposition is done).
   btCollisionShape& bullet_shape() const;
 
   /// A dynamic rigid body (mass, principal moments, bullet_shape()) at object

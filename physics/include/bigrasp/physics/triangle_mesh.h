@@ -97,6 +97,12 @@ MassProperties ComputeMassProperties(const TriangleMesh& mesh);
 /// Throws MeshError (source "mesh") if the points are coplanar.
 TriangleMesh ConvexHull(const TriangleMesh& mesh);
 
+/// Convex hull with every face moved inward by shrink_m (m, >= 0; clamped by
+/// Bullet to half the hull's inner radius): the core of a Bullet hull shape
+/// whose margin equals shrink_m, so that core + margin coincides with the hull
+/// on its faces and rounds its edges and vertices.
+TriangleMesh ConvexHull(const TriangleMesh& mesh, double shrink_m);
+
 /// Axis-aligned box [-h, h] as a closed outward mesh (12 triangles); for tests
 /// and primitive geometry.
 TriangleMesh MakeBoxMesh(const Eigen::Vector3d& half_extents_m);

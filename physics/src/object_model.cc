@@ -1,0 +1,233 @@
+#include "bigrasp/physics/object_model.h"
+
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <BulletDynamics/Dynamics/btRigidBody.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+namespace bigrasp::physics {
+namespace {
+
+btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+
+btTransform ToBt(const Eigen::Isometry3d& X) {
+  const Eigen::Matrix3d R = X.rotation();
+  btMatrix3x3 basis(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1),
+                    R(2, 2));
+  return btTransform(basis, ToBt(X.translation()));
+}
+
+void CheckMass(double mass_kg, const std::string& source) {
+  if (!(std::isfinite(mass_kg) && mass_kg > 0.0)) {
+    throw std::invalid_argument(source + ": mass_kg must be finite and > 0, got " +
+                                std::to_string(mass_kg));
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- EllipsoidShape
+
+EllipsoidShape::EllipsoidShape(const Eigen::Vector3d& semi_axes_m, double margin_m) {
+  if (!(std::isfinite(margin_m) && margin_m >= 0.0)) {
+    throw std::invalid_argument("EllipsoidShape: margin must be finite and >= 0");
+  }
+  if (!(semi_axes_m.allFinite() && semi_axes_m.minCoeff() > margin_m)) {
+    throw std::invalid_argument("EllipsoidShape: every semi-axis must be finite and > the margin");
+  }
+  m_shapeType = CUSTOM_CONVEX_SHAPE_TYPE;
+  full_semi_axes_ = ToBt(semi_axes_m);
+  m_collisionMargin = margin_m;
+  m_implicitShapeDimensions = full_semi_axes_ - btVector3(margin_m, margin_m, margin_m);
+}
+
+Eigen::Vector3d EllipsoidShape::semi_axes_m() const {
+  const btVector3 full = full_semi_axes_ * m_localScaling;
+  return {full.x(), full.y(), full.z()};
+}
+
+Eigen::Vector3d EllipsoidShape::core_semi_axes_m() const {
+  return {m_implicitShapeDimensions.x(), m_implicitShapeDimensions.y(),
+          m_implicitShapeDimensions.z()};
+}
+
+btVector3 EllipsoidShape::localGetSupportingVertexWithoutMargin(const btVector3& d) const {
+  // Support of {x : x' A^-2 x <= 1}: maximise d.x  =>  x = A^2 d / |A d|.
+  const btVector3& a = m_implicitShapeDimensions;
+  const btVector3 ad = a * d;
+  const btScalar norm = ad.length();
+  if (!(norm > btScalar(0))) return btVector3(a.x(), 0, 0);  // any boundary point for d = 0
+  return a * ad / norm;
+}
+
+void EllipsoidShape::batchedUnitVectorGetSupportingVertexWithoutMargin(const btVector3* vectors,
+                                                                       btVector3* out,
+                                                                       int num_vectors) const {
+  for (int i = 0; i < num_vectors; ++i) out[i] = localGetSupportingVertexWithoutMargin(vectors[i]);
+}
+
+void EllipsoidShape::getAabb(const btTransform& t, btVector3& aabb_min, btVector3& aabb_max) const {
+  // Extent of R * core along world axis i is |row_i(R) A| (the support value of
+  // +e_i), exact; the margin then rounds it by m.
+  const btMatrix3x3& R = t.getBasis();
+  const btVector3& a = m_implicitShapeDimensions;
+  btVector3 half;
+  for (int i = 0; i < 3; ++i) half[i] = (R[i] * a).length() + m_collisionMargin;
+  aabb_min = t.getOrigin() - half;
+  aabb_max = t.getOrigin() + half;
+}
+
+void EllipsoidShape::calculateLocalInertia(btScalar mass, btVector3& inertia) const {
+  const Eigen::Matrix3d I = SolidEllipsoidInertia(semi_axes_m(), mass);
+  inertia.setValue(I(0, 0), I(1, 1), I(2, 2));
+}
+
+void EllipsoidShape::setLocalScaling(const btVector3& scaling) {
+  const btVector3 s = scaling.absolute();
+  const btVector3 full = full_semi_axes_ * s;
+  if (!(full.x() > m_collisionMargin && full.y() > m_collisionMargin &&
+        full.z() > m_collisionMargin)) {
+    throw std::invalid_argument("EllipsoidShape: scaled semi-axes must exceed the margin");
+  }
+  m_localScaling = s;
+  m_implicitShapeDimensions =
+      full - btVector3(m_collisionMargin, m_collisionMargin, m_collisionMargin);
+}
+
+void EllipsoidShape::setMargin(btScalar margin) {
+  const btVector3 full = full_semi_axes_ * m_localScaling;
+  if (!(margin >= 0 && margin < full.x() && margin < full.y() && margin < full.z())) {
+    throw std::invalid_argument("EllipsoidShape: margin must be in [0, min semi-axis)");
+  }
+  m_collisionMargin = margin;
+  m_implicitShapeDimensions = full - btVector3(margin, margin, margin);
+}
+
+// ---------------------------------------------------------------- ObjectModel
+
+Eigen::Matrix3d SolidEllipsoidInertia(const Eigen::Vector3d& s, double mass_kg) {
+  const Eigen::Vector3d sq = s.cwiseProduct(s);
+  return (mass_kg / 5.0 * Eigen::Vector3d(sq.y() + sq.z(), sq.x() + sq.z(), sq.x() + sq.y()))
+      .asDiagonal();
+}
+
+ObjectModel::ObjectModel() = default;
+ObjectModel::ObjectModel(ObjectModel&&) noexcept = default;
+ObjectModel& ObjectModel::operator=(ObjectModel&&) noexcept = default;
+ObjectModel::~ObjectModel() = default;
+
+ObjectModel ObjectModel::Ellipsoid(const Eigen::Vector3d& semi_axes_m, double mass_kg) {
+  if (!(semi_axes_m.allFinite() && semi_axes_m.minCoeff() > 2.0 * kBulletMarginM)) {
+    throw std::invalid_argument("ellipsoid: semi_axes must be finite and > 1 mm");
+  }
+  CheckMass(mass_kg, "ellipsoid");
+  ObjectModel model;
+  model.shape_ = Shape::kEllipsoid;
+  model.source_ = "ellipsoid";
+  model.semi_axes_m_ = semi_axes_m;
+  model.mass_kg_ = mass_kg;
+  model.volume_m3_ = 4.0 / 3.0 * M_PI * semi_axes_m.prod();
+  model.I_Com_O_ = SolidEllipsoidInertia(semi_axes_m, mass_kg);
+  model.principal_moments_ = model.I_Com_O_.diagonal();
+  model.bullet_shape_ = std::make_unique<EllipsoidShape>(semi_axes_m, kBulletMarginM);
+  return model;
+}
+
+ObjectModel ObjectModel::FromMeshFile(const std::string& path, double mass_kg,
+                                      const MeshLoadOptions& options) {
+  if (!options.require_closed) {
+    throw std::invalid_argument(path + ": an object mesh must be closed (require_closed = true)");
+  }
+  CheckMass(mass_kg, path);
+  return FromMesh(LoadTriangleMesh(path, options), mass_kg, path);
+}
+
+ObjectModel ObjectModel::FromMesh(TriangleMesh mesh, double mass_kg, const std::string& source) {
+  CheckMass(mass_kg, source);
+  CheckClosedManifold(mesh, source);
+  MassProperties props;
+  try {
+    props = ComputeMassProperties(mesh);
+  } catch (const MeshError& e) {
+    throw MeshError(source, e.what());
+  }
+  ObjectModel model;
+  model.shape_ = Shape::kMesh;
+  model.source_ = source;
+  model.mass_kg_ = mass_kg;
+  model.volume_m3_ = props.volume_m3;
+  model.p_OCom_ = props.p_OCom;
+  model.I_Com_O_ = props.InertiaAboutCom(mass_kg);
+
+  // Bullet needs a diagonal inertia: B's axes are the principal axes.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(model.I_Com_O_);
+  Eigen::Matrix3d R_OB = eig.eigenvectors();
+  if (R_OB.determinant() < 0.0) R_OB.col(2) = -R_OB.col(2);
+  model.principal_moments_ = eig.eigenvalues();
+  model.X_OB_.linear() = R_OB;
+  model.X_OB_.translation() = model.p_OCom_;
+
+  try {
+    model.hull_ = std::make_unique<TriangleMesh>(ConvexHull(mesh));
+    TriangleMesh core = ConvexHull(mesh, kBulletMarginM);
+    auto shape = std::make_unique<btConvexHullShape>();
+    const Eigen::Isometry3d X_BO = model.X_OB_.inverse();
+    for (const Eigen::Vector3d& p_O : core.vertices) shape->addPoint(ToBt(X_BO * p_O), false);
+    shape->recalcLocalAabb();
+    shape->setMargin(kBulletMarginM);
+    shape->initializePolyhedralFeatures();
+    model.bullet_shape_ = std::move(shape);
+  } catch (const MeshError& e) {
+    throw MeshError(source, e.what());
+  }
+  model.mesh_ = std::make_unique<TriangleMesh>(std::move(mesh));
+  return model;
+}
+
+const Eigen::Vector3d& ObjectModel::semi_axes_m() const {
+  if (shape_ != Shape::kEllipsoid)
+    throw std::logic_error(source_ + ": semi_axes_m() of a mesh object");
+  return semi_axes_m_;
+}
+
+const TriangleMesh& ObjectModel::mesh() const {
+  if (shape_ != Shape::kMesh) throw std::logic_error("mesh() of an ellipsoid object");
+  return *mesh_;
+}
+
+const TriangleMesh& ObjectModel::hull() const {
+  if (shape_ != Shape::kMesh) throw std::logic_error("hull() of an ellipsoid object");
+  return *hull_;
+}
+
+Eigen::Isometry3d ObjectModel::BodyPoseFromObjectPose(const Eigen::Isometry3d& X_WO) const {
+  return X_WO * X_OB_;
+}
+
+Eigen::Isometry3d ObjectModel::ObjectPoseFromBodyPose(const Eigen::Isometry3d& X_WB) const {
+  return X_WB * X_OB_.inverse();
+}
+
+btCollisionShape& ObjectModel::bullet_shape() const { return *bullet_shape_; }
+
+std::unique_ptr<btRigidBody> ObjectModel::MakeRigidBody(const Eigen::Isometry3d& X_WO,
+                                                        double friction) const {
+  if (!(std::isfinite(friction) && friction >= 0.0)) {
+    throw std::invalid_argument(source_ + ": friction must be finite and >= 0");
+  }
+  btRigidBody::btRigidBodyConstructionInfo info(mass_kg_, nullptr, bullet_shape_.get(),
+                                                ToBt(principal_moments_));
+  info.m_startWorldTransform = ToBt(BodyPoseFromObjectPose(X_WO));
+  info.m_friction = friction;
+  info.m_restitution = 0.0;
+  info.m_linearDamping = 0.0;
+  info.m_angularDamping = 0.0;
+  auto body = std::make_unique<btRigidBody>(info);
+  body->setActivationState(DISABLE_DEACTIVATION);
+  return body;
+}
+
+}  // namespace bigrasp::physics
