@@ -36,3 +36,6 @@ foreach(_generator assets/hands/generate_hands.py assets/objects/generate_bottle
   add_test(NAME assets.${_name} COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/${_generator} --check)
   set_tests_properties(assets.${_name} PROPERTIES LABELS "assets" TIMEOUT 120)
 endforeach()
+add_test(NAME assets.hand_grasp_design
+         COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/assets/hands/generate_hands.py --grasp-check)
+set_tests_properties(assets.hand_grasp_design PROPERTIES LABELS "assets" TIMEOUT 120)

@@ -667,13 +667,188 @@ def compare_regenerated(directory):
                 raise CheckError("%s differs from the generator's output; rerun %s\n%s" % (path, sys.argv[0], diff))
 
 
+# ---------------------------------------------------------------------------------------------
+# Design check: can one hand touch the task objects with all four digits? (--grasp-check)
+# Each digit closes from a few abduction/opposition settings along fixed joint-space directions
+# until its tip sphere touches the object, while sample points on its phalanx axes stay at least
+# half a link width (9.8 mm) outside it; the contact is bisected to 0.05 mm along the closing
+# path. The left hand needs no search of its own: mirroring a right-hand placement through the
+# world x-z plane gives the left hand's placement with the same joint values, and both objects
+# are symmetric under that mirror.
+# ---------------------------------------------------------------------------------------------
+
+RUGBY_SEMI_AXES = (0.14, 0.09, 0.09)  # m, long axis x
+# The bottle's body (assets/objects: 165 mm of its 250 mm, below the shoulder) as a rounded box in
+# the bottle's frame (origin at the bounding-box centre); the shoulder, neck and cap above it
+# are left out, so placements keep every contact on the body (z <= BOTTLE_BODY_TOP).
+BOTTLE_HALF, BOTTLE_EDGE_RADIUS = (0.045, 0.075, 0.0825), 0.02  # m
+BOTTLE_BODY_CENTER_Z, BOTTLE_BODY_TOP = -0.0425, 0.040  # m
+
+
+def ellipsoid_distance(p, axes=RUGBY_SEMI_AXES):
+    """Exact distance outside (the root t >= 0 of sum (a x / (a^2 + t))^2 = 1 by bisection);
+    inside, the first-order estimate g / |grad g| (only its sign is used)."""
+    g = sum((x / a) ** 2 for x, a in zip(p, axes))
+    if g <= 1.0:
+        s = math.sqrt(g)
+        grad = norm(tuple(x / (a * a) / max(s, 1e-12) for x, a in zip(p, axes)))
+        return (s - 1.0) / grad
+    lo, hi = 0.0, math.sqrt(sum((a * x) ** 2 for x, a in zip(p, axes)))
+    for _ in range(80):
+        t = 0.5 * (lo + hi)
+        if sum((a * x / (a * a + t)) ** 2 for x, a in zip(p, axes)) > 1.0:
+            lo = t
+        else:
+            hi = t
+    t = 0.5 * (lo + hi)
+    return norm(tuple(x - a * a * x / (a * a + t) for x, a in zip(p, axes)))
+
+
+def rounded_box_distance(p, half=BOTTLE_HALF, r=BOTTLE_EDGE_RADIUS):
+    p = (p[0], p[1], p[2] - BOTTLE_BODY_CENTER_Z)
+    q = tuple(abs(x) - h + r for x, h in zip(p, half))
+    return norm(tuple(max(c, 0.0) for c in q)) + min(max(q), 0.0) - r
+
+
+def placement(x_w, z_w, p_w):
+    """Palm pose from the world directions of the palm's +x (fingers) and +z (normal)."""
+    y_w = (z_w[1] * x_w[2] - z_w[2] * x_w[1], z_w[2] * x_w[0] - z_w[0] * x_w[2], z_w[0] * x_w[1] - z_w[1] * x_w[0])
+    return tuple(tuple(v[i] for v in (x_w, y_w, z_w)) for i in range(3)), p_w
+
+
+S2 = math.sqrt(0.5)
+# (label, distance function, R_WP, p_WP): right hand, object at the world origin.
+GRASP_PLACEMENTS = (
+    ("rugby: palm 10 mm off the side, fingers around the round section", ellipsoid_distance,
+     *placement((0.0, 0.0, 1.0), (0.0, -1.0, 0.0), (0.0, 0.10, 0.0))),
+    ("rugby: palm 10 mm off the side, fingers along the long axis", ellipsoid_distance,
+     *placement((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.10, 0.0))),
+    ("rugby: palm 10 mm off the side, fingers diagonal", ellipsoid_distance,
+     *placement((S2, 0.0, S2), (0.0, -1.0, 0.0), (0.0, 0.10, 0.0))),
+    ("bottle: palm 6 mm off the 90 mm side, fingers diagonal over the edge", rounded_box_distance,
+     *placement((S2, 0.0, -S2), (0.0, -1.0, 0.0), (0.0, 0.081, -0.03))),
+    ("bottle: palm 6 mm off the 90 mm side, fingers across the depth", rounded_box_distance,
+     *placement((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (-0.01, 0.081, -0.0425))),
+    ("bottle: palm 6 mm off the 150 mm side, fingers across the width", rounded_box_distance,
+     *placement((0.0, -1.0, 0.0), (-1.0, 0.0, 0.0), (0.051, 0.0, -0.0425))),
+)
+
+
+def digit_chain(urdf, pre, digit):
+    """Joints from the palm to the digit's tip, in order."""
+    chain, link = [], pre + digit + "_tip"
+    while link != urdf["root"]:
+        jt = next(j for j in urdf["joints"].values() if j["child"] == link)
+        chain.append(jt)
+        link = jt["parent"]
+    return chain[::-1]
+
+
+def chain_points(chain, q, r_wp, p_wp):
+    """World tip centre and sample points on the phalanx axes (links after the first joint)."""
+    r, p = r_wp, p_wp
+    samples = []
+    for k, jt in enumerate(chain):
+        p_next = add(p, mat_vec(r, jt["xyz"]))
+        if k >= 2:  # the segment of the link between joints k-1 and k (the palm-side mount excluded)
+            samples += [add(scale(1.0 - f, p), scale(f, p_next)) for f in (0.0, 0.5, 1.0)]
+        r, p = mat_mul(r, jt["R"]), p_next
+        if jt["type"] == "revolute":
+            r = mat_mul(r, axis_angle(jt["axis"], q[jt["name"]]))
+    return p, samples
+
+
+def close_digit(urdf, pre, digit, distance, r_wp, p_wp, accept=lambda tip: True):
+    chain = digit_chain(urdf, pre, digit)
+    joints = [j for j in chain if j["type"] == "revolute"]
+    clearance = 0.5 * LINK_WIDTH
+    if digit == "thumb":
+        settings = [(a0, a1) for a0 in (0.3, 0.6, 0.9, 1.2, 1.5) for a1 in (0.0, 0.4, 0.8)]
+        directions = [(0.0, 0.0, 1.0, 1.0), (0.0, 0.0, 1.0, 0.5), (0.0, 0.0, 0.5, 1.0)]
+    else:
+        settings = [(a0, None) for a0 in (0.0, -0.25, 0.25, -0.47, 0.47)]
+        directions = [(0.0, 1.0, 1.0, 1.0), (0.0, 1.0, 0.5, 0.3), (0.0, 0.5, 1.0, 1.0), (0.0, 1.0, 0.2, 0.2)]
+
+    def q_at(base, w, s):
+        q = {}
+        for k, j in enumerate(joints):
+            v = base[k] + s * w[k]
+            q[j["name"]] = min(j["upper"], max(j["lower"], v))
+        return q
+
+    def state(base, w, s):
+        tip, samples = chain_points(chain, q_at(base, w, s), r_wp, p_wp)
+        blocked = min(distance(x) for x in samples) < clearance
+        return distance(tip) - TIP_RADIUS, blocked, tip
+
+    for a0, a1 in settings:
+        base = [a0, 0.0 if a1 is None else a1, 0.0, 0.0]
+        for w in directions:
+            steps = 48
+            s_prev = 0.0
+            gap, blocked, _ = state(base, w, 0.0)
+            if blocked or gap <= 0.0:
+                continue
+            for n in range(1, steps + 1):
+                s = 1.8 * n / steps
+                gap, blocked, _ = state(base, w, s)
+                if blocked:
+                    break
+                if gap <= 0.0:
+                    lo, hi = s_prev, s
+                    while True:  # bisect the first touch along the path
+                        mid = 0.5 * (lo + hi)
+                        g_mid, b_mid, tip = state(base, w, mid)
+                        if g_mid > 0.0:
+                            lo = mid
+                        else:
+                            hi = mid
+                        g_hi, b_hi, tip = state(base, w, hi)
+                        if abs(g_hi) < 5e-5 or hi - lo < 1e-9:
+                            break
+                    if not b_hi and accept(tip):
+                        return q_at(base, w, hi), tip
+                    break
+                s_prev = s
+    return None, None
+
+
+def grasp_check(directory):
+    urdf = load_urdf(os.path.join(directory, "right_hand.urdf"))
+    failures = 0
+    for label, distance, r_wp, p_wp in GRASP_PLACEMENTS:
+        print(label)
+        print("  palm x_W %s  z_W %s  p_WP %s" % (vec(tuple(r_wp[i][0] for i in range(3))),
+                                                 vec(tuple(r_wp[i][2] for i in range(3))), vec(p_wp)))
+        for d in DIGITS:
+            # On the bottle, a tip centre above the body's top would touch where the real bottle
+            # has its shoulder, which the rounded box leaves out.
+            accept = (lambda tip: tip[2] <= BOTTLE_BODY_TOP) if distance is rounded_box_distance else (lambda tip: True)
+            q, tip = close_digit(urdf, "right_", d, distance, r_wp, p_wp, accept)
+            if q is None:
+                failures += 1
+                print("  %-6s NO CONTACT" % d)
+            else:
+                print("  %-6s tip centre %s  q %s" % (d, " ".join("%.4f" % c for c in tip),
+                                                      " ".join("%.3f" % q[k] for k in sorted(q))))
+    return failures
+
+
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", default=here, help="directory to write the URDFs into (default: beside this script)")
     ap.add_argument("--check", action="store_true",
                     help="regenerate into a temp dir, compare with the files in --out, validate them")
+    ap.add_argument("--grasp-check", action="store_true",
+                    help="design check: all four digits of the right hand reach the rugby ball and the bottle "
+                         "from each placement in GRASP_PLACEMENTS (exit 1 otherwise)")
     args = ap.parse_args()
+    if args.grasp_check:
+        failures = grasp_check(args.out)
+        print("grasp check: %s" % ("all digits touch in every placement" if not failures else
+                                   "%d digit(s) without contact" % failures))
+        return 1 if failures else 0
     if not args.check:
         for name in write_all(args.out):
             print("wrote", os.path.join(args.out, name))
