@@ -1,0 +1,104 @@
+#include "bigrasp/gfo/grasp_solver.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace bigrasp::gfo {
+
+const char* ToString(Method m) {
+  switch (m) {
+    case Method::kExact:
+      return "exact";
+    case Method::kPaper:
+      return "paper";
+  }
+  return "unknown";
+}
+
+const char* ToString(Cost c) {
+  switch (c) {
+    case Cost::kLinf:
+      return "linf";
+    case Cost::kL2:
+      return "l2";
+  }
+  return "unknown";
+}
+
+const char* ToString(SolveStatus s) {
+  switch (s) {
+    case SolveStatus::kOptimal:
+      return "optimal";
+    case SolveStatus::kInfeasible:
+      return "infeasible";
+    case SolveStatus::kNumericalError:
+      return "numerical_error";
+  }
+  return "unknown";
+}
+
+const char* ToString(InfeasibleReason r) {
+  switch (r) {
+    case InfeasibleReason::kNone:
+      return "";
+    case InfeasibleReason::kTorqueLimits:
+      return "torque_limits";
+    case InfeasibleReason::kNoEquilibrium:
+      return "no_equilibrium";
+  }
+  return "unknown";
+}
+
+bool ParseMethod(const std::string& s, Method* m) {
+  if (s == "exact") {
+    *m = Method::kExact;
+  } else if (s == "paper") {
+    *m = Method::kPaper;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool ParseCost(const std::string& s, Cost* c) {
+  if (s == "linf") {
+    *c = Cost::kLinf;
+  } else if (s == "l2") {
+    *c = Cost::kL2;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool SolveOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (method != Method::kExact && method != Method::kPaper) return fail("method: unknown value");
+  if (cost != Cost::kLinf && cost != Cost::kL2) return fail("cost: unknown value");
+  if (max_iterations < 1) return fail("max_iterations: must be >= 1");
+  if (!std::isfinite(tolerance) || tolerance <= 0 || tolerance >= 1)
+    return fail("tolerance: must be in (0, 1)");
+  if (!std::isfinite(paper_equality_eps) || paper_equality_eps <= 0)
+    return fail("paper_equality_eps: must be finite and > 0");
+  if (!std::isfinite(paper_xtol_rel) || paper_xtol_rel < 0)
+    return fail("paper_xtol_rel: must be finite and >= 0");
+  if (paper_max_evaluations < 1) return fail("paper_max_evaluations: must be >= 1");
+  if (!std::isfinite(paper_constraint_tol) || paper_constraint_tol < 0)
+    return fail("paper_constraint_tol: must be finite and >= 0");
+  return true;
+}
+
+std::string GraspSolution::BriefReport() const {
+  std::ostringstream out;
+  out << ToString(status);
+  if (status == SolveStatus::kInfeasible) out << " (" << ToString(reason) << ")";
+  out << " method=" << ToString(method) << " cost=" << ToString(cost) << " objective=" << objective
+      << " residual=" << wrench_residual << " iterations=" << iterations;
+  if (!message.empty()) out << ": " << message;
+  return out.str();
+}
+
+}  // namespace bigrasp::gfo
