@@ -1,0 +1,205 @@
+#include "attached_hand.h"
+
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+
+#include <stdexcept>
+#include <utility>
+
+#include "bigrasp/physics/kinematics.h"
+
+namespace bigrasp::plugin {
+namespace {
+
+btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+
+// URDF hand: everything through the physics module (kinematics.h, JointController).
+class UrdfHand final : public AttachedHand {
+ public:
+  UrdfHand(std::unique_ptr<physics::ArticulatedBody> body, HandDescription description)
+      : AttachedHand(body->multibody(), std::move(description)), owned_(std::move(body)) {
+    for (const physics::Fingertip& tip : physics::FindFingertips(*owned_)) tips_.push_back(tip);
+    if (tips_.size() != this->description().fingertips.size()) {
+      throw std::logic_error("UrdfHand: fingertips differ from the description");
+    }
+  }
+  ~UrdfHand() override { owned_->RemoveFromWorld(); }
+
+  physics::ArticulatedBody* articulated() const override { return owned_.get(); }
+
+  Eigen::Vector3d TipCenter_W(int t) const override {
+    return physics::TipCenter_W(*owned_, tips_.at(t));
+  }
+  Eigen::Matrix3Xd PointJacobian(int link, const Eigen::Vector3d& p_W,
+                                 const std::vector<int>& dofs) const override {
+    return physics::PointJacobian(*owned_, link, p_W, dofs);
+  }
+  Eigen::Matrix3Xd AngularJacobian(int link, const std::vector<int>& dofs) const override {
+    return physics::AngularJacobian(*owned_, link, dofs);
+  }
+
+  void StartControl(const Eigen::VectorXd& q0, const physics::JointGains& gains,
+                    const Eigen::Vector3d& g_W) override {
+    controller_ =
+        std::make_unique<physics::JointController>(*owned_, q0, description().tau_max, gains, g_W);
+  }
+  void SetFeedforward(const Eigen::VectorXd& tau_ff) override {
+    Controller().set_feedforward(tau_ff);
+  }
+  int ApplyTorques() override { return Controller().ApplyTorques(); }
+  void StopControl() override { controller_.reset(); }
+  void RemoveFromWorld() override { owned_->RemoveFromWorld(); }
+
+ private:
+  physics::JointController& Controller() {
+    if (!controller_) throw std::logic_error("UrdfHand: controller not started");
+    return *controller_;
+  }
+
+  std::unique_ptr<physics::ArticulatedBody> owned_;
+  std::vector<physics::Fingertip> tips_;
+  std::unique_ptr<physics::JointController> controller_;
+};
+
+// User-built hand: Bullet's own Jacobian, and the validator's control law
+//   tau = tau_ff + tau_g(q) + Kp (q0 - q) - Kd qdot, clamped to +-tau_max,
+// (physics::JointController, which needs an ArticulatedBody) on the bare btMultiBody.
+class UserHand final : public AttachedHand {
+ public:
+  UserHand(btMultiBody& body, HandDescription description)
+      : AttachedHand(body, std::move(description)) {
+    dof_link_.assign(body.getNumDofs(), -1);
+    for (int i = 0; i < body.getNumLinks(); ++i) {
+      if (body.getLink(i).m_dofCount == 1) dof_link_[body.getLink(i).m_dofOffset] = i;
+    }
+  }
+
+  Eigen::Vector3d TipCenter_W(int t) const override {
+    const FingertipDescription& tip = description().fingertips.at(t);
+    return ToEigen(body().localPosToWorld(tip.link, ToBt(tip.p_LcS)));
+  }
+  Eigen::Matrix3Xd PointJacobian(int link, const Eigen::Vector3d& p_W,
+                                 const std::vector<int>& dofs) const override {
+    return BulletJacobian(body(), link, p_W, dofs, false);
+  }
+  Eigen::Matrix3Xd AngularJacobian(int link, const std::vector<int>& dofs) const override {
+    return BulletJacobian(body(), link, Eigen::Vector3d::Zero(), dofs, true);
+  }
+
+  void StartControl(const Eigen::VectorXd& q0, const physics::JointGains& gains,
+                    const Eigen::Vector3d& g_W) override {
+    if (q0.size() != num_dofs() || !q0.allFinite()) {
+      throw std::invalid_argument("UserHand: q0 needs " + std::to_string(num_dofs()) +
+                                  " finite entries");
+    }
+    q0_ = q0;
+    gains_ = gains;
+    g_W_ = g_W;
+    tau_ff_ = Eigen::VectorXd::Zero(num_dofs());
+    started_ = true;
+  }
+  void SetFeedforward(const Eigen::VectorXd& tau_ff) override {
+    if (tau_ff.size() != num_dofs() || !tau_ff.allFinite()) {
+      throw std::invalid_argument("UserHand: tau_ff needs " + std::to_string(num_dofs()) +
+                                  " finite entries");
+    }
+    tau_ff_ = tau_ff;
+  }
+  int ApplyTorques() override {
+    if (!started_) throw std::logic_error("UserHand: controller not started");
+    btMultiBody& mb = body();
+    const Eigen::VectorXd tau_g = BulletGravityTorques(mb, g_W_);
+    const Eigen::VectorXd& tau_max = description().tau_max;
+    int clamped = 0;
+    for (int k = 0; k < num_dofs(); ++k) {
+      const int link = dof_link_[k];
+      const double raw = tau_ff_[k] + tau_g[k] + gains_.kp * (q0_[k] - mb.getJointPos(link)) -
+                         gains_.kd * mb.getJointVel(link);
+      double tau = raw;
+      if (tau > tau_max[k]) tau = tau_max[k];
+      if (tau < -tau_max[k]) tau = -tau_max[k];
+      if (tau != raw) ++clamped;
+      mb.addJointTorque(link, tau);
+    }
+    return clamped;
+  }
+  void StopControl() override { started_ = false; }
+
+ private:
+  std::vector<int> dof_link_;  // dof -> Bullet link
+  bool started_ = false;
+  Eigen::VectorXd q0_;
+  physics::JointGains gains_;
+  Eigen::Vector3d g_W_ = Eigen::Vector3d::Zero();
+  Eigen::VectorXd tau_ff_;
+};
+
+}  // namespace
+
+const btCollisionObject* AttachedHand::Collider(int link) const {
+  if (link == -1) return body_->getBaseCollider();
+  if (link < 0 || link >= body_->getNumLinks()) return nullptr;
+  return body_->getLink(link).m_collider;
+}
+
+std::unique_ptr<AttachedHand> MakeUrdfHand(std::unique_ptr<physics::ArticulatedBody> body,
+                                           const std::string& name) {
+  HandDescription description = DescribeHand(*body, name);
+  return std::make_unique<UrdfHand>(std::move(body), std::move(description));
+}
+
+std::unique_ptr<AttachedHand> MakeUserHand(btMultiBody& body, const HandDescription& description) {
+  std::string why;
+  if (!description.IsValid(body, &why)) {
+    throw std::invalid_argument("hand '" + description.name + "': " + why);
+  }
+  return std::make_unique<UserHand>(body, description);
+}
+
+Eigen::Matrix3Xd BulletJacobian(const btMultiBody& body, int link, const Eigen::Vector3d& p_W,
+                                const std::vector<int>& dofs, bool angular) {
+  const int n = body.getNumDofs();
+  btAlignedObjectArray<btScalar> jac;
+  jac.resize(6 + n);
+  btAlignedObjectArray<btScalar> scratch_r;
+  btAlignedObjectArray<btVector3> scratch_v;
+  btAlignedObjectArray<btMatrix3x3> scratch_m;
+  Eigen::Matrix3Xd J(3, dofs.size());
+  const btVector3 zero(0, 0, 0);
+  for (int row = 0; row < 3; ++row) {
+    btVector3 e(0, 0, 0);
+    e[row] = 1.0;
+    // Row `row` of the Jacobian is e^T J: the constraint Jacobian of direction e (linear rows
+    // for a point velocity, angular rows for the link's angular velocity). Entries 0..5 are the
+    // base's; the joint entries follow in dof order.
+    body.fillConstraintJacobianMultiDof(link, ToBt(p_W), angular ? e : zero, angular ? zero : e,
+                                        &jac[0], scratch_r, scratch_v, scratch_m);
+    for (size_t c = 0; c < dofs.size(); ++c) J(row, c) = jac[6 + dofs[c]];
+  }
+  return J;
+}
+
+Eigen::VectorXd BulletGravityTorques(const btMultiBody& body, const Eigen::Vector3d& g_W) {
+  const int n = body.getNumDofs();
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(n);
+  const double g = g_W.norm();
+  if (g == 0.0 || n == 0) return tau;
+  const btVector3 ghat = ToBt(g_W / g);
+  btAlignedObjectArray<btScalar> jac;
+  jac.resize(6 + n);
+  btAlignedObjectArray<btScalar> scratch_r;
+  btAlignedObjectArray<btVector3> scratch_v;
+  btAlignedObjectArray<btMatrix3x3> scratch_m;
+  for (int i = 0; i < body.getNumLinks(); ++i) {
+    const double m = body.getLinkMass(i);
+    if (m == 0.0) continue;
+    // Bullet's link frame is the CoM frame, so the CoM is the link-frame origin. One row,
+    // ghat^T J_com, gives gravity's generalised force m g ghat^T J_com directly.
+    const btVector3 p_com = body.localPosToWorld(i, btVector3(0, 0, 0));
+    body.fillContactJacobianMultiDof(i, p_com, ghat, &jac[0], scratch_r, scratch_v, scratch_m);
+    for (int k = 0; k < n; ++k) tau[k] -= m * g * jac[6 + k];
+  }
+  return tau;
+}
+
+}  // namespace bigrasp::plugin

@@ -1,0 +1,78 @@
+#pragma once
+// Private to the plugin module: one hand of a GraspAttachment, either loaded from URDF by
+// bigrasp (physics::ArticulatedBody: kinematics.h and JointController do the work) or built by
+// the user (a bare btMultiBody and a HandDescription: Bullet's own constraint Jacobian does it).
+
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "bigrasp/physics/articulated_body.h"
+#include "bigrasp/physics/joint_controller.h"
+#include "bigrasp/physics/validator.h"
+#include "bigrasp/plugin/hand_description.h"
+
+namespace bigrasp::plugin {
+
+class AttachedHand {
+ public:
+  virtual ~AttachedHand() = default;
+
+  const HandDescription& description() const { return description_; }
+  btMultiBody& body() const { return *body_; }
+  int num_dofs() const { return body_->getNumDofs(); }
+  /// The ArticulatedBody of a URDF hand, or nullptr.
+  virtual physics::ArticulatedBody* articulated() const { return nullptr; }
+
+  /// World position of fingertip t's sphere centre at the current configuration (m).
+  virtual Eigen::Vector3d TipCenter_W(int t) const = 0;
+  /// Translational Jacobian (3 x dofs.size()) of the material point of `link` at p_W.
+  virtual Eigen::Matrix3Xd PointJacobian(int link, const Eigen::Vector3d& p_W,
+                                         const std::vector<int>& dofs) const = 0;
+  /// Angular-velocity Jacobian (3 x dofs.size()) of `link`.
+  virtual Eigen::Matrix3Xd AngularJacobian(int link, const std::vector<int>& dofs) const = 0;
+
+  /// Controller: holds q0 with `gains`, compensating gravity g_W, clamping to tau_max.
+  virtual void StartControl(const Eigen::VectorXd& q0, const physics::JointGains& gains,
+                            const Eigen::Vector3d& g_W) = 0;
+  virtual void SetFeedforward(const Eigen::VectorXd& tau_ff) = 0;
+  /// Adds this step's command with addJointTorque; returns the number of clamped joints.
+  virtual int ApplyTorques() = 0;
+  virtual void StopControl() = 0;
+
+  /// Takes out of the world what the attachment added for this hand (URDF hands only).
+  virtual void RemoveFromWorld() {}
+
+  /// The Bullet collider of a link, or null.
+  const btCollisionObject* Collider(int link) const;
+
+ protected:
+  AttachedHand(btMultiBody& body, HandDescription description)
+      : body_(&body), description_(std::move(description)) {}
+
+ private:
+  btMultiBody* body_;
+  HandDescription description_;
+};
+
+/// A hand loaded by AddUrdfHand: owns the ArticulatedBody, added to the world.
+std::unique_ptr<AttachedHand> MakeUrdfHand(std::unique_ptr<physics::ArticulatedBody> body,
+                                           const std::string& name);
+
+/// A user-built hand: borrows the btMultiBody. The description must be valid for it.
+std::unique_ptr<AttachedHand> MakeUserHand(btMultiBody& body, const HandDescription& description);
+
+/// Bullet's constraint Jacobian (btMultiBody::fillConstraintJacobianMultiDof, the rows the
+/// multibody solver itself uses for contacts): translational rows of the material point of
+/// `link` at p_W when `angular` is false, angular-velocity rows otherwise; columns `dofs`.
+Eigen::Matrix3Xd BulletJacobian(const btMultiBody& body, int link, const Eigen::Vector3d& p_W,
+                                const std::vector<int>& dofs, bool angular);
+
+/// Joint torques (getNumDofs(), Bullet dof order) that balance the links' weight at the current
+/// configuration: -sum_links m_i J_com,i^T g_W, with Bullet's Jacobian at each link's CoM.
+Eigen::VectorXd BulletGravityTorques(const btMultiBody& body, const Eigen::Vector3d& g_W);
+
+}  // namespace bigrasp::plugin

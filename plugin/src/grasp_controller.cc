@@ -1,0 +1,498 @@
+#include "bigrasp/plugin/grasp_controller.h"
+
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <utility>
+
+#include "attached_hand.h"
+#include "bigrasp/plugin/tick_callbacks.h"
+
+namespace bigrasp::plugin {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+
+bool Fail(std::string* why, const std::string& message) {
+  if (why != nullptr) *why = message;
+  return false;
+}
+
+// The controllers enabled in this process, by world: Bullet hands a tick callback only the world
+// pointer, and the world user info belongs to the user (see grasp_controller.h).
+struct Registration {
+  GraspController* controller = nullptr;
+  btInternalTickCallback previous_pre = nullptr;
+  btInternalTickCallback previous_post = nullptr;
+};
+std::mutex& RegistryMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+std::map<const btDynamicsWorld*, Registration>& Registry() {
+  static std::map<const btDynamicsWorld*, Registration> registry;
+  return registry;
+}
+bool Lookup(const btDynamicsWorld* world, Registration* out) {
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  const auto it = Registry().find(world);
+  if (it == Registry().end()) return false;
+  *out = it->second;
+  return true;
+}
+
+Eigen::VectorXd JointPositions(const btMultiBody& body) {
+  Eigen::VectorXd q(body.getNumDofs());
+  for (int i = 0; i < body.getNumLinks(); ++i) {
+    if (body.getLink(i).m_dofCount == 1) q[body.getLink(i).m_dofOffset] = body.getJointPos(i);
+  }
+  return q;
+}
+
+double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+}  // namespace
+
+bool ControllerOptions::IsValid(std::string* why) const {
+  if (gains && !(std::isfinite(gains->kp) && gains->kp >= 0.0 && std::isfinite(gains->kd) &&
+                 gains->kd >= 0.0)) {
+    return Fail(why, "gains: kp and kd must be finite and >= 0");
+  }
+  if (gains && mode == physics::ControlMode::kTorque && gains->kp != 0.0) {
+    return Fail(why, "gains.kp: torque mode has no stiffness (kp must be 0)");
+  }
+  std::string sub;
+  if (!solve.IsValid(&sub)) return Fail(why, "solve." + sub);
+  const std::pair<const char*, double> nonneg[] = {
+      {"resolve_force_change_N", resolve_force_change_N},
+      {"resolve_moment_change_Nm", resolve_moment_change_Nm},
+      {"resolve_contact_move_m", resolve_contact_move_m},
+      {"resolve_normal_change_rad", resolve_normal_change_rad},
+      {"contact_distance_tolerance_m", contact_distance_tolerance_m},
+      {"friction_violation_tolerance", friction_violation_tolerance},
+      {"settle_s", settle_s}};
+  for (const auto& [name, value] : nonneg) {
+    if (!(std::isfinite(value) && value >= 0.0)) {
+      return Fail(why, std::string(name) + ": must be finite and >= 0");
+    }
+  }
+  if (min_steps_between_solves < 1) return Fail(why, "min_steps_between_solves: must be >= 1");
+  if (contact_lost_steps < 1) return Fail(why, "contact_lost_steps: must be >= 1");
+  return true;
+}
+
+const char* ToString(ControllerState state) {
+  switch (state) {
+    case ControllerState::kDisabled:
+      return "disabled";
+    case ControllerState::kRunning:
+      return "running";
+    case ControllerState::kFaulted:
+      return "faulted";
+  }
+  return "?";
+}
+
+const char* ToString(EnableResult::Status status) {
+  switch (status) {
+    case EnableResult::Status::kOk:
+      return "ok";
+    case EnableResult::Status::kInvalidOptions:
+      return "invalid_options";
+    case EnableResult::Status::kNotReady:
+      return "not_ready";
+    case EnableResult::Status::kNoPlan:
+      return "no_plan";
+    case EnableResult::Status::kWorldBusy:
+      return "world_busy";
+    case EnableResult::Status::kAlreadyEnabled:
+      return "already_enabled";
+  }
+  return "?";
+}
+
+struct GraspController::Impl {
+  btMultiBodyDynamicsWorld* world = nullptr;
+  physics::JointGains gains;
+  std::vector<Eigen::VectorXd> q0;                      // per hand
+  Eigen::Vector3d g_hands_W = Eigen::Vector3d::Zero();  // gravity the hand controllers compensate
+  WorldProblem planned;                 // the problem of metrics_.plan (at Enable: the first one)
+  std::vector<Eigen::VectorXd> tau_ff;  // per hand, the feedforward being applied
+  int steps_since_solve = 0;
+  // Metrics bookkeeping.
+  Eigen::Vector3d p_WCom0 = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R_WO0 = Eigen::Matrix3d::Identity();
+  double elapsed_s = 0.0;                                             // since Enable / ResetMetrics
+  std::map<std::pair<const btMultiBody*, int>, int> contact_of_link;  // -> metrics_.contacts
+  std::vector<std::vector<int>> contact_index;  // [hand][fingertip] -> metrics_.contacts
+  std::vector<int> consecutive_absent;
+};
+
+GraspController::GraspController(GraspAttachment& attachment, const ControllerOptions& options)
+    : attachment_(&attachment), options_(options), impl_(std::make_unique<Impl>()) {}
+
+GraspController::~GraspController() { Disable(); }
+
+void GraspController::ResetMetrics() {
+  const GraspAttachment& a = *attachment_;
+  const Eigen::Isometry3d X_WO = a.X_WO();
+  impl_->p_WCom0 = X_WO * a.object_model().p_OCom();
+  impl_->R_WO0 = X_WO.linear();
+  impl_->elapsed_s = 0.0;
+  metrics_.steps = 0;
+  metrics_.time_s = 0.0;
+  metrics_.translation_mm = metrics_.max_translation_mm = 0.0;
+  metrics_.rotation_deg = metrics_.max_rotation_deg = 0.0;
+  metrics_.max_friction_utilization = 0.0;
+  metrics_.friction_violation_steps = 0;
+  metrics_.contacts_lost = 0;
+  metrics_.saturation_steps = 0;
+  for (ContactMetrics& c : metrics_.contacts) {
+    c.present = false;
+    c.lost = false;
+    c.utilization = c.max_utilization = 0.0;
+    c.measured_force_W.setZero();
+  }
+  std::fill(impl_->consecutive_absent.begin(), impl_->consecutive_absent.end(), 0);
+}
+
+EnableResult GraspController::Enable() {
+  EnableResult r;
+  auto fail = [&r](EnableResult::Status status, const std::string& message) {
+    r.status = status;
+    r.message = message;
+    return r;
+  };
+  if (enabled()) return fail(EnableResult::Status::kAlreadyEnabled, "already enabled");
+  std::string why;
+  if (!options_.IsValid(&why)) {
+    return fail(EnableResult::Status::kInvalidOptions, "ControllerOptions." + why);
+  }
+  btMultiBodyDynamicsWorld& world = attachment_->world();
+  {
+    std::lock_guard<std::mutex> lock(RegistryMutex());
+    if (Registry().count(&world) != 0) {
+      return fail(EnableResult::Status::kWorldBusy,
+                  "another GraspController is enabled on this world");
+    }
+  }
+  const WorldProblem now = attachment_->CurrentProblem();
+  if (!now.ok()) return fail(EnableResult::Status::kNotReady, now.message);
+
+  Impl& impl = *impl_;
+  impl = Impl();
+  impl.world = &world;
+  physics::ValidatorOptions defaults;
+  defaults.mode = options_.mode;
+  impl.gains = options_.gains ? *options_.gains : defaults.gains();
+  impl.g_hands_W = ToEigen(world.getGravity());
+  metrics_ = GraspMetrics();
+  for (int h = 0; h < attachment_->num_hands(); ++h) {
+    AttachedHand& hand = attachment_->hand(h);
+    impl.q0.push_back(JointPositions(hand.body()));
+    hand.StartControl(impl.q0.back(), impl.gains, impl.g_hands_W);
+    impl.contact_index.emplace_back();
+    const HandDescription& d = hand.description();
+    for (int t = 0; t < static_cast<int>(d.fingertips.size()); ++t) {
+      ContactMetrics c;
+      c.hand = d.name;
+      c.finger = d.fingertips[t].finger;
+      impl.contact_index.back().push_back(static_cast<int>(metrics_.contacts.size()));
+      impl.contact_of_link[{&hand.body(), d.fingertips[t].link}] =
+          static_cast<int>(metrics_.contacts.size());
+      metrics_.contacts.push_back(c);
+    }
+  }
+  impl.consecutive_absent.assign(metrics_.contacts.size(), 0);
+  for (const Eigen::VectorXd& q0 : impl.q0) impl.tau_ff.push_back(Eigen::VectorXd::Zero(q0.size()));
+  impl.planned = now;  // mu and contacts for the measurement, also when the first solve fails
+
+  if (!Replan(now, "enable") && options_.mode != physics::ControlMode::kPdOnly) {
+    for (int h = 0; h < attachment_->num_hands(); ++h) attachment_->hand(h).StopControl();
+    const std::string message = metrics_.message;
+    metrics_ = GraspMetrics();
+    return fail(EnableResult::Status::kNoPlan, message);
+  }
+  ResetMetrics();
+
+  // Install: chain the user's callbacks, keep the world user info as it is.
+  Registration reg;
+  reg.controller = this;
+  reg.previous_pre = InternalPreTickCallback(world);
+  reg.previous_post = InternalPostTickCallback(world);
+  {
+    std::lock_guard<std::mutex> lock(RegistryMutex());
+    Registry()[&world] = reg;
+  }
+  void* user_info = world.getWorldUserInfo();
+  world.setInternalTickCallback(&GraspController::PreTick, user_info, true);
+  world.setInternalTickCallback(&GraspController::PostTick, user_info, false);
+  attachment_->set_controller_active(true);
+  metrics_.state = ControllerState::kRunning;
+  const int solver_mode = world.getSolverInfo().m_solverMode;
+  if ((solver_mode & SOLVER_USE_2_FRICTION_DIRECTIONS) == 0) {
+    r.warnings.push_back(
+        "the world's solver makes one friction row per multibody contact "
+        "(SOLVER_USE_2_FRICTION_DIRECTIONS unset): the orthogonal tangent is frictionless");
+  } else if ((solver_mode & SOLVER_DISABLE_IMPLICIT_CONE_FRICTION) != 0) {
+    r.warnings.push_back(
+        "the world's solver clamps the two friction rows separately "
+        "(SOLVER_DISABLE_IMPLICIT_CONE_FRICTION): a pyramid, not the planned cone");
+  }
+  return r;
+}
+
+void GraspController::Disable() {
+  if (!enabled()) return;
+  btMultiBodyDynamicsWorld& world = *impl_->world;
+  Registration reg;
+  const bool registered = Lookup(&world, &reg);
+  void* user_info = world.getWorldUserInfo();
+  std::string note;
+  if (registered) {
+    if (InternalPreTickCallback(world) == &GraspController::PreTick) {
+      world.setInternalTickCallback(reg.previous_pre, user_info, true);
+    } else {
+      note += "the world's pre-tick callback was replaced while enabled and is left as it is; ";
+    }
+    if (InternalPostTickCallback(world) == &GraspController::PostTick) {
+      world.setInternalTickCallback(reg.previous_post, user_info, false);
+    } else {
+      note += "the world's post-tick callback was replaced while enabled and is left as it is; ";
+    }
+    std::lock_guard<std::mutex> lock(RegistryMutex());
+    Registry().erase(&world);
+  }
+  for (int h = 0; h < attachment_->num_hands(); ++h) attachment_->hand(h).StopControl();
+  attachment_->set_controller_active(false);
+  metrics_.state = ControllerState::kDisabled;
+  if (!note.empty()) {
+    note.resize(note.size() - 2);
+    metrics_.message = note;
+  }
+}
+
+void GraspController::Fault(const std::string& message) {
+  metrics_.state = ControllerState::kFaulted;
+  metrics_.message = "controller stopped: " + message;
+}
+
+bool GraspController::Replan(const WorldProblem& now, const std::string& reason) {
+  Impl& impl = *impl_;
+  gfo::SolveOptions solve = options_.solve;
+  solve.warm_start = nullptr;
+  if (options_.warm_start && metrics_.plan &&
+      metrics_.plan->contacts.size() == now.problem.contacts.size()) {
+    solve.warm_start = &*metrics_.plan;
+  }
+  gfo::GraspSolution solution = gfo::Solve(now.problem, solve);
+  ++metrics_.solves;
+  impl.steps_since_solve = 0;
+  metrics_.last_solve_reason = reason;
+  if (solution.status != gfo::SolveStatus::kOptimal) {
+    ++metrics_.failed_solves;
+    metrics_.message = std::string("solve (") + reason + ") " + gfo::ToString(solution.status) +
+                       (solution.reason != gfo::InfeasibleReason::kNone
+                            ? std::string(" (") + gfo::ToString(solution.reason) + ")"
+                            : std::string()) +
+                       (metrics_.plan ? ": the previous plan is kept" : ": no plan") +
+                       (solution.message.empty() ? "" : "; " + solution.message);
+    return false;
+  }
+  // tau_ff per hand: the sum of the contacts' J_i^T f_i over each finger's dofs.
+  std::vector<Eigen::VectorXd> tau_ff;
+  for (int h = 0; h < attachment_->num_hands(); ++h) {
+    tau_ff.push_back(Eigen::VectorXd::Zero(attachment_->hand(h).num_dofs()));
+  }
+  if (options_.mode != physics::ControlMode::kPdOnly) {
+    for (size_t i = 0; i < now.sources.size(); ++i) {
+      const ContactSource& s = now.sources[i];
+      for (size_t k = 0; k < s.dofs.size(); ++k)
+        tau_ff[s.hand][s.dofs[k]] += solution.contacts[i].tau[k];
+    }
+  }
+  for (int h = 0; h < attachment_->num_hands(); ++h) attachment_->hand(h).SetFeedforward(tau_ff[h]);
+  impl.tau_ff = std::move(tau_ff);
+  for (ContactMetrics& c : metrics_.contacts) {
+    c.planned = false;
+    c.planned_force_W.setZero();
+  }
+  for (size_t i = 0; i < now.sources.size(); ++i) {
+    ContactMetrics& c =
+        metrics_.contacts[impl.contact_index[now.sources[i].hand][now.sources[i].fingertip]];
+    c.planned = true;
+    c.planned_force_W = solution.contacts[i].f_W;
+  }
+  metrics_.planned_contacts = static_cast<int>(now.sources.size());
+  metrics_.plan = std::move(solution);
+  impl.planned = now;
+  return true;
+}
+
+// Which trigger, if any, asks for a new plan: "" when none.
+std::string GraspController::ResolveReason(const WorldProblem& now) const {
+  const WorldProblem& planned = impl_->planned;
+  if (!metrics_.plan) return "no plan";
+  const gfo::Vector6d dw = now.problem.w_e - planned.problem.w_e;
+  if (dw.head<3>().norm() > options_.resolve_force_change_N ||
+      dw.tail<3>().norm() > options_.resolve_moment_change_Nm) {
+    return "load";
+  }
+  bool same_set = now.sources.size() == planned.sources.size();
+  for (size_t i = 0; same_set && i < now.sources.size(); ++i) {
+    same_set = now.sources[i].hand == planned.sources[i].hand &&
+               now.sources[i].fingertip == planned.sources[i].fingertip;
+  }
+  if (!same_set) return options_.resolve_on_contact_change ? "contact set" : "";
+  for (size_t i = 0; i < now.sources.size(); ++i) {
+    const gfo::Contact& a = now.problem.contacts[i];
+    const gfo::Contact& b = planned.problem.contacts[i];
+    if ((a.p_WC - b.p_WC).norm() > options_.resolve_contact_move_m ||
+        AngleBetween(a.nhat_W, b.nhat_W) > options_.resolve_normal_change_rad) {
+      return "contact moved";
+    }
+  }
+  return "";
+}
+
+void GraspController::Control() {
+  if (metrics_.state != ControllerState::kRunning) return;
+  Impl& impl = *impl_;
+  ++impl.steps_since_solve;
+  // Gravity compensation follows a change of the world's gravity.
+  const Eigen::Vector3d g_W = ToEigen(impl.world->getGravity());
+  if (g_W != impl.g_hands_W) {
+    impl.g_hands_W = g_W;
+    for (int h = 0; h < attachment_->num_hands(); ++h) {
+      AttachedHand& hand = attachment_->hand(h);
+      hand.StartControl(impl.q0[h], impl.gains, g_W);
+    }
+    for (int h = 0; h < attachment_->num_hands(); ++h) {
+      attachment_->hand(h).SetFeedforward(impl.tau_ff[h]);
+    }
+  }
+  if (impl.steps_since_solve >= options_.min_steps_between_solves) {
+    const WorldProblem now = attachment_->CurrentProblem();
+    if (now.ok()) {
+      const std::string reason = ResolveReason(now);
+      if (!reason.empty()) Replan(now, reason);
+    } else if (now.status == ProblemStatus::kNoContacts && options_.resolve_on_contact_change) {
+      metrics_.message = "no fingertip touches the object; the last plan is kept";
+    }
+  }
+  int clamped = 0;
+  for (int h = 0; h < attachment_->num_hands(); ++h) clamped += attachment_->hand(h).ApplyTorques();
+  if (clamped > 0) ++metrics_.saturation_steps;
+}
+
+void GraspController::Measure(double dt) {
+  if (metrics_.state != ControllerState::kRunning) return;
+  Impl& impl = *impl_;
+  ++metrics_.steps;
+  metrics_.time_s += dt;
+  impl.elapsed_s += dt;
+
+  const GraspAttachment& a = *attachment_;
+  const Eigen::Isometry3d X_WO = a.X_WO();
+  const Eigen::Vector3d p_WCom = X_WO * a.object_model().p_OCom();
+  metrics_.translation_mm = 1e3 * (p_WCom - impl.p_WCom0).norm();
+  metrics_.rotation_deg =
+      Eigen::AngleAxisd(Eigen::Quaterniond(impl.R_WO0.transpose() * X_WO.linear()).normalized())
+          .angle() *
+      180.0 / kPi;
+  metrics_.max_translation_mm = std::max(metrics_.max_translation_mm, metrics_.translation_mm);
+  metrics_.max_rotation_deg = std::max(metrics_.max_rotation_deg, metrics_.rotation_deg);
+
+  // Contacts, from Bullet's manifolds of this step (as the validator measures them).
+  const double mu = impl.planned.problem.mu;
+  for (ContactMetrics& c : metrics_.contacts) {
+    c.present = false;
+    c.utilization = 0.0;
+    c.measured_force_W.setZero();
+  }
+  const btCollisionObject* object = a.object_collision_object();
+  btDispatcher* dispatcher = impl.world->getDispatcher();
+  for (int m = 0; object != nullptr && m < dispatcher->getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+    const bool object_is_a = manifold->getBody0() == object;
+    if (!object_is_a && manifold->getBody1() != object) continue;
+    const btMultiBodyLinkCollider* collider =
+        btMultiBodyLinkCollider::upcast(object_is_a ? manifold->getBody1() : manifold->getBody0());
+    if (collider == nullptr) continue;
+    const auto it = impl.contact_of_link.find({collider->m_multiBody, collider->m_link});
+    if (it == impl.contact_of_link.end()) continue;
+    ContactMetrics& c = metrics_.contacts[it->second];
+    // Impulses act on body A along +normal on B (and +d1, +d2); the object gets the opposite if
+    // it is B.
+    const double sign = object_is_a ? 1.0 : -1.0;
+    for (int p = 0; p < manifold->getNumContacts(); ++p) {
+      const btManifoldPoint& pt = manifold->getContactPoint(p);
+      const btVector3 impulse = pt.m_appliedImpulse * pt.m_normalWorldOnB +
+                                pt.m_appliedImpulseLateral1 * pt.m_lateralFrictionDir1 +
+                                pt.m_appliedImpulseLateral2 * pt.m_lateralFrictionDir2;
+      c.measured_force_W += (sign / dt) * ToEigen(impulse);
+      if (pt.getDistance() <= options_.contact_distance_tolerance_m) c.present = true;
+      if (pt.m_appliedImpulse > 0.0) {
+        const double lateral = std::hypot(pt.m_appliedImpulseLateral1, pt.m_appliedImpulseLateral2);
+        const double u = mu > 0.0 ? lateral / (mu * pt.m_appliedImpulse)
+                                  : (lateral > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
+        c.utilization = std::max(c.utilization, u);
+      }
+    }
+  }
+  if (impl.elapsed_s <= options_.settle_s) return;
+  bool violation = false;
+  int lost = 0;
+  for (size_t i = 0; i < metrics_.contacts.size(); ++i) {
+    ContactMetrics& c = metrics_.contacts[i];
+    if (c.planned) {
+      c.max_utilization = std::max(c.max_utilization, c.utilization);
+      metrics_.max_friction_utilization =
+          std::max(metrics_.max_friction_utilization, c.utilization);
+      violation = violation || c.utilization > 1.0 + options_.friction_violation_tolerance;
+      impl.consecutive_absent[i] = c.present ? 0 : impl.consecutive_absent[i] + 1;
+      if (impl.consecutive_absent[i] >= options_.contact_lost_steps) c.lost = true;
+    }
+    if (c.lost) ++lost;
+  }
+  if (violation) ++metrics_.friction_violation_steps;
+  metrics_.contacts_lost = lost;
+}
+
+void GraspController::PreTick(btDynamicsWorld* world, btScalar dt) {
+  Registration reg;
+  if (!Lookup(world, &reg)) return;
+  // The user's callback first: it may change the load this step must balance.
+  if (reg.previous_pre != nullptr) reg.previous_pre(world, dt);
+  try {
+    reg.controller->Control();
+  } catch (const std::exception& e) {
+    reg.controller->Fault(e.what());
+  } catch (...) {
+    reg.controller->Fault("unknown exception");
+  }
+}
+
+void GraspController::PostTick(btDynamicsWorld* world, btScalar dt) {
+  Registration reg;
+  if (!Lookup(world, &reg)) return;
+  if (reg.previous_post != nullptr) reg.previous_post(world, dt);
+  try {
+    reg.controller->Measure(dt);
+  } catch (const std::exception& e) {
+    reg.controller->Fault(e.what());
+  } catch (...) {
+    reg.controller->Fault("unknown exception");
+  }
+}
+
+}  // namespace bigrasp::plugin
