@@ -1,0 +1,1079 @@
+#include "bigrasp/gfo/cone_program.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace bigrasp::gfo {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kB = kMaxConeBlockSize;
+
+bool Fail(std::string* why, const std::string& message) {
+  if (why != nullptr) *why = message;
+  return false;
+}
+
+// Layout of K = R+^l x Q^{q_1} x ...: offsets of the cones in an m-vector.
+struct ConeLayout {
+  int l = 0;
+  std::vector<int> offset;  // first row of each cone
+  std::vector<int> size;
+  int m = 0;
+  int degree() const { return l + static_cast<int>(size.size()); }
+};
+
+ConeLayout MakeLayout(int num_linear, const std::vector<int>& cone_sizes) {
+  ConeLayout c;
+  c.l = num_linear;
+  c.size = cone_sizes;
+  int o = num_linear;
+  for (int q : cone_sizes) {
+    c.offset.push_back(o);
+    o += q;
+  }
+  c.m = o;
+  return c;
+}
+
+// (u0 - |u1|)(u0 + |u1|): u'Ju computed without cancellation.
+double SocDet(const double* u, int q) {
+  double n2 = 0;
+  for (int i = 1; i < q; ++i) n2 += u[i] * u[i];
+  const double n = std::sqrt(n2);
+  return (u[0] - n) * (u[0] + n);
+}
+
+double MinEigen(const Eigen::VectorXd& u, const ConeLayout& K) {
+  double e = kInf;
+  for (int i = 0; i < K.l; ++i) e = std::min(e, u[i]);
+  for (size_t j = 0; j < K.size.size(); ++j) {
+    const int o = K.offset[j], q = K.size[j];
+    e = std::min(e, u[o] - u.segment(o + 1, q - 1).norm());
+  }
+  return e;
+}
+
+void AddIdentity(double a, Eigen::VectorXd* u, const ConeLayout& K) {
+  for (int i = 0; i < K.l; ++i) (*u)[i] += a;
+  for (int o : K.offset) (*u)[o] += a;
+}
+
+// Largest step alpha with u + alpha d in K for u in int K (Vandenberghe 2010,
+// sec. on step length; the SOC part maps u to a multiple of e first).
+double MaxStep(const Eigen::VectorXd& u, const Eigen::VectorXd& d, const ConeLayout& K) {
+  double alpha = kInf;
+  for (int i = 0; i < K.l; ++i)
+    if (d[i] < 0) alpha = std::min(alpha, -u[i] / d[i]);
+  for (size_t j = 0; j < K.size.size(); ++j) {
+    const int o = K.offset[j], q = K.size[j];
+    const double det = SocDet(&u[o], q);
+    if (!(det > 0)) return 0.0;
+    const double w = std::sqrt(det);
+    const double ub0 = u[o] / w;
+    double dot = 0;  // ubar1' d1
+    for (int i = 1; i < q; ++i) dot += u[o + i] * d[o + i];
+    dot /= w;
+    const double rho0 = (ub0 * d[o] - dot) / w;
+    const double coef = (d[o] + w * rho0) / (1.0 + ub0);
+    double r2 = 0;
+    for (int i = 1; i < q; ++i) {
+      const double r = (d[o + i] - coef * u[o + i] / w) / w;
+      r2 += r * r;
+    }
+    const double denom = std::sqrt(r2) - rho0;
+    if (denom > 0) alpha = std::min(alpha, 1.0 / denom);
+  }
+  return alpha;
+}
+
+// w = u o v (Jordan product).
+void ConeProduct(const Eigen::VectorXd& u, const Eigen::VectorXd& v, const ConeLayout& K,
+                 Eigen::VectorXd* w) {
+  for (int i = 0; i < K.l; ++i) (*w)[i] = u[i] * v[i];
+  for (size_t j = 0; j < K.size.size(); ++j) {
+    const int o = K.offset[j], q = K.size[j];
+    double dot = 0;
+    for (int i = 0; i < q; ++i) dot += u[o + i] * v[o + i];
+    for (int i = 1; i < q; ++i) (*w)[o + i] = u[o] * v[o + i] + v[o] * u[o + i];
+    (*w)[o] = dot;
+  }
+}
+
+// x = lambda \ v, i.e. lambda o x = v, for lambda in int K.
+void ConeDivide(const Eigen::VectorXd& lambda, const Eigen::VectorXd& v, const ConeLayout& K,
+                Eigen::VectorXd* x) {
+  for (int i = 0; i < K.l; ++i) (*x)[i] = v[i] / lambda[i];
+  for (size_t j = 0; j < K.size.size(); ++j) {
+    const int o = K.offset[j], q = K.size[j];
+    const double det = SocDet(&lambda[o], q);
+    double dot = 0;
+    for (int i = 1; i < q; ++i) dot += lambda[o + i] * v[o + i];
+    const double x0 = (lambda[o] * v[o] - dot) / det;
+    (*x)[o] = x0;
+    for (int i = 1; i < q; ++i) (*x)[o + i] = (v[o + i] - x0 * lambda[o + i]) / lambda[o];
+  }
+}
+
+constexpr int kRc = kMaxConeBlockSize + kMaxConeGlobals;  // columns of a block's R
+
+// Adds the row v (length nc) to the upper-triangular R (nc x nc, row-major,
+// stride kRc) by Givens rotations: afterwards R'R grows by v v'. Stable: the
+// normal matrix G'W^-2 G is never formed, so its squared condition is avoided.
+void GivensAddRow(double* R, double* v, int nc) {
+  for (int j = 0; j < nc; ++j) {
+    const double vj = v[j];
+    if (vj == 0.0) continue;
+    double* Rj = R + j * kRc;
+    const double r = std::hypot(Rj[j], vj);
+    const double c = Rj[j] / r, sn = vj / r;
+    Rj[j] = r;
+    for (int k = j + 1; k < nc; ++k) {
+      const double a = Rj[k], b = v[k];
+      Rj[k] = c * a + sn * b;
+      v[k] = -sn * a + c * b;
+    }
+  }
+}
+
+// Solves R11' u = r in place (R11 = leading nb x nb of R), strided r.
+void SolveR11T(const double* R, int nb, double* r, int stride) {
+  for (int i = 0; i < nb; ++i) {
+    double v = r[i * stride];
+    for (int k = 0; k < i; ++k) v -= R[k * kRc + i] * r[k * stride];
+    r[i * stride] = v / R[i * kRc + i];
+  }
+}
+
+// Solves R11 x = r in place.
+void SolveR11(const double* R, int nb, double* r) {
+  for (int i = nb - 1; i >= 0; --i) {
+    double v = r[i];
+    for (int k = i + 1; k < nb; ++k) v -= R[i * kRc + k] * r[k];
+    r[i] = v / R[i * kRc + i];
+  }
+}
+
+}  // namespace
+
+const char* ToString(ConeStatus s) {
+  switch (s) {
+    case ConeStatus::kOptimal:
+      return "optimal";
+    case ConeStatus::kPrimalInfeasible:
+      return "primal_infeasible";
+    case ConeStatus::kDualInfeasible:
+      return "dual_infeasible";
+    case ConeStatus::kMaxIterations:
+      return "max_iterations";
+    case ConeStatus::kNumericalError:
+      return "numerical_error";
+  }
+  return "unknown";
+}
+
+std::string ConeSolverSummary::BriefReport() const {
+  std::ostringstream o;
+  o << ToString(status) << ": iterations " << iterations << ", primal " << primal_objective
+    << ", dual " << dual_objective << ", gap " << gap << ", pres " << primal_residual << ", dres "
+    << dual_residual;
+  if (status == ConeStatus::kPrimalInfeasible || status == ConeStatus::kDualInfeasible)
+    o << ", certificate residual " << certificate_residual;
+  if (!message.empty()) o << " (" << message << ")";
+  return o.str();
+}
+
+int ConeProgram::num_block_vars() const {
+  int n = 0;
+  for (int s : block_sizes) n += s;
+  return n;
+}
+
+int ConeProgram::block_offset(int k) const {
+  int o = 0;
+  for (int i = 0; i < k; ++i) o += block_sizes[i];
+  return o;
+}
+
+Eigen::MatrixXd ConeProgram::DenseG() const {
+  const int n = num_vars(), nbv = num_block_vars();
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(num_rows(), n);
+  std::vector<int> off(num_blocks());
+  for (int k = 0, o = 0; k < num_blocks(); ++k) {
+    off[k] = o;
+    o += block_sizes[k];
+  }
+  for (int r = 0; r < num_rows(); ++r) {
+    const int k = row_block[r];
+    if (k >= 0) G.row(r).segment(off[k], block_sizes[k]) = G_block.row(r).head(block_sizes[k]);
+    if (num_globals > 0) G.row(r).tail(num_globals) = G_global.row(r);
+  }
+  (void)nbv;
+  return G;
+}
+
+Eigen::MatrixXd ConeProgram::DenseP() const {
+  const int n = num_vars();
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
+  int o = 0;
+  for (int k = 0; k < num_blocks(); ++k) {
+    if (!P_blocks.empty()) P.block(o, o, block_sizes[k], block_sizes[k]) = P_blocks[k];
+    o += block_sizes[k];
+  }
+  if (P_globals.size() > 0) P.bottomRightCorner(num_globals, num_globals) = P_globals;
+  return P;
+}
+
+bool ConeProgram::IsValid(std::string* why) const {
+  for (int k = 0; k < num_blocks(); ++k)
+    if (block_sizes[k] < 1 || block_sizes[k] > kMaxConeBlockSize)
+      return Fail(why, "block_sizes[" + std::to_string(k) + "]: must be in [1, 6]");
+  if (num_globals < 0 || num_globals > kMaxConeGlobals)
+    return Fail(why, "num_globals: must be in [0, 4]");
+  const int n = num_vars(), m = num_rows(), p = num_equalities();
+  if (n == 0) return Fail(why, "no variables");
+  if (num_rows() == 0) return Fail(why, "no inequality rows (K must not be empty)");
+  if (c.size() != n) return Fail(why, "c: size must be num_vars");
+  if (A.rows() != p || (p > 0 && A.cols() != n)) return Fail(why, "A: must be p x num_vars");
+  if (!P_blocks.empty()) {
+    if (static_cast<int>(P_blocks.size()) != num_blocks())
+      return Fail(why, "P_blocks: one per block or none");
+    for (int k = 0; k < num_blocks(); ++k) {
+      const Eigen::MatrixXd& Pk = P_blocks[k];
+      if (Pk.rows() != block_sizes[k] || Pk.cols() != block_sizes[k])
+        return Fail(why, "P_blocks[" + std::to_string(k) + "]: wrong shape");
+      if (!Pk.allFinite() ||
+          (Pk - Pk.transpose()).cwiseAbs().maxCoeff() > 1e-12 * (1.0 + Pk.cwiseAbs().maxCoeff()))
+        return Fail(why, "P_blocks[" + std::to_string(k) + "]: not finite and symmetric");
+    }
+  }
+  if (P_globals.size() > 0 && (P_globals.rows() != num_globals || P_globals.cols() != num_globals))
+    return Fail(why, "P_globals: must be num_globals square");
+  if (num_linear < 0 || num_linear > m) return Fail(why, "num_linear: out of range");
+  int rows = num_linear;
+  for (int q : cone_sizes) {
+    if (q < 2) return Fail(why, "cone_sizes: each cone needs >= 2 rows");
+    rows += q;
+  }
+  if (rows != m) return Fail(why, "h: size must be num_linear + sum(cone_sizes)");
+  if (static_cast<int>(row_block.size()) != m) return Fail(why, "row_block: one entry per row");
+  if (G_block.rows() != m) return Fail(why, "G_block: one row per inequality row");
+  if (G_global.rows() != m || G_global.cols() != num_globals)
+    return Fail(why, "G_global: must be num_rows x num_globals");
+  for (int r = 0; r < m; ++r) {
+    const int k = row_block[r];
+    if (k < -1 || k >= num_blocks()) return Fail(why, "row_block: index out of range");
+    const int used = k >= 0 ? block_sizes[k] : 0;
+    for (int j = used; j < kMaxConeBlockSize; ++j)
+      if (G_block(r, j) != 0.0)
+        return Fail(why, "G_block row " + std::to_string(r) + ": entries beyond its block");
+  }
+  for (int o = num_linear, j = 0; j < static_cast<int>(cone_sizes.size()); o += cone_sizes[j], ++j)
+    for (int r = o + 1; r < o + cone_sizes[j]; ++r)
+      if (row_block[r] != row_block[o])
+        return Fail(why, "cone " + std::to_string(j) + ": its rows must share one block");
+  if (!c.allFinite() || !b.allFinite() || !h.allFinite() || !A.allFinite() ||
+      !G_block.allFinite() || !G_global.allFinite() || !P_globals.allFinite())
+    return Fail(why, "data: not finite");
+  return true;
+}
+
+bool ConeSolverOptions::IsValid(std::string* why) const {
+  if (!(feasibility_tolerance > 0)) return Fail(why, "feasibility_tolerance: must be > 0");
+  if (!(absolute_gap_tolerance > 0)) return Fail(why, "absolute_gap_tolerance: must be > 0");
+  if (!(relative_gap_tolerance > 0)) return Fail(why, "relative_gap_tolerance: must be > 0");
+  if (max_iterations < 1) return Fail(why, "max_iterations: must be >= 1");
+  if (!(step_fraction > 0 && step_fraction < 1)) return Fail(why, "step_fraction: in (0, 1)");
+  if (!(static_regularization >= 0)) return Fail(why, "static_regularization: must be >= 0");
+  if (max_refinement_steps < 0) return Fail(why, "max_refinement_steps: must be >= 0");
+  if (!(min_step > 0)) return Fail(why, "min_step: must be > 0");
+  return true;
+}
+
+double MaxStepInCone(const Eigen::VectorXd& u, const Eigen::VectorXd& d, int num_linear,
+                     const std::vector<int>& cone_sizes) {
+  return MaxStep(u, d, MakeLayout(num_linear, cone_sizes));
+}
+
+double ConeViolation(const Eigen::VectorXd& u, int num_linear, const std::vector<int>& cone_sizes) {
+  return -MinEigen(u, MakeLayout(num_linear, cone_sizes));
+}
+
+// ---------------------------------------------------------------------------
+// Workspace: everything the iteration needs, allocated once per problem shape.
+struct ConeProgramSolver::Workspace {
+  const ConeProgram* pr = nullptr;
+  ConeSolverOptions opt;
+  ConeLayout K;
+  int n = 0, nbv = 0, ng = 0, p = 0, m = 0, nb = 0, ns = 0;
+  std::vector<int> boff;      // block offsets
+  std::vector<int> brow_ptr;  // CSR: rows of each block
+  std::vector<int> brow;
+  Eigen::MatrixXd P_dense;  // only for the dense path
+
+  // NT scaling.
+  Eigen::VectorXd lin_d;   // linear rows: W = diag(d)
+  Eigen::VectorXd beta;    // per cone
+  Eigen::VectorXd wbar;    // m (linear part unused)
+  Eigen::VectorXd lambda;  // m
+
+  // Scaled rows W^-1 G.
+  Eigen::Matrix<double, Eigen::Dynamic, kB, Eigen::RowMajor> Gt_b;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Gt_g;
+
+  // Structured factorisation.
+  std::vector<double> Rblk;  // per block: R of [Gt_b Gt_g; Pfactor 0; sqrt(delta) I 0]
+  std::vector<double> Pfac;  // per block: rows F' with P_k = F F' (kB x kB)
+  Eigen::MatrixXd X;         // nbv x p: C_k = R11^-T A_k'
+  Eigen::VectorXd r2, sol2;  // ns
+  Eigen::MatrixXd S;         // ns x ns Schur complement on (globals, y)
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  // Dense path.
+  Eigen::MatrixXd Kd;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lud;
+
+  // Vectors.
+  Eigen::VectorXd x, y, s, z, dx, dy, ds, dz, x1, y1, z1, x2, y2, z2;
+  Eigen::VectorXd rx, ry, rz, bx, by, bz, hs, vm, vm2, ws_s, ws_z, dsa, dza, e_m;
+  Eigen::VectorXd kr, ksol, kres, kcorr, ublk, s2, re1, re2, re3, c1, c2, c3, tn;
+  double tau = 1, kappa = 1;
+
+  void Setup(const ConeProgram& program, const ConeSolverOptions& options);
+  void IdentityScaling();
+  bool ComputeScaling();
+  void ApplyW(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;     // out = W v
+  void ApplyWinv(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;  // out = W^-1 v
+  void ScaleRows();
+  bool Factor();
+  void SolveReg(const Eigen::VectorXd& r, Eigen::VectorXd* sol);
+  void InnerSolve();
+  void GtMul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const;
+  void GtTAdd(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const;
+  bool SolveKkt(const Eigen::VectorXd& bxv, const Eigen::VectorXd& byv, const Eigen::VectorXd& bzt,
+                Eigen::VectorXd* dxo, Eigen::VectorXd* dyo, Eigen::VectorXd* dzt);
+  void Gmul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const;   // out = G x
+  void GTmul(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const;  // out = G' z
+  void Pmul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const;   // out = P x
+};
+
+void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
+                                         const ConeSolverOptions& options) {
+  pr = &program;
+  opt = options;
+  K = MakeLayout(program.num_linear, program.cone_sizes);
+  n = program.num_vars();
+  nbv = program.num_block_vars();
+  ng = program.num_globals;
+  p = program.num_equalities();
+  m = program.num_rows();
+  nb = program.num_blocks();
+  ns = ng + p;
+  boff.assign(nb + 1, 0);
+  for (int k = 0; k < nb; ++k) boff[k + 1] = boff[k] + program.block_sizes[k];
+  brow_ptr.assign(nb + 2, 0);  // last bucket: rows without a block
+  for (int r = 0; r < m; ++r) {
+    const int k = program.row_block[r] >= 0 ? program.row_block[r] : nb;
+    ++brow_ptr[k + 1];
+  }
+  for (int k = 0; k <= nb; ++k) brow_ptr[k + 1] += brow_ptr[k];
+  brow.assign(m, 0);
+  std::vector<int> fill(brow_ptr.begin(), brow_ptr.end() - 1);
+  for (int r = 0; r < m; ++r) {
+    const int k = program.row_block[r] >= 0 ? program.row_block[r] : nb;
+    brow[fill[k]++] = r;
+  }
+  lin_d.resize(K.l);
+  beta.resize(K.size.size());
+  wbar.resize(m);
+  lambda.resize(m);
+  Gt_b.resize(m, kB);
+  Gt_g.resize(m, ng);
+  Rblk.assign(static_cast<size_t>(nb) * kRc * kRc, 0.0);
+  X.resize(nbv, p);
+  Pfac.assign(static_cast<size_t>(nb) * kB * kB, 0.0);
+  if (!program.P_blocks.empty()) {
+    for (int k = 0; k < nb; ++k) {
+      const int nk = program.block_sizes[k];
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(program.P_blocks[k]);
+      for (int i = 0; i < nk; ++i) {
+        const double sq = std::sqrt(std::max(eig.eigenvalues()[i], 0.0));
+        for (int j = 0; j < nk; ++j)
+          Pfac[static_cast<size_t>(k) * kB * kB + i * kB + j] = sq * eig.eigenvectors()(j, i);
+      }
+    }
+  }
+  r2.resize(ns);
+  sol2.resize(ns);
+  S.resize(ns, ns);
+  if (options.use_dense_kkt) {
+    P_dense = program.DenseP();
+    Kd.resize(n + p + m, n + p + m);
+    lud = Eigen::PartialPivLU<Eigen::MatrixXd>(n + p + m);
+  } else {
+    lu = Eigen::PartialPivLU<Eigen::MatrixXd>(ns);
+  }
+  for (Eigen::VectorXd* v : {&x, &dx, &x1, &x2, &rx, &bx, &ublk}) v->resize(n);
+  for (Eigen::VectorXd* v : {&y, &dy, &y1, &y2, &ry, &by}) v->resize(p);
+  for (Eigen::VectorXd* v :
+       {&s, &z, &ds, &dz, &z1, &z2, &rz, &bz, &hs, &vm, &vm2, &ws_s, &ws_z, &dsa, &dza, &e_m, &s2})
+    v->resize(m);
+  for (Eigen::VectorXd* v : {&kr, &ksol, &kres, &kcorr})
+    v->resize(n + p + (options.use_dense_kkt ? m : 0));
+  for (Eigen::VectorXd* v : {&re1, &c1, &tn}) v->resize(n);
+  for (Eigen::VectorXd* v : {&re2, &c2}) v->resize(p);
+  for (Eigen::VectorXd* v : {&re3, &c3}) v->resize(m);
+  e_m.setZero();
+  AddIdentity(1.0, &e_m, K);
+}
+
+void ConeProgramSolver::Workspace::IdentityScaling() {
+  lin_d.setOnes();
+  beta.setOnes();
+  wbar.setZero();
+  for (int o : K.offset) wbar[o] = 1.0;
+}
+
+// Nesterov-Todd scaling point of (s, z), Vandenberghe (2010) sec. 4.
+bool ConeProgramSolver::Workspace::ComputeScaling() {
+  for (int i = 0; i < K.l; ++i) {
+    if (!(s[i] > 0 && z[i] > 0)) return false;
+    lin_d[i] = std::sqrt(s[i] / z[i]);
+    lambda[i] = std::sqrt(s[i] * z[i]);
+  }
+  for (size_t j = 0; j < K.size.size(); ++j) {
+    const int o = K.offset[j], q = K.size[j];
+    const double sd = SocDet(&s[o], q), zd = SocDet(&z[o], q);
+    if (!(sd > 0 && zd > 0)) return false;
+    const double sn = std::sqrt(sd), zn = std::sqrt(zd);
+    double dot = 0;
+    for (int i = 0; i < q; ++i) dot += s[o + i] * z[o + i];
+    dot /= sn * zn;
+    const double gamma = std::sqrt(std::max((1.0 + dot) / 2.0, 0.0));
+    if (!(gamma > 0)) return false;
+    wbar[o] = (s[o] / sn + z[o] / zn) / (2 * gamma);
+    for (int i = 1; i < q; ++i) wbar[o + i] = (s[o + i] / sn - z[o + i] / zn) / (2 * gamma);
+    beta[j] = std::sqrt(sn / zn);
+  }
+  ApplyW(z, &lambda);  // lambda = W z (= W^-1 s); the linear part is overwritten identically
+  for (int i = 0; i < K.l; ++i) lambda[i] = std::sqrt(s[i] * z[i]);
+  return true;
+}
+
+// W = beta [w0, w1'; w1, I + w1 w1'/(1 + w0)] for a cone (Vandenberghe 2010,
+// the hyperbolic Householder form), W^-1 = (1/beta) [w0, -w1'; -w1, I + w1 w1'/(1 + w0)].
+void ConeProgramSolver::Workspace::ApplyW(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
+  for (int i = 0; i < K.l; ++i) (*out)[i] = lin_d[i] * v[i];
+  for (size_t j = 0; j < K.size.size(); ++j) {
+    const int o = K.offset[j], q = K.size[j];
+    double w1v1 = 0;
+    for (int i = 1; i < q; ++i) w1v1 += wbar[o + i] * v[o + i];
+    const double v0 = v[o], c = v0 + w1v1 / (1.0 + wbar[o]);
+    (*out)[o] = beta[j] * (wbar[o] * v0 + w1v1);
+    for (int i = 1; i < q; ++i) (*out)[o + i] = beta[j] * (v[o + i] + c * wbar[o + i]);
+  }
+}
+
+void ConeProgramSolver::Workspace::ApplyWinv(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
+  for (int i = 0; i < K.l; ++i) (*out)[i] = v[i] / lin_d[i];
+  for (size_t j = 0; j < K.size.size(); ++j) {
+    const int o = K.offset[j], q = K.size[j];
+    double w1v1 = 0;
+    for (int i = 1; i < q; ++i) w1v1 += wbar[o + i] * v[o + i];
+    const double v0 = v[o], c = -v0 + w1v1 / (1.0 + wbar[o]);
+    (*out)[o] = (wbar[o] * v0 - w1v1) / beta[j];
+    for (int i = 1; i < q; ++i) (*out)[o + i] = (v[o + i] + c * wbar[o + i]) / beta[j];
+  }
+}
+
+void ConeProgramSolver::Workspace::ScaleRows() {
+  const ConeProgram& P = *pr;
+  for (int r = 0; r < K.l; ++r) {
+    Gt_b.row(r) = P.G_block.row(r) / lin_d[r];
+    if (ng > 0) Gt_g.row(r) = P.G_global.row(r) / lin_d[r];
+  }
+  for (size_t j = 0; j < K.size.size(); ++j) {
+    const int o = K.offset[j], q = K.size[j];
+    const double ib = 1.0 / beta[j], w0 = wbar[o];
+    // Columns of G are transformed by W^-1 (see ApplyWinv).
+    Eigen::Matrix<double, 1, kB> w1g1 = Eigen::Matrix<double, 1, kB>::Zero();
+    for (int i = 1; i < q; ++i) w1g1 += wbar[o + i] * P.G_block.row(o + i);
+    const Eigen::Matrix<double, 1, kB> cb = -P.G_block.row(o) + w1g1 / (1.0 + w0);
+    Gt_b.row(o) = ib * (w0 * P.G_block.row(o) - w1g1);
+    for (int i = 1; i < q; ++i) Gt_b.row(o + i) = ib * (P.G_block.row(o + i) + wbar[o + i] * cb);
+    for (int g = 0; g < ng; ++g) {
+      double w1g = 0;
+      for (int i = 1; i < q; ++i) w1g += wbar[o + i] * P.G_global(o + i, g);
+      const double cg = -P.G_global(o, g) + w1g / (1.0 + w0);
+      Gt_g(o, g) = ib * (w0 * P.G_global(o, g) - w1g);
+      for (int i = 1; i < q; ++i) Gt_g(o + i, g) = ib * (P.G_global(o + i, g) + wbar[o + i] * cg);
+    }
+  }
+}
+
+// Factors the regularised reduced KKT matrix [H + dI, A'; A, -dI], H = P + Gt'Gt.
+bool ConeProgramSolver::Workspace::Factor() {
+  const ConeProgram& P = *pr;
+  const double delta = opt.static_regularization;
+  ScaleRows();
+  if (opt.use_dense_kkt) {
+    // Reference path: assemble the whole reduced matrix densely.
+    Eigen::MatrixXd Gt = Eigen::MatrixXd::Zero(m, n);
+    for (int r = 0; r < m; ++r) {
+      const int k = P.row_block[r];
+      if (k >= 0)
+        for (int i = 0; i < P.block_sizes[k]; ++i) Gt(r, boff[k] + i) = Gt_b(r, i);
+      for (int g = 0; g < ng; ++g) Gt(r, nbv + g) = Gt_g(r, g);
+    }
+    // [P + dI, A', Gt'; A, -dI, 0; Gt, 0, -I]
+    Kd.setZero();
+    Kd.topLeftCorner(n, n) = P_dense;
+    Kd.topLeftCorner(n, n).diagonal().array() += delta;
+    if (p > 0) {
+      Kd.block(0, n, n, p) = P.A.transpose();
+      Kd.block(n, 0, p, n) = P.A;
+      Kd.block(n, n, p, p).diagonal().array() -= delta;
+    }
+    Kd.block(0, n + p, n, m) = Gt.transpose();
+    Kd.block(n + p, 0, m, n) = Gt;
+    Kd.bottomRightCorner(m, m).diagonal().array() -= 1.0;
+    lud.compute(Kd);
+    return true;
+  }
+  S.setZero();
+  for (int g = 0; g < ng; ++g) S(g, g) += delta;
+  for (int i = 0; i < p; ++i) S(ng + i, ng + i) -= delta;
+  if (P.P_globals.size() > 0) S.topLeftCorner(ng, ng) += P.P_globals;
+  if (p > 0 && ng > 0) {
+    S.block(ng, 0, p, ng) = P.A.rightCols(ng);
+    S.block(0, ng, ng, p) = P.A.rightCols(ng).transpose();
+  }
+  // Rows without a block add Gt_g' Gt_g; block rows enter through R22 below.
+  for (int t = brow_ptr[nb]; t < brow_ptr[nb + 1]; ++t) {
+    const int r = brow[t];
+    for (int a = 0; a < ng; ++a)
+      for (int c = 0; c < ng; ++c) S(a, c) += Gt_g(r, a) * Gt_g(r, c);
+  }
+  const double sqd = std::sqrt(delta);
+  double v[kRc];
+  for (int k = 0; k < nb; ++k) {
+    const int nk = P.block_sizes[k], o = boff[k], nc = nk + ng;
+    double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
+    for (int i = 0; i < nc; ++i)
+      for (int j = 0; j < nc; ++j) R[i * kRc + j] = 0.0;
+    for (int i = 0; i < nk; ++i) R[i * kRc + i] = sqd;  // the sqrt(delta) I rows
+    if (!P.P_blocks.empty()) {
+      const double* F = &Pfac[static_cast<size_t>(k) * kB * kB];
+      for (int i = 0; i < nk; ++i) {
+        for (int j = 0; j < nc; ++j) v[j] = j < nk ? F[i * kB + j] : 0.0;
+        GivensAddRow(R, v, nc);
+      }
+    }
+    for (int t = brow_ptr[k]; t < brow_ptr[k + 1]; ++t) {
+      const int r = brow[t];
+      for (int j = 0; j < nk; ++j) v[j] = Gt_b(r, j);
+      for (int g = 0; g < ng; ++g) v[nk + g] = Gt_g(r, g);
+      GivensAddRow(R, v, nc);
+    }
+    for (int i = 0; i < nk; ++i)
+      if (!(std::abs(R[i * kRc + i]) > 0)) return false;
+    // S_gg += R22'R22 (R22 upper triangular, ng x ng).
+    for (int a = 0; a < ng; ++a)
+      for (int c = 0; c < ng; ++c) {
+        double acc = 0;
+        for (int t = 0; t <= std::min(a, c); ++t)
+          acc += R[(nk + t) * kRc + nk + a] * R[(nk + t) * kRc + nk + c];
+        S(a, c) += acc;
+      }
+    // C_k = R11^-T A_k' (nk x p); S_gy -= R12' C_k; S_yy -= C_k' C_k.
+    for (int e = 0; e < p; ++e) {
+      for (int i = 0; i < nk; ++i) X(o + i, e) = P.A(e, o + i);
+      SolveR11T(R, nk, &X(o, e), 1);
+    }
+    for (int g = 0; g < ng; ++g)
+      for (int e = 0; e < p; ++e) {
+        double acc = 0;
+        for (int i = 0; i < nk; ++i) acc += R[i * kRc + nk + g] * X(o + i, e);
+        S(g, ng + e) -= acc;
+        S(ng + e, g) -= acc;
+      }
+    S.bottomRightCorner(p, p).noalias() -= X.middleRows(o, nk).transpose() * X.middleRows(o, nk);
+  }
+  if (ns > 0) lu.compute(S);
+  return S.allFinite();
+}
+
+// sol = K_reg^-1 r for the reduced system (r = [rx; ry], sizes n + p).
+void ConeProgramSolver::Workspace::SolveReg(const Eigen::VectorXd& r, Eigen::VectorXd* sol) {
+  if (opt.use_dense_kkt) {
+    *sol = lud.solve(r);
+    return;
+  }
+  const ConeProgram& P = *pr;
+  // u_k = R11^-T r_k; rhs2 = [r_g - sum R12' u_k; r_y - sum C_k' u_k].
+  for (int i = 0; i < ng; ++i) r2[i] = r[nbv + i];
+  for (int e = 0; e < p; ++e) r2[ng + e] = r[n + e];
+  for (int k = 0; k < nb; ++k) {
+    const int nk = P.block_sizes[k], o = boff[k];
+    const double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
+    for (int i = 0; i < nk; ++i) ublk[o + i] = r[o + i];
+    SolveR11T(R, nk, &ublk[o], 1);
+    for (int g = 0; g < ng; ++g) {
+      double acc = 0;
+      for (int i = 0; i < nk; ++i) acc += R[i * kRc + nk + g] * ublk[o + i];
+      r2[g] -= acc;
+    }
+  }
+  if (p > 0) r2.tail(p).noalias() -= X.transpose() * ublk.head(nbv);
+  if (ns > 0) sol2 = lu.solve(r2);
+  for (int i = 0; i < ng; ++i) (*sol)[nbv + i] = sol2[i];
+  for (int e = 0; e < p; ++e) (*sol)[n + e] = sol2[ng + e];
+  // x_k = R11^-1 (u_k - R12 x_g - C_k y)
+  if (p > 0) ublk.head(nbv).noalias() -= X * sol2.tail(p);
+  for (int k = 0; k < nb; ++k) {
+    const int nk = P.block_sizes[k], o = boff[k];
+    const double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
+    double* xk = &(*sol)[o];
+    for (int i = 0; i < nk; ++i) {
+      double a = ublk[o + i];
+      for (int g = 0; g < ng; ++g) a -= R[i * kRc + nk + g] * sol2[g];
+      xk[i] = a;
+    }
+    SolveR11(R, nk, xk);
+  }
+}
+
+void ConeProgramSolver::Workspace::Gmul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const {
+  const ConeProgram& P = *pr;
+  for (int r = 0; r < m; ++r) {
+    const int k = P.row_block[r];
+    double v = 0;
+    if (k >= 0)
+      for (int i = 0; i < P.block_sizes[k]; ++i) v += P.G_block(r, i) * xv[boff[k] + i];
+    for (int g = 0; g < ng; ++g) v += P.G_global(r, g) * xv[nbv + g];
+    (*out)[r] = v;
+  }
+}
+
+void ConeProgramSolver::Workspace::GTmul(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
+  const ConeProgram& P = *pr;
+  out->setZero();
+  for (int r = 0; r < m; ++r) {
+    const int k = P.row_block[r];
+    const double v = zv[r];
+    if (k >= 0)
+      for (int i = 0; i < P.block_sizes[k]; ++i) (*out)[boff[k] + i] += P.G_block(r, i) * v;
+    for (int g = 0; g < ng; ++g) (*out)[nbv + g] += P.G_global(r, g) * v;
+  }
+}
+
+void ConeProgramSolver::Workspace::Pmul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const {
+  const ConeProgram& P = *pr;
+  out->setZero();
+  if (!P.P_blocks.empty())
+    for (int k = 0; k < nb; ++k)
+      out->segment(boff[k], P.block_sizes[k]).noalias() =
+          P.P_blocks[k] * xv.segment(boff[k], P.block_sizes[k]);
+  if (P.P_globals.size() > 0) out->tail(ng).noalias() = P.P_globals * xv.tail(ng);
+}
+
+void ConeProgramSolver::Workspace::GtMul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const {
+  const ConeProgram& P = *pr;
+  for (int r = 0; r < m; ++r) {
+    const int k = P.row_block[r];
+    double a = 0;
+    if (k >= 0)
+      for (int i = 0; i < P.block_sizes[k]; ++i) a += Gt_b(r, i) * xv[boff[k] + i];
+    for (int g = 0; g < ng; ++g) a += Gt_g(r, g) * xv[nbv + g];
+    (*out)[r] = a;
+  }
+}
+
+void ConeProgramSolver::Workspace::GtTAdd(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
+  const ConeProgram& P = *pr;
+  for (int r = 0; r < m; ++r) {
+    const int k = P.row_block[r];
+    const double a = zv[r];
+    if (k >= 0)
+      for (int i = 0; i < P.block_sizes[k]; ++i) (*out)[boff[k] + i] += Gt_b(r, i) * a;
+    for (int g = 0; g < ng; ++g) (*out)[nbv + g] += Gt_g(r, g) * a;
+  }
+}
+
+// One solve with the regularised factorisation: (e1, e2, e3) -> (c1, c2, c3).
+void ConeProgramSolver::Workspace::InnerSolve() {
+  if (opt.use_dense_kkt) {
+    kr.head(n) = re1;
+    kr.segment(n, p) = re2;
+    kr.tail(m) = re3;
+    ksol = lud.solve(kr);
+    c1 = ksol.head(n);
+    c2 = ksol.segment(n, p);
+    c3 = ksol.tail(m);
+    return;
+  }
+  kr.head(n) = re1;
+  GtTAdd(re3, &kr);
+  kr.segment(n, p) = re2;
+  SolveReg(kr, &ksol);
+  c1 = ksol.head(n);
+  c2 = ksol.segment(n, p);
+  GtMul(c1, &c3);
+  c3 -= re3;
+}
+
+// Solves the scaled Newton system
+//   P dx + A'dy + Gt'dzt = bx,  A dx = by,  Gt dx - dzt = bzt     (Gt = W^-1 G, dzt = W dz)
+// with the regularised factorisation and iterative refinement on all three
+// block rows (ECOS): residuals of the unreduced system, so that the large
+// terms Gt'bzt of the reduced right-hand side cannot hide an error in bx.
+bool ConeProgramSolver::Workspace::SolveKkt(const Eigen::VectorXd& bxv, const Eigen::VectorXd& byv,
+                                            const Eigen::VectorXd& bzt, Eigen::VectorXd* dxo,
+                                            Eigen::VectorXd* dyo, Eigen::VectorXd* dzt) {
+  const ConeProgram& P = *pr;
+  const double bnorm =
+      std::max({bxv.lpNorm<Eigen::Infinity>(), p > 0 ? byv.lpNorm<Eigen::Infinity>() : 0.0,
+                bzt.lpNorm<Eigen::Infinity>()});
+  re1 = bxv;
+  re2 = byv;
+  re3 = bzt;
+  dxo->setZero();
+  dyo->setZero();
+  dzt->setZero();
+  double best = kInf;
+  for (int it = 0; it <= opt.max_refinement_steps; ++it) {
+    InnerSolve();
+    *dxo += c1;
+    *dyo += c2;
+    *dzt += c3;
+    if (it == opt.max_refinement_steps) break;
+    // Residuals of the exact (unregularised) system.
+    Pmul(*dxo, &re1);
+    re1 = bxv - re1;
+    if (p > 0) re1.noalias() -= P.A.transpose() * (*dyo);
+    tn.setZero();
+    GtTAdd(*dzt, &tn);
+    re1 -= tn;
+    if (p > 0) {
+      re2 = byv;
+      re2.noalias() -= P.A * (*dxo);
+    }
+    GtMul(*dxo, &re3);
+    re3 = bzt - re3 + *dzt;
+    const double err =
+        std::max({re1.lpNorm<Eigen::Infinity>(), p > 0 ? re2.lpNorm<Eigen::Infinity>() : 0.0,
+                  re3.lpNorm<Eigen::Infinity>()});
+    if (opt.verbose) std::fprintf(stderr, "    refine %d: |res| %.3e |rhs| %.3e\n", it, err, bnorm);
+    if (err <= 1e-15 * (1.0 + bnorm) || err > 0.5 * best) break;
+    best = err;
+  }
+  return dxo->allFinite() && dyo->allFinite() && dzt->allFinite();
+}
+
+// ---------------------------------------------------------------------------
+ConeProgramSolver::ConeProgramSolver() : ws_(std::make_unique<Workspace>()) {}
+ConeProgramSolver::~ConeProgramSolver() = default;
+
+ConeSolverSummary SolveConeProgram(const ConeProgram& program, const ConeSolverOptions& options,
+                                   const ConeWarmStart& warm_start) {
+  ConeProgramSolver solver;
+  return solver.Solve(program, options, warm_start);
+}
+
+namespace {
+
+// Shifts u into int K: u += (margin - min eigenvalue) e when the min
+// eigenvalue is below margin (CVXOPT uses margin 1 for its cold start).
+void ShiftInto(Eigen::VectorXd* u, const ConeLayout& K, double margin) {
+  const double e = MinEigen(*u, K);
+  if (e < margin) AddIdentity(margin - e, u, K);
+}
+
+}  // namespace
+
+ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
+                                           const ConeSolverOptions& options,
+                                           const ConeWarmStart& warm_start) {
+  std::string why;
+  if (!program.IsValid(&why)) throw std::invalid_argument("ConeProgram: " + why);
+  if (!options.IsValid(&why)) throw std::invalid_argument("ConeSolverOptions: " + why);
+  Workspace& w = *ws_;
+  w.Setup(program, options);
+  const ConeProgram& P = program;
+  const ConeLayout& K = w.K;
+  const int n = w.n, p = w.p, m = w.m;
+  const bool qp = P.has_quadratic();
+  const double nu = K.degree();
+
+  const double resx0 = std::max(1.0, P.c.norm());
+  const double resy0 = std::max(1.0, P.b.norm());
+  const double resz0 = std::max(1.0, P.h.norm());
+
+  ConeSolverSummary sum;
+  auto finish = [&](ConeStatus st, const std::string& msg) {
+    sum.status = st;
+    sum.message = msg;
+    return sum;
+  };
+
+  // ---- Initial point (CVXOPT coneqp / conelp), or the warm start. ----
+  w.IdentityScaling();
+  for (int i = 0; i < m; ++i) w.lambda[i] = 0;  // unused for the identity factorisation
+  if (!w.Factor()) return finish(ConeStatus::kNumericalError, "initial KKT factorisation failed");
+  if (!warm_start.empty()) {
+    if (warm_start.x.size() != n) throw std::invalid_argument("ConeWarmStart.x: wrong size");
+    w.x = warm_start.x;
+    if (warm_start.s.size() == m) {
+      w.s = warm_start.s;
+    } else {
+      w.Gmul(w.x, &w.s);
+      w.s = P.h - w.s;
+    }
+    ShiftInto(&w.s, K, 1e-2);
+    if (warm_start.z.size() == m) {
+      w.z = warm_start.z;
+      ShiftInto(&w.z, K, 1e-2);
+    } else {
+      w.z = w.e_m;
+    }
+    if (warm_start.y.size() == p)
+      w.y = warm_start.y;
+    else
+      w.y.setZero();
+  } else {
+    // Primal: minimise |s|^2/2 (+ x'Px/2 + c'x for coneqp) subject to the constraints.
+    w.bx.setZero();
+    if (qp) w.bx = -P.c;
+    w.hs = P.h;  // W = I: bzt = h
+    if (!w.SolveKkt(w.bx, P.b, w.hs, &w.x, &w.y, &w.z))
+      return finish(ConeStatus::kNumericalError, "initial KKT solve failed");
+    w.s = -w.z;  // s = h - G x
+    if (!qp) {
+      // Dual: minimise |z|^2/2 subject to A'y + G'z + c = 0.
+      w.bx = -P.c;
+      w.by.setZero();
+      w.bz.setZero();
+      if (!w.SolveKkt(w.bx, w.by, w.bz, &w.x1, &w.y, &w.z))
+        return finish(ConeStatus::kNumericalError, "initial KKT solve failed");
+    }
+    const double ap = -MinEigen(w.s, K), ad = -MinEigen(w.z, K);
+    if (ap >= -1e-8 * std::max(1.0, w.s.norm())) AddIdentity(1.0 + ap, &w.s, K);
+    if (ad >= -1e-8 * std::max(1.0, w.z.norm())) AddIdentity(1.0 + ad, &w.z, K);
+  }
+  w.tau = 1.0;
+  w.kappa = 1.0;
+
+  double tau = 1, kappa = 1;
+  for (int iter = 0;; ++iter) {
+    tau = w.tau;
+    kappa = w.kappa;
+    // ---- Residuals. ----
+    w.GTmul(w.z, &w.rx);
+    if (p > 0) w.rx.noalias() += P.A.transpose() * w.y;
+    const Eigen::VectorXd& hresx_v = w.rx;  // A'y + G'z
+    const double hresx = hresx_v.norm();
+    w.Gmul(w.x, &w.rz);
+    w.rz += w.s;  // G x + s
+    const double hresz = w.rz.norm();
+    if (p > 0)
+      w.ry.noalias() = P.A * w.x;
+    else
+      w.ry.resize(0);
+    const double hresy = w.ry.norm();
+    const double cx = P.c.dot(w.x), by = P.b.dot(w.y), hz = P.h.dot(w.z);
+    const double sz = w.s.dot(w.z);
+    double pcost, dcost, gap, pres, dres;
+    if (qp) {
+      w.Pmul(w.x, &w.ublk);
+      const double xPx = w.x.dot(w.ublk);
+      w.rx += w.ublk + P.c;
+      w.ry -= P.b;
+      w.rz -= P.h;
+      pcost = 0.5 * xPx + cx;
+      gap = sz;
+      dcost = pcost + w.y.dot(w.ry) + w.z.dot(w.rz) - gap;
+      pres = std::max(w.ry.norm() / resy0, w.rz.norm() / resz0);
+      dres = w.rx.norm() / resx0;
+    } else {
+      w.rx += tau * P.c;
+      w.ry -= tau * P.b;
+      w.rz -= tau * P.h;
+      pcost = cx / tau;
+      dcost = -(by + hz) / tau;
+      gap = sz / (tau * tau);
+      pres = std::max(w.ry.norm() / resy0, w.rz.norm() / resz0) / tau;
+      dres = w.rx.norm() / resx0 / tau;
+    }
+    const double rt = kappa + cx + by + hz;
+    double relgap = kInf;
+    if (pcost < 0)
+      relgap = gap / -pcost;
+    else if (dcost > 0)
+      relgap = gap / dcost;
+    sum.iterations = iter;
+    sum.primal_objective = pcost;
+    sum.dual_objective = dcost;
+    sum.gap = gap;
+    sum.relative_gap = relgap;
+    sum.primal_residual = pres;
+    sum.dual_residual = dres;
+    if (options.verbose)
+      std::fprintf(stderr,
+                   "%3d pcost %+.9e dcost %+.9e gap %.2e pres %.2e dres %.2e tau %.2e kap %.2e\n",
+                   iter, pcost, dcost, gap, pres, dres, tau, kappa);
+    if (!(std::isfinite(pres) && std::isfinite(dres) && std::isfinite(gap)))
+      return finish(ConeStatus::kNumericalError, "non-finite iterate");
+
+    // ---- Stopping tests (CVXOPT conelp/coneqp, ECOS). ----
+    if (pres <= options.feasibility_tolerance && dres <= options.feasibility_tolerance &&
+        (gap <= options.absolute_gap_tolerance || relgap <= options.relative_gap_tolerance)) {
+      const double it = qp ? 1.0 : 1.0 / tau;
+      sum.x = w.x * it;
+      sum.s = w.s * it;
+      sum.y = w.y * it;
+      sum.z = w.z * it;
+      return finish(ConeStatus::kOptimal, "");
+    }
+    if (!qp && kappa > tau) {
+      if (by + hz < 0) {
+        const double pinf = hresx / resx0 / -(by + hz);
+        if (pinf <= options.feasibility_tolerance) {
+          const double sc = 1.0 / -(by + hz);
+          sum.y = w.y * sc;
+          sum.z = w.z * sc;
+          sum.x.setZero(n);
+          sum.s.setZero(m);
+          // Verify the certificate on the data, independently of the iteration.
+          Eigen::VectorXd r = program.DenseG().transpose() * sum.z;
+          if (p > 0) r += P.A.transpose() * sum.y;
+          sum.certificate_residual = r.norm();
+          const double cone = -MinEigen(sum.z, K);
+          const double cert_obj = P.b.dot(sum.y) + P.h.dot(sum.z);
+          if (cone <= 0 && cert_obj < 0 &&
+              sum.certificate_residual <= 10 * options.feasibility_tolerance * resx0)
+            return finish(ConeStatus::kPrimalInfeasible, "");
+          return finish(ConeStatus::kNumericalError,
+                        "infeasibility certificate failed verification");
+        }
+      }
+      if (cx < 0) {
+        const double dinf = std::max(hresy / resy0, hresz / resz0) / -cx;
+        if (dinf <= options.feasibility_tolerance) {
+          const double sc = 1.0 / -cx;
+          sum.x = w.x * sc;
+          sum.s = w.s * sc;
+          sum.y.setZero(p);
+          sum.z.setZero(m);
+          Eigen::VectorXd gx = program.DenseG() * sum.x + sum.s;
+          double r2 = gx.squaredNorm();
+          if (p > 0) r2 += (P.A * sum.x).squaredNorm();
+          sum.certificate_residual = std::sqrt(r2);
+          if (-MinEigen(sum.s, K) <= 0 &&
+              sum.certificate_residual <=
+                  10 * options.feasibility_tolerance * std::max(resy0, resz0))
+            return finish(ConeStatus::kDualInfeasible, "");
+          return finish(ConeStatus::kNumericalError,
+                        "unboundedness certificate failed verification");
+        }
+      }
+    }
+    if (iter >= options.max_iterations) {
+      sum.x = w.x / (qp ? 1.0 : tau);
+      sum.s = w.s / (qp ? 1.0 : tau);
+      sum.y = w.y / (qp ? 1.0 : tau);
+      sum.z = w.z / (qp ? 1.0 : tau);
+      return finish(ConeStatus::kMaxIterations, "iteration limit reached");
+    }
+
+    // ---- Scaling and factorisation. ----
+    if (!w.ComputeScaling())
+      return finish(ConeStatus::kNumericalError, "iterate left the cone interior");
+    if (!w.Factor()) return finish(ConeStatus::kNumericalError, "KKT factorisation failed");
+    const double mu = qp ? sz / nu : (sz + tau * kappa) / (nu + 1);
+
+    // HSD: the dtau-direction (x1, y1, zt1) solving K [x1; y1; z1] = [-c; b; h].
+    double z1norm2 = 0;
+    if (!qp) {
+      w.bx = -P.c;
+      w.ApplyWinv(P.h, &w.hs);  // W^-1 h
+      if (!w.SolveKkt(w.bx, P.b, w.hs, &w.x1, &w.y1, &w.z1))
+        return finish(ConeStatus::kNumericalError, "KKT solve failed");
+      z1norm2 = w.z1.squaredNorm();
+    }
+    w.ApplyWinv(w.rz, &w.vm2);  // W^-1 rz
+
+    double dtau = 0, dkappa = 0, sigma = 0, alpha = 0;
+    for (int pass = 0; pass < 2; ++pass) {
+      // d_s: right-hand side of the linearised complementarity lambda o (dst + dzt) = d_s.
+      ConeProduct(w.lambda, w.lambda, K, &w.ws_s);
+      w.ws_s = -w.ws_s;
+      double dtk = -tau * kappa;
+      double f = 1.0;  // factor on the linear residuals: 1 - sigma for the HSD corrector
+      if (pass == 1) {
+        ConeProduct(w.dsa, w.dza, K, &w.ws_z);
+        w.ws_s -= w.ws_z;
+        w.ws_s += (sigma * mu) * w.e_m;
+        dtk += -dtau * dkappa + sigma * mu;
+        if (!qp) f = 1.0 - sigma;
+      }
+      ConeDivide(w.lambda, w.ws_s, K, &w.ws_z);  // lambda \ d_s
+      w.bx = -f * w.rx;
+      w.by = -f * w.ry;
+      w.bz = -f * w.vm2 - w.ws_z;
+      if (!w.SolveKkt(w.bx, w.by, w.bz, &w.x2, &w.y2, &w.z2))
+        return finish(ConeStatus::kNumericalError, "KKT solve failed");
+      if (!qp) {
+        dtau = (f * rt + P.c.dot(w.x2) + P.b.dot(w.y2) + w.hs.dot(w.z2) + dtk / tau) /
+               (z1norm2 + kappa / tau);
+        w.dx = w.x2 + dtau * w.x1;
+        w.dy = w.y2 + dtau * w.y1;
+        w.dz = w.z2 + dtau * w.z1;  // scaled: W dz
+        dkappa = (dtk - kappa * dtau) / tau;
+      } else {
+        w.dx = w.x2;
+        w.dy = w.y2;
+        w.dz = w.z2;
+      }
+      w.ds = w.ws_z - w.dz;  // scaled: W^-1 ds
+      double amax = std::min(MaxStep(w.lambda, w.ds, K), MaxStep(w.lambda, w.dz, K));
+      if (!qp) {
+        if (dtau < 0) amax = std::min(amax, -tau / dtau);
+        if (dkappa < 0) amax = std::min(amax, -kappa / dkappa);
+      }
+      if (pass == 0) {
+        const double aa = std::min(1.0, amax);
+        sigma = std::pow(1.0 - aa, 3);
+        w.dsa = w.ds;
+        w.dza = w.dz;
+      } else {
+        alpha = std::min(1.0, options.step_fraction * amax);
+      }
+    }
+    if (!(alpha >= options.min_step)) {
+      sum.x = w.x / (qp ? 1.0 : tau);
+      sum.s = w.s / (qp ? 1.0 : tau);
+      sum.y = w.y / (qp ? 1.0 : tau);
+      sum.z = w.z / (qp ? 1.0 : tau);
+      sum.iterations = iter + 1;
+      return finish(ConeStatus::kNumericalError, "step length below min_step (stalled)");
+    }
+    // ---- Update (unscale the directions). ----
+    w.ApplyW(w.ds, &w.vm);
+    w.s += alpha * w.vm;
+    w.ApplyWinv(w.dz, &w.vm);
+    w.z += alpha * w.vm;
+    w.x += alpha * w.dx;
+    w.y += alpha * w.dy;
+    if (!qp) {
+      w.tau += alpha * dtau;
+      w.kappa += alpha * dkappa;
+    }
+  }
+}
+
+}  // namespace bigrasp::gfo
