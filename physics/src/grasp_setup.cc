@@ -93,7 +93,126 @@ double DampedLeastSquares(ArticulatedBody& hand, const Fingertip& tip,
   return residual;
 }
 
+// Surface sample points of a collision primitive, in its geometry frame G.
+std::vector<Eigen::Vector3d> SurfaceSamples(const LinkGeometry& g) {
+  constexpr double kPi = 3.14159265358979323846;
+  std::vector<Eigen::Vector3d> points;
+  auto rings = [&](double radius, double z0, double z1) {
+    const int n_rings = std::max(2, static_cast<int>(std::ceil((z1 - z0) / (0.5 * radius))) + 1);
+    for (int i = 0; i < n_rings; ++i) {
+      const double z = z0 + (z1 - z0) * i / (n_rings - 1);
+      for (int k = 0; k < 16; ++k) {
+        const double a = 2 * kPi * k / 16;
+        points.emplace_back(radius * std::cos(a), radius * std::sin(a), z);
+      }
+    }
+  };
+  switch (g.shape) {
+    case LinkGeometry::Shape::kSphere:
+      break;  // handled exactly by the caller
+    case LinkGeometry::Shape::kCylinder: {
+      const double h = 0.5 * g.length_m;
+      rings(g.radius_m, -h, h);
+      // End faces: the centre and a half-radius ring.
+      for (double z : {-h, h}) {
+        points.emplace_back(0, 0, z);
+        for (int k = 0; k < 8; ++k) {
+          const double a = 2 * kPi * k / 8;
+          points.emplace_back(0.5 * g.radius_m * std::cos(a), 0.5 * g.radius_m * std::sin(a), z);
+        }
+      }
+      break;
+    }
+    case LinkGeometry::Shape::kCapsule: {
+      const double h = 0.5 * g.length_m;
+      rings(g.radius_m, -h, h);
+      for (double z : {-h, h}) {
+        for (int j = 1; j <= 3; ++j) {  // hemispherical caps: three latitude rings and the pole
+          const double polar = 0.5 * kPi * j / 4;
+          const double rr = g.radius_m * std::cos(polar);
+          const double dz = (z > 0 ? 1 : -1) * g.radius_m * std::sin(polar);
+          for (int k = 0; k < 16; ++k) {
+            const double a = 2 * kPi * k / 16;
+            points.emplace_back(rr * std::cos(a), rr * std::sin(a), z + dz);
+          }
+        }
+        points.emplace_back(0, 0, z + (z > 0 ? 1 : -1) * g.radius_m);
+      }
+      break;
+    }
+    case LinkGeometry::Shape::kBox: {
+      const Eigen::Vector3d h = 0.5 * g.box_size_m;
+      for (int axis = 0; axis < 3; ++axis) {
+        const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+        const int nu = std::max(2, static_cast<int>(std::ceil(2 * h[u] / 2.5e-3)) + 1);
+        const int nv = std::max(2, static_cast<int>(std::ceil(2 * h[v] / 2.5e-3)) + 1);
+        for (double side : {-1.0, 1.0}) {
+          for (int i = 0; i < nu; ++i) {
+            for (int j = 0; j < nv; ++j) {
+              Eigen::Vector3d p;
+              p[axis] = side * h[axis];
+              p[u] = -h[u] + 2 * h[u] * i / (nu - 1);
+              p[v] = -h[v] + 2 * h[v] * j / (nv - 1);
+              points.push_back(p);
+            }
+          }
+        }
+      }
+      break;
+    }
+    case LinkGeometry::Shape::kConvexMesh:
+      points = g.vertices_G;
+      break;
+  }
+  return points;
+}
+
+// Clearance of every link of the finger chain except the tip sphere; sets *link
+// to the name of the closest one.
+double FingerClearance(const ArticulatedBody& hand, const Fingertip& tip,
+                       const ContactQuery& object, const Eigen::Isometry3d& X_WO,
+                       std::string* closest) {
+  double best = std::numeric_limits<double>::infinity();
+  std::set<int> links;
+  for (int dof : tip.dofs) {
+    for (const JointInfo& j : hand.joints()) {
+      if (j.dof_index == dof) links.insert(j.link_index);
+    }
+  }
+  // Fixed links between the last joint and the tip (the tip link itself).
+  for (int l = tip.link_index; l >= 0 && links.count(l) == 0; l = hand.link(l).parent_index) {
+    links.insert(l);
+  }
+  for (int l : links) {
+    const double d = LinkClearance(hand, l, object, X_WO, /*skip_spheres=*/l == tip.link_index);
+    if (d < best) {
+      best = d;
+      *closest = hand.LinkName(l);
+    }
+  }
+  return best;
+}
+
 }  // namespace
+
+double LinkClearance(const ArticulatedBody& hand, int link, const ContactQuery& object,
+                     const Eigen::Isometry3d& X_WO, bool skip_spheres) {
+  double best = std::numeric_limits<double>::infinity();
+  const Eigen::Isometry3d X_OL = X_WO.inverse() * hand.X_WL(link);
+  for (const LinkGeometry& g : hand.Geometries()) {
+    if (g.link_index != link) continue;
+    const Eigen::Isometry3d X_OG = X_OL * g.X_LG;
+    if (g.shape == LinkGeometry::Shape::kSphere) {
+      if (skip_spheres) continue;
+      best = std::min(best, object.SurfaceDistance(X_OG.translation()) - g.radius_m);
+      continue;
+    }
+    for (const Eigen::Vector3d& p_G : SurfaceSamples(g)) {
+      best = std::min(best, object.SurfaceDistance(X_OG * p_G));
+    }
+  }
+  return best;
+}
 
 const char* ToString(GraspSetupMode mode) {
   switch (mode) {
@@ -130,6 +249,8 @@ const char* ToString(FingerSetupStatus status) {
       return "unreachable";
     case FingerSetupStatus::kFree:
       return "free";
+    case FingerSetupStatus::kLinkCollision:
+      return "link_collision";
   }
   return "?";
 }
@@ -334,7 +455,12 @@ FingerSetupResult AutoCloseFinger(ArticulatedBody& hand, const Fingertip& tip,
   }
   hand.SetJointPositions(Clamp(q0 + s_best * d, lower, upper));
   result.signed_distance_m = d_best;
-  if (d_best >= -options.tolerance_m) {
+  result.link_clearance_m = FingerClearance(hand, tip, object, X_WO, &result.closest_link);
+  if (d_best >= -options.tolerance_m && result.link_clearance_m <= 0.0) {
+    result.status = FingerSetupStatus::kLinkCollision;
+    result.message = "the tip touches, but link " + result.closest_link + " touches too (" +
+                     Mm(result.link_clearance_m) + ")";
+  } else if (d_best >= -options.tolerance_m) {
     result.status = FingerSetupStatus::kInContact;
     result.message = "closed " + std::to_string(s_best) + " rad to contact";
   } else {
@@ -370,9 +496,15 @@ FingerSetupResult ReachContactTarget(ArticulatedBody& hand, const Fingertip& tip
 
   FingerSetupResult result;
   result.finger = tip.finger;
+  // Seeds are tried in order until one reaches the tolerance with no other link
+  // of the finger touching the object; otherwise the best one is kept, ranked
+  // by (reached within max_residual_m and clear, then residual).
   double best = std::numeric_limits<double>::infinity();
+  bool best_ok = false;
+  double best_clearance = -std::numeric_limits<double>::infinity();
+  std::string best_link;
   Eigen::VectorXd q_best = q_start;
-  for (int seed = 0; seed < options.num_seeds && best > options.tolerance_m; ++seed) {
+  for (int seed = 0; seed < options.num_seeds; ++seed) {
     const double alpha =
         options.num_seeds == 1 ? 0.0 : static_cast<double>(seed) / (options.num_seeds - 1);
     Eigen::VectorXd q = q_start;
@@ -380,13 +512,22 @@ FingerSetupResult ReachContactTarget(ArticulatedBody& hand, const Fingertip& tip
     hand.SetJointPositions(q);
     const double residual =
         DampedLeastSquares(hand, tip, c_target_W, lower, upper, options, &result.iterations);
-    if (residual < best) {
+    std::string link;
+    const double clearance = FingerClearance(hand, tip, object, X_WO, &link);
+    const bool ok = residual <= options.max_residual_m && clearance > 0.0;
+    if ((ok && !best_ok) || (ok == best_ok && residual < best)) {
       best = residual;
+      best_ok = ok;
+      best_clearance = clearance;
+      best_link = link;
       q_best = hand.GetJointPositions();
     }
+    if (ok && residual <= options.tolerance_m) break;
   }
   hand.SetJointPositions(q_best);
   result.residual_m = best;
+  result.link_clearance_m = best_clearance;
+  result.closest_link = best_link;
 
   const SphereContact contact = QueryTip(hand, tip, object, X_WO, contact_options);
   result.signed_distance_m = contact.signed_distance_m;
@@ -405,6 +546,10 @@ FingerSetupResult ReachContactTarget(ArticulatedBody& hand, const Fingertip& tip
   } else if (!contact.in_contact) {
     result.status = FingerSetupStatus::kNoContact;
     msg << "reached the target but FCL reports " << Mm(contact.signed_distance_m) << " gap";
+  } else if (best_clearance <= 0.0) {
+    result.status = FingerSetupStatus::kLinkCollision;
+    msg << "the tip is on target but link " << best_link << " touches the object ("
+        << Mm(best_clearance) << ")";
   } else {
     result.status = FingerSetupStatus::kInContact;
     msg << "on target, residual " << Mm(best) << ", contact " << Mm((contact.p_WC - p_WT).norm())
@@ -441,6 +586,22 @@ GraspSetupResult RunGraspSetup(ArticulatedBody& hand, const ContactQuery& object
     q[dof] = value;
   }
   hand.SetJointPositions(q);
+  // The palm (and any other link outside every finger chain) must not touch.
+  {
+    std::set<int> finger_links;
+    for (const Fingertip& t : tips) {
+      for (int l = t.link_index; l >= 0; l = hand.link(l).parent_index) finger_links.insert(l);
+    }
+    for (int l = -1; l < hand.num_links(); ++l) {
+      if (finger_links.count(l) != 0) continue;
+      const double clearance = LinkClearance(hand, l, object, X_WO, /*skip_spheres=*/false);
+      if (clearance <= 0.0) {
+        throw std::invalid_argument("base_pose: link " + hand.LinkName(l) +
+                                    " touches the object (" + Mm(clearance) +
+                                    "); move the hand away");
+      }
+    }
+  }
 
   auto find_tip = [&](const std::string& finger, const std::string& field) -> const Fingertip& {
     for (const Fingertip& t : tips) {
@@ -500,8 +661,15 @@ GraspSetupResult RunGraspSetup(ArticulatedBody& hand, const ContactQuery& object
           finger.message = "the given joint angles leave the tip " + Mm(c.signed_distance_m) +
                            " from the object";
         } else {
-          finger.status = FingerSetupStatus::kInContact;
-          finger.message = "in contact at the given joint angles";
+          finger.link_clearance_m = FingerClearance(hand, tip, object, X_WO, &finger.closest_link);
+          if (finger.link_clearance_m <= 0.0) {
+            finger.status = FingerSetupStatus::kLinkCollision;
+            finger.message = "the tip touches, but link " + finger.closest_link + " touches too (" +
+                             Mm(finger.link_clearance_m) + ")";
+          } else {
+            finger.status = FingerSetupStatus::kInContact;
+            finger.message = "in contact at the given joint angles";
+          }
         }
         break;
       }

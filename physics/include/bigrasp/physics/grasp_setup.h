@@ -96,12 +96,13 @@ struct GraspSetup {
 };
 
 enum class FingerSetupStatus {
-  kInContact,    ///< the fingertip touches the object (within the contact tolerance)
-  kNoContact,    ///< auto-close ran to its joint limits / travel without touching, or the
-                 ///< given joint angles leave the tip off the object
-  kPenetrating,  ///< the given joint angles push the tip into the object beyond tolerance
-  kUnreachable,  ///< IK could not bring the tip to its target within max_residual_m
-  kFree,         ///< not asked to touch (not in GraspSetup::fingers)
+  kInContact,      ///< the fingertip touches the object (within the contact tolerance)
+  kNoContact,      ///< auto-close ran to its joint limits / travel without touching, or the
+                   ///< given joint angles leave the tip off the object
+  kPenetrating,    ///< the given joint angles push the tip into the object beyond tolerance
+  kUnreachable,    ///< IK could not bring the tip to its target within max_residual_m
+  kFree,           ///< not asked to touch (not in GraspSetup::fingers)
+  kLinkCollision,  ///< the tip is placed but another link of the finger touches the object
 };
 const char* ToString(FingerSetupStatus status);
 
@@ -111,8 +112,13 @@ struct FingerSetupResult {
   FingerSetupStatus status = FingerSetupStatus::kNoContact;
   double signed_distance_m = 0.0;  ///< fingertip sphere to object at the final configuration (m)
   double residual_m = 0.0;         ///< IK: |c(q) - c_target| at the end (m); 0 otherwise
-  int iterations = 0;              ///< IK iterations or auto-close steps + bisections
-  std::string message;             ///< human-readable detail
+  /// Smallest signed distance between the object and the finger's links other
+  /// than the fingertip sphere (m); > 0 means only the tip touches. Sampled
+  /// (see LinkClearance), so good to ~0.3 mm.
+  double link_clearance_m = 0.0;
+  std::string closest_link;  ///< the link at link_clearance_m
+  int iterations = 0;        ///< IK iterations or auto-close steps + bisections
+  std::string message;       ///< human-readable detail
 };
 
 /// Outcome for one hand.
@@ -149,6 +155,16 @@ FingerSetupResult ReachContactTarget(ArticulatedBody& hand, const Fingertip& tip
                                      const ContactTarget& target,
                                      const InverseKinematicsOptions& options,
                                      const ContactQueryOptions& contact_options);
+
+/// Smallest signed distance (m) between the object at X_WO and the collision
+/// geometry of Bullet link `link` of `hand`, excluding sphere colliders when
+/// `skip_spheres` (the fingertip). Spheres are exact; boxes, cylinders and
+/// capsules are sampled on their surface (rings <= r/2 apart with 16 points,
+/// faces on a <= 2.5 mm grid), which misses a penetration only if it is
+/// shallower than the sampling sag (<= 0.2 mm for the 9.8 mm phalanges);
+/// convex meshes by their vertices. +inf for a link without geometry.
+double LinkClearance(const ArticulatedBody& hand, int link, const ContactQuery& object,
+                     const Eigen::Isometry3d& X_WO, bool skip_spheres);
 
 /// Lower and upper position limits of every dof (rad or m); +-inf where the
 /// joint has none.
