@@ -148,7 +148,10 @@ class ArticulatedBody {
   std::vector<LinkSphere> Spheres() const;
   /// Every collision primitive of the body.
   const std::vector<LinkGeometry>& Geometries() const { return geometries_; }
-  /// The Bullet collision object of a link (-1 = root), or nullptr if it has no collision.
+  /// The Bullet collision object of a link (-1 = root), or nullptr if it has no collision
+  /// geometry. (A link without geometry still carries a placeholder collider in Bullet: an
+  /// empty shape with collision mask 0 that never touches anything; it only gives the link's
+  /// constraints a simulation island. It is not returned here.)
   btMultiBodyLinkCollider* Collider(int link) const;
 
   /// Dof indices of the movable joints from the root to `link` (inclusive), root first.
@@ -161,7 +164,7 @@ class ArticulatedBody {
   // Used by the loader while building the body.
   void AddCollider(int link, std::unique_ptr<btMultiBodyLinkCollider> collider,
                    std::vector<std::unique_ptr<btCollisionShape>> shapes,
-                   std::vector<LinkGeometry> geometries);
+                   std::vector<LinkGeometry> geometries, bool placeholder = false);
   void AddLimitConstraint(std::unique_ptr<btMultiBodyJointLimitConstraint> limit);
   /// Recomputes Bullet's kinematic caches and collider transforms from the current q.
   void UpdateKinematics();
@@ -176,7 +179,8 @@ class ArticulatedBody {
   std::vector<int> dof_link_;                 // dof -> Bullet link index
   std::vector<std::unique_ptr<btCollisionShape>> shapes_;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders_;
-  std::vector<int> collider_link_;  // parallel to colliders_
+  std::vector<int> collider_link_;          // parallel to colliders_
+  std::vector<bool> collider_placeholder_;  // parallel to colliders_
   std::vector<LinkGeometry> geometries_;
   std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits_;
   btMultiBodyDynamicsWorld* world_ = nullptr;  // borrowed while added

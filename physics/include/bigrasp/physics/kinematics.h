@@ -30,7 +30,7 @@ Eigen::VectorXd GravityTorques(const ArticulatedBody& body, const Eigen::Vector3
 
 /// A fingertip: a leaf link carrying a sphere collider, with the movable-joint chain to it.
 struct Fingertip {
-  std::string finger;   ///< the link name with a trailing "_tip"/"tip"/"_link" removed ("index")
+  std::string finger;   ///< finger name derived from the link name (see FindFingertips)
   std::string link;     ///< URDF name of the fingertip link
   int link_index = -1;  ///< its Bullet link index
   double radius_m = 0.0;
@@ -43,7 +43,8 @@ struct Fingertip {
 /// links) and carries at least one sphere collider; with several spheres the largest is the tip
 /// (the first in URDF order on ties). Returned in Bullet link order. The finger name is the link
 /// name without a trailing "_fingertip", "_tip", "tip" or "_link" (e.g. "index_tip" -> "index");
-/// a link name without such a suffix is used as is.
+/// a link name without such a suffix is used as is; a leading "left_" or "right_" is then removed
+/// too ("right_index_tip" -> "index"), since the hand is named separately.
 std::vector<Fingertip> FindFingertips(const ArticulatedBody& body);
 
 /// World position of a fingertip sphere's centre at the body's current configuration.

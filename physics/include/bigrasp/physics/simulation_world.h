@@ -44,6 +44,10 @@ struct WorldOptions {
 };
 
 /// A Bullet double-precision multibody world configured explicitly (see WorldOptions).
+/// Trap: Bullet solves a multibody constraint (joint limit, motor) only inside the simulation
+/// island of its links' colliders; one on links without any collider is silently never solved,
+/// and turning island splitting off drops all of them (Bullet 3.24). Bodies that add such
+/// constraints must give the links colliders (LoadUrdf does).
 ///
 /// Ownership: the world owns only its Bullet infrastructure (collision configuration, dispatcher,
 /// broadphase, constraint solver, dynamics world). Bodies, colliders and constraints are owned and

@@ -1,0 +1,158 @@
+#include "bigrasp/physics/kinematics.h"
+
+#include <stdexcept>
+
+#include "bullet_eigen_conversions.h"
+
+namespace bigrasp::physics {
+namespace {
+
+using internal::ToBullet;
+using internal::ToEigen;
+
+bool IsAncestorOrSelf(const btMultiBody& mb, int ancestor, int link) {
+  for (int i = link; i != -1; i = mb.getParent(i)) {
+    if (i == ancestor) return true;
+  }
+  return false;
+}
+
+// World-frame axis and a point on it for the joint of Bullet link `j` (current configuration),
+// from Bullet's own joint data: the motion-subspace axis in the link's CoM frame and the
+// pivot-to-CoM offset m_dVector.
+struct JointAxis_W {
+  bool revolute = true;
+  Eigen::Vector3d a_W;      // unit axis
+  Eigen::Vector3d pivot_W;  // a point on the axis (revolute)
+};
+
+JointAxis_W AxisOf(const btMultiBody& mb, int j) {
+  const btMultibodyLink& link = mb.getLink(j);
+  JointAxis_W out;
+  switch (link.m_jointType) {
+    case btMultibodyLink::eRevolute:
+      out.revolute = true;
+      out.a_W = ToEigen(mb.localDirToWorld(j, link.getAxisTop(0)));
+      out.pivot_W = ToEigen(mb.localPosToWorld(j, -link.m_dVector));
+      break;
+    case btMultibodyLink::ePrismatic:
+      out.revolute = false;
+      out.a_W = ToEigen(mb.localDirToWorld(j, link.getAxisBottom(0)));
+      out.pivot_W = Eigen::Vector3d::Zero();
+      break;
+    default:
+      throw std::logic_error("kinematics: dof on a joint that is neither revolute nor prismatic");
+  }
+  return out;
+}
+
+void CheckDofs(const ArticulatedBody& body, const std::vector<int>& dofs) {
+  for (int d : dofs) {
+    if (d < 0 || d >= body.num_dofs()) {
+      throw std::out_of_range(body.source_path() + ": dof index " + std::to_string(d) +
+                              " out of range");
+    }
+  }
+}
+
+int DofLink(const ArticulatedBody& body, int dof) {
+  // dof -> Bullet link: Bullet stores the first dof of each link in m_dofOffset.
+  const btMultiBody& mb = body.multibody();
+  for (int i = 0; i < mb.getNumLinks(); ++i) {
+    if (mb.getLink(i).m_dofCount > 0 && mb.getLink(i).m_dofOffset == dof) return i;
+  }
+  throw std::out_of_range("kinematics: no link for dof " + std::to_string(dof));
+}
+
+std::string StripSuffix(const std::string& name) {
+  for (const char* suffix : {"_fingertip", "_tip", "tip", "_link"}) {
+    const std::string s(suffix);
+    if (name.size() > s.size() && name.compare(name.size() - s.size(), s.size(), s) == 0) {
+      return name.substr(0, name.size() - s.size());
+    }
+  }
+  return name;
+}
+
+}  // namespace
+
+Eigen::Matrix3Xd PointJacobian(const ArticulatedBody& body, int link, const Eigen::Vector3d& p_W,
+                               const std::vector<int>& dofs) {
+  body.link(link);  // range check
+  CheckDofs(body, dofs);
+  const btMultiBody& mb = body.multibody();
+  Eigen::Matrix3Xd J = Eigen::Matrix3Xd::Zero(3, dofs.size());
+  for (std::size_t c = 0; c < dofs.size(); ++c) {
+    const int j = DofLink(body, dofs[c]);
+    if (!IsAncestorOrSelf(mb, j, link)) continue;
+    const JointAxis_W axis = AxisOf(mb, j);
+    J.col(c) = axis.revolute ? Eigen::Vector3d(axis.a_W.cross(p_W - axis.pivot_W)) : axis.a_W;
+  }
+  return J;
+}
+
+Eigen::Matrix3Xd AngularJacobian(const ArticulatedBody& body, int link,
+                                 const std::vector<int>& dofs) {
+  body.link(link);
+  CheckDofs(body, dofs);
+  const btMultiBody& mb = body.multibody();
+  Eigen::Matrix3Xd J = Eigen::Matrix3Xd::Zero(3, dofs.size());
+  for (std::size_t c = 0; c < dofs.size(); ++c) {
+    const int j = DofLink(body, dofs[c]);
+    if (!IsAncestorOrSelf(mb, j, link)) continue;
+    const JointAxis_W axis = AxisOf(mb, j);
+    if (axis.revolute) J.col(c) = axis.a_W;
+  }
+  return J;
+}
+
+Eigen::VectorXd GravityTorques(const ArticulatedBody& body, const Eigen::Vector3d& g_W) {
+  // Gravity's generalised force is sum_i J_com,i^T m_i g; the balancing torque is its negative.
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(body.num_dofs());
+  for (int i = 0; i < body.num_links(); ++i) {
+    const double m = body.link(i).mass_kg;
+    if (m == 0.0) continue;
+    const std::vector<int> chain = body.ChainDofs(i);
+    const Eigen::Matrix3Xd J = PointJacobian(body, i, body.X_WC(i).translation(), chain);
+    const Eigen::VectorXd tau_i = -(J.transpose() * (m * g_W));
+    for (std::size_t c = 0; c < chain.size(); ++c) tau[chain[c]] += tau_i[c];
+  }
+  return tau;
+}
+
+std::vector<Fingertip> FindFingertips(const ArticulatedBody& body) {
+  std::vector<Fingertip> tips;
+  const std::vector<LinkSphere> spheres = body.Spheres();
+  for (int i = 0; i < body.num_links(); ++i) {
+    if (!body.link(i).children.empty()) continue;
+    const LinkSphere* best = nullptr;
+    for (const LinkSphere& s : spheres) {
+      if (s.link_index == i && (best == nullptr || s.radius_m > best->radius_m)) best = &s;
+    }
+    if (best == nullptr) continue;
+    Fingertip tip;
+    tip.link = body.link(i).name;
+    tip.link_index = i;
+    tip.finger = StripSuffix(tip.link);
+    for (const char* prefix : {"left_", "right_"}) {
+      const std::string p(prefix);
+      if (tip.finger.size() > p.size() && tip.finger.compare(0, p.size(), p) == 0) {
+        tip.finger = tip.finger.substr(p.size());
+        break;
+      }
+    }
+    tip.radius_m = best->radius_m;
+    tip.p_LS = best->p_LS;
+    tip.dofs = body.ChainDofs(i);
+    const std::vector<std::string> names = body.MovableJointNames();
+    for (int d : tip.dofs) tip.joints.push_back(names[d]);
+    tips.push_back(tip);
+  }
+  return tips;
+}
+
+Eigen::Vector3d TipCenter_W(const ArticulatedBody& body, const Fingertip& tip) {
+  return body.X_WL(tip.link_index) * tip.p_LS;
+}
+
+}  // namespace bigrasp::physics

@@ -1,0 +1,108 @@
+#include "bigrasp/physics/simulation_world.h"
+
+#include <cassert>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "bullet_eigen_conversions.h"
+
+namespace bigrasp::physics {
+
+bool WorldOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& msg) {
+    if (why) *why = msg;
+    return false;
+  };
+  if (!(std::isfinite(time_step_s) && time_step_s > 0.0 && time_step_s <= 0.1)) {
+    return fail("time_step_s must be in (0, 0.1] s");
+  }
+  if (solver_iterations < 1) return fail("solver_iterations must be >= 1");
+  if (!gravity_W.allFinite()) return fail("gravity_W must be finite");
+  if (!(contact_erp >= 0.0 && contact_erp <= 1.0)) return fail("contact_erp must be in [0, 1]");
+  if (!(constraint_erp >= 0.0 && constraint_erp <= 1.0)) {
+    return fail("constraint_erp must be in [0, 1]");
+  }
+  if (!(least_squares_residual_threshold >= 0.0 &&
+        std::isfinite(least_squares_residual_threshold))) {
+    return fail("least_squares_residual_threshold must be >= 0");
+  }
+  return true;
+}
+
+SimulationWorld::SimulationWorld(const WorldOptions& options) : options_(options) {
+  std::string why;
+  if (!options_.IsValid(&why)) throw std::invalid_argument("WorldOptions: " + why);
+  collision_configuration_ = std::make_unique<btDefaultCollisionConfiguration>();
+  dispatcher_ = std::make_unique<btCollisionDispatcher>(collision_configuration_.get());
+  broadphase_ = std::make_unique<btDbvtBroadphase>();
+  solver_ = std::make_unique<btMultiBodyConstraintSolver>();
+  world_ = std::make_unique<btMultiBodyDynamicsWorld>(
+      dispatcher_.get(), broadphase_.get(), solver_.get(), collision_configuration_.get());
+  world_->setGravity(internal::ToBullet(options_.gravity_W));
+  // Islands stay split (Bullet's default). Bullet 3.24's unsplit path hands the solver the
+  // count of typed constraints instead of multibody constraints, i.e. drops every joint limit
+  // and motor; the loader instead gives every link a collider so that each multibody
+  // constraint belongs to an island (see LoadUrdf).
+  btContactSolverInfo& info = world_->getSolverInfo();
+  info.m_numIterations = options_.solver_iterations;
+  info.m_timeStep = options_.time_step_s;
+  // Two tangent friction rows per contact. With the multibody solver, the implicit cone
+  // (combined tangential impulse clamped to mu * normal impulse) is active only when
+  // SOLVER_USE_2_FRICTION_DIRECTIONS is set and SOLVER_DISABLE_IMPLICIT_CONE_FRICTION is not.
+  // Warm starting speeds convergence; SOLVER_RANDMIZE_ORDER stays off (bitwise determinism).
+  // Tangent directions come from btPlaneSpace1 of the normal, not from the slip velocity.
+  info.m_solverMode = SOLVER_USE_WARMSTARTING | SOLVER_SIMD | SOLVER_USE_2_FRICTION_DIRECTIONS |
+                      SOLVER_DISABLE_VELOCITY_DEPENDENT_FRICTION_DIRECTION;
+  if (options_.friction_model == FrictionModel::kPyramid) {
+    info.m_solverMode |= SOLVER_DISABLE_IMPLICIT_CONE_FRICTION;
+  }
+  // Multibody contact rows take their Baumgarte factor from m_erp2 (Bullet has no split impulse
+  // for btMultiBody); joint limits and, without split impulse, rigid-body contacts from m_erp.
+  info.m_erp2 = options_.contact_erp;
+  info.m_erp = options_.constraint_erp;
+  info.m_splitImpulse = options_.split_impulse ? 1 : 0;
+  info.m_globalCfm = 0.0;  // hard contacts and limits
+  info.m_restitution = 0.0;
+  info.m_leastSquaresResidualThreshold = options_.least_squares_residual_threshold;
+}
+
+SimulationWorld::~SimulationWorld() {
+  // Ownership rule: owners remove their objects. Anything left would dangle after the world's
+  // infrastructure is freed below (or the owner would later call into a dead world).
+  const int left_bodies = NumMultiBodies();
+  const int left_objects = NumCollisionObjects();
+  const int left_constraints = NumMultiBodyConstraints() + world_->getNumConstraints();
+  if (left_bodies + left_objects + left_constraints > 0) {
+    std::fprintf(stderr,
+                 "bigrasp::physics::SimulationWorld destroyed with %d multibodies, %d collision "
+                 "objects and %d constraints still added; their owners must remove them first\n",
+                 left_bodies, left_objects, left_constraints);
+    assert(false && "SimulationWorld destroyed while objects are still in it");
+  }
+  world_.reset();
+  solver_.reset();
+  broadphase_.reset();
+  dispatcher_.reset();
+  collision_configuration_.reset();
+}
+
+void SimulationWorld::Step() {
+  // maxSubSteps = 0: Bullet takes exactly one internal step of the given length (no fixed-step
+  // accumulator, no motion-state interpolation).
+  world_->stepSimulation(options_.time_step_s, 0, options_.time_step_s);
+  ++num_steps_;
+}
+
+void SimulationWorld::Step(int n) {
+  for (int i = 0; i < n; ++i) Step();
+}
+
+int SimulationWorld::NumMultiBodies() const { return world_->getNumMultibodies(); }
+int SimulationWorld::NumCollisionObjects() const { return world_->getNumCollisionObjects(); }
+int SimulationWorld::NumMultiBodyConstraints() const {
+  return world_->getNumMultiBodyConstraints();
+}
+int SimulationWorld::NumRigidBodies() const { return world_->getNonStaticRigidBodies().size(); }
+
+}  // namespace bigrasp::physics

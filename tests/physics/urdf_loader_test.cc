@@ -1,0 +1,617 @@
+#include "bigrasp/physics/urdf_loader.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <random>
+
+#include "bigrasp/physics/kinematics.h"
+#include "bigrasp/physics/simulation_world.h"
+#include "multibody_test_urdfs.h"
+
+namespace bigrasp::physics {
+namespace {
+
+using testing::Pose;
+using testing::ReferenceFk;
+using testing::Rpy;
+using testing::TestJoint;
+using testing::TestLink;
+using testing::TestRobot;
+using testing::TestTree;
+using testing::ToUrdf;
+using testing::WriteTempFile;
+
+std::string Load(const TestRobot& robot, const std::string& file) {
+  return WriteTempFile(file, ToUrdf(robot));
+}
+
+// Error message of LoadUrdf, or "" if it loaded.
+std::string LoadError(const std::string& path, const UrdfLoadOptions& options = {}) {
+  try {
+    LoadUrdf(path, options);
+  } catch (const UrdfError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool Contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
+
+Eigen::Matrix3d UrdfInertia(const TestLink& l) {
+  const auto& I = l.inertia;
+  Eigen::Matrix3d M;
+  M << I[0], I[1], I[2], I[1], I[3], I[4], I[2], I[4], I[5];
+  return M;
+}
+
+Eigen::Isometry3d SomeRootPose() {
+  return Pose(Eigen::Vector3d(0.3, -0.2, 0.8), Eigen::Vector3d(0.4, -0.7, 2.1));
+}
+
+TEST(UrdfLoader, TreeStructureNamesAndDofOrder) {
+  const auto body = LoadUrdf(Load(TestTree(), "tree.urdf"));
+  EXPECT_EQ(body->num_links(), 6);
+  EXPECT_EQ(body->num_dofs(), 5);
+  // Dof order follows the joints' order in the file (depth first from the root).
+  EXPECT_EQ(body->MovableJointNames(), (std::vector<std::string>{"j1", "j2", "j4", "j5", "j6"}));
+  EXPECT_EQ(body->LinkIndex("base"), -1);
+  EXPECT_EQ(body->LinkName(body->LinkIndex("l3")), "l3");
+  EXPECT_EQ(body->JointLinkIndex("j3"), body->LinkIndex("l3"));
+  EXPECT_EQ(body->JointDofIndex("j4"), 2);
+  EXPECT_EQ(body->LinkDof(body->LinkIndex("l3")), -1);  // fixed joint
+  EXPECT_EQ(body->ChainDofs(body->LinkIndex("l4")), (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(body->ChainDofs(body->LinkIndex("b_tip")), (std::vector<int>{3, 4}));
+  EXPECT_EQ(body->joints()[body->JointLinkIndex("j2")].type, JointType::kPrismatic);
+  EXPECT_EQ(body->joints()[body->JointLinkIndex("j4")].type, JointType::kContinuous);
+  double mass = 0.0;
+  for (const TestLink& l : TestTree().links) mass += l.mass;
+  EXPECT_DOUBLE_EQ(body->TotalMass(), mass);
+  EXPECT_TRUE(Contains(body->source_path(), "tree.urdf"));
+  try {
+    body->LinkIndex("no_such_link");
+    ADD_FAILURE() << "expected std::out_of_range";
+  } catch (const std::out_of_range& e) {
+    EXPECT_TRUE(Contains(e.what(), "no_such_link")) << e.what();
+  }
+  EXPECT_THROW(body->JointLinkIndex("no_such_joint"), std::out_of_range);
+  EXPECT_THROW(body->JointDofIndex("j3"), std::out_of_range);
+  EXPECT_THROW(body->SetJointPositions(std::map<std::string, double>{{"j3", 0.1}}),
+               std::invalid_argument);
+  EXPECT_THROW(body->SetJointPositions(std::map<std::string, double>{{"nope", 0.1}}),
+               std::invalid_argument);
+  EXPECT_THROW(body->SetJointPositions(Eigen::VectorXd::Zero(4)), std::invalid_argument);
+}
+
+// The pose of every URDF link frame equals the hand-computed URDF kinematics (rpy origins,
+// non-unit axes, prismatic and fixed joints, offset and rotated inertial frames), at seeded
+// random configurations and a rotated, translated root. Tolerance: a chain of 4 transforms of
+// unit-scale rotations and 0.1 m offsets accumulates ~1e-16 relative rounding per operation;
+// 1e-12 leaves a wide margin while still failing on any wrong frame (errors would be >= 1e-3).
+TEST(UrdfLoader, ForwardKinematicsMatchesHandComputedChain) {
+  const TestRobot robot = TestTree();
+  UrdfLoadOptions options;
+  options.X_WR = SomeRootPose();
+  const auto body = LoadUrdf(Load(robot, "tree_fk.urdf"), options);
+  std::mt19937 rng(12345);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::map<std::string, double> q;
+    if (trial > 0) {
+      q = {{"j1", 1.4 * u(rng)},
+           {"j2", 0.02 * u(rng)},
+           {"j4", 3.0 * u(rng)},
+           {"j5", 1.0 * u(rng)},
+           {"j6", 1.0 * u(rng)}};
+    }
+    body->SetJointPositions(q);
+    const auto reference = ReferenceFk(robot, options.X_WR, q);
+    for (const TestLink& l : robot.links) {
+      const Eigen::Isometry3d X = body->X_WL(body->LinkIndex(l.name));
+      const Eigen::Isometry3d& X_ref = reference.at(l.name);
+      EXPECT_LT((X.translation() - X_ref.translation()).norm(), 1e-12) << l.name;
+      EXPECT_LT((X.linear() - X_ref.linear()).norm(), 1e-12) << l.name;
+    }
+    for (const auto& [name, value] : q) {
+      EXPECT_DOUBLE_EQ(body->GetJointPositions()[body->JointDofIndex(name)], value);
+    }
+  }
+}
+
+TEST(UrdfLoader, JointAxesAreNormalised) {
+  const auto body = LoadUrdf(Load(TestTree(), "tree_axes.urdf"));
+  for (const JointInfo& j : body->joints()) {
+    if (j.type == JointType::kFixed) continue;
+    EXPECT_NEAR(j.axis_J.norm(), 1.0, 1e-15) << j.name;
+  }
+  EXPECT_LT((body->joints()[body->JointLinkIndex("j1")].axis_J - Eigen::Vector3d::UnitZ()).norm(),
+            1e-15);
+  EXPECT_LT(
+      (body->joints()[body->JointLinkIndex("j2")].axis_J - Eigen::Vector3d(1, 1, 0).normalized())
+          .norm(),
+      1e-15);
+  // A prismatic displacement of 0.01 moves l2 by exactly 0.01 m (not 0.01 * |axis|).
+  const Eigen::Vector3d p0 = body->X_WL(body->LinkIndex("l2")).translation();
+  body->SetJointPositions(std::map<std::string, double>{{"j2", 0.01}});
+  EXPECT_NEAR((body->X_WL(body->LinkIndex("l2")).translation() - p0).norm(), 0.01, 1e-15);
+}
+
+// The loaded inertia (Bullet's principal moments in the folded CoM frame) reproduces the URDF
+// tensor exactly: R_LC diag(d) R_LC^T = R_LI I_I R_LI^T, in the link frame and in world.
+// Tolerance 1e-12 relative to the largest moment: the symmetric eigen-solver is backward stable
+// (error ~ 10 eps ||I||).
+TEST(UrdfLoader, InertiaIsDiagonalisedIntoTheCentreOfMassFrame) {
+  const TestRobot robot = TestTree();
+  UrdfLoadOptions options;
+  options.X_WR = SomeRootPose();
+  const auto body = LoadUrdf(Load(robot, "tree_inertia.urdf"), options);
+  body->SetJointPositions(Eigen::VectorXd::Constant(body->num_dofs(), 0.3));
+  const btMultiBody& mb = body->multibody();
+  for (const TestLink& l : robot.links) {
+    const int index = body->LinkIndex(l.name);
+    const LinkInfo& info = body->link(index);
+    const Eigen::Matrix3d R_LI = Rpy(l.com_rpy);
+    const Eigen::Matrix3d I_L = R_LI * UrdfInertia(l) * R_LI.transpose();
+    const Eigen::Matrix3d R_LC = info.X_LC.linear();
+    const double scale = I_L.norm();
+    EXPECT_NEAR(R_LC.determinant(), 1.0, 1e-14) << l.name;
+    EXPECT_LT((R_LC.transpose() * R_LC - Eigen::Matrix3d::Identity()).norm(), 1e-14) << l.name;
+    EXPECT_LT((R_LC * info.principal_inertia.asDiagonal() * R_LC.transpose() - I_L).norm(),
+              1e-12 * scale)
+        << l.name;
+    EXPECT_LT((info.X_LC.translation() - l.com_xyz).norm(), 1e-15) << l.name;
+    // What Bullet itself holds: diagonal inertia in its link (= CoM) frame.
+    const btVector3 d = index == -1 ? mb.getBaseInertia() : mb.getLinkInertia(index);
+    const double m = index == -1 ? mb.getBaseMass() : mb.getLinkMass(index);
+    EXPECT_DOUBLE_EQ(m, l.mass);
+    const Eigen::Matrix3d R_WC = body->X_WC(index).linear();
+    const Eigen::Matrix3d R_WL = body->X_WL(index).linear();
+    const Eigen::Matrix3d I_W_bullet =
+        R_WC * Eigen::Vector3d(d.x(), d.y(), d.z()).asDiagonal() * R_WC.transpose();
+    EXPECT_LT((I_W_bullet - R_WL * I_L * R_WL.transpose()).norm(), 1e-12 * scale) << l.name;
+    // The CoM is where the URDF says.
+    EXPECT_LT((body->X_WC(index).translation() - body->X_WL(index) * l.com_xyz).norm(), 1e-12)
+        << l.name;
+  }
+}
+
+// End-to-end through Bullet's dynamics: a single pendulum with an offset, rotated, non-diagonal
+// inertia about a non-unit axis, in zero gravity, from rest, under torque tau. One semi-implicit
+// step gives qdot = tau dt / I_axis with I_axis = a^T (I_com + m ([r]x^T [r]x)) a (r from the
+// axis to the CoM). The gyroscopic term vanishes at rest, so the relation is exact up to
+// rounding (1e-10 relative).
+TEST(UrdfLoader, RotatedInertiaGivesTheRightAxisInertiaInSimulation) {
+  TestRobot robot;
+  TestLink base;
+  base.name = "base";
+  TestLink arm;
+  arm.name = "arm";
+  arm.mass = 0.2;
+  arm.com_xyz = {0.05, -0.01, 0.02};
+  arm.com_rpy = {0.9, -0.3, 0.6};
+  arm.inertia = {4e-4, 6e-5, -3e-5, 2.5e-4, 8e-5, 3e-4};
+  robot.links = {base, arm};
+  TestJoint j{"hinge", "continuous", "base", "arm"};
+  j.xyz = {0.01, 0.02, 0.03};
+  j.rpy = {0.2, 0.5, -0.1};
+  j.axis = {0.0, 3.0, 4.0};  // |axis| = 5
+  robot.joints = {j};
+  WorldOptions world_options;
+  world_options.gravity_W = Eigen::Vector3d::Zero();
+  SimulationWorld world(world_options);
+  const auto body = LoadUrdf(Load(robot, "pendulum_inertia.urdf"));
+  body->AddToWorld(world.world());
+
+  const Eigen::Vector3d a = j.axis.normalized();  // in the link frame (= joint frame)
+  const Eigen::Matrix3d R_LI = Rpy(arm.com_rpy);
+  const Eigen::Matrix3d I_com = R_LI * UrdfInertia(arm) * R_LI.transpose();
+  const Eigen::Vector3d r = arm.com_xyz;  // the axis passes through the link origin
+  const double I_axis = a.dot(I_com * a) + arm.mass * (r.squaredNorm() - std::pow(a.dot(r), 2));
+  const double tau = 0.01;
+  body->multibody().addJointTorque(0, tau);
+  world.Step();
+  const double qdot = body->GetJointVelocities()[0];
+  const double expected = tau * world_options.time_step_s / I_axis;
+  EXPECT_NEAR(qdot, expected, 1e-10 * std::abs(expected));
+  body->RemoveFromWorld();
+}
+
+// A fixed base stays exactly at the requested root-link pose (not its CoM frame) while the
+// links swing under gravity.
+TEST(UrdfLoader, FixedBaseStaysAtTheGivenRootPose) {
+  UrdfLoadOptions options;
+  options.X_WR = SomeRootPose();
+  SimulationWorld world;
+  const auto body = LoadUrdf(Load(TestTree(), "tree_fixed.urdf"), options);
+  EXPECT_TRUE(body->multibody().hasFixedBase());
+  EXPECT_LT((body->X_WR().matrix() - options.X_WR.matrix()).norm(), 1e-15);
+  // The base CoM frame differs from the root link frame in this URDF.
+  EXPECT_GT((body->X_WC(-1).translation() - options.X_WR.translation()).norm(), 0.01);
+  body->AddToWorld(world.world());
+  world.Step(300);
+  EXPECT_GT(body->GetJointVelocities().norm(), 0.1);  // the links do move
+  EXPECT_LT((body->X_WR().matrix() - options.X_WR.matrix()).norm(), 1e-15);
+}
+
+TEST(UrdfLoader, MultibodyDefaultsAreSetExplicitly) {
+  UrdfLoadOptions options;
+  options.linear_damping = 0.01;
+  options.angular_damping = 0.02;
+  options.max_coordinate_velocity = 42.0;
+  options.use_gyro_term = false;
+  const auto body = LoadUrdf(Load(TestTree(), "tree_defaults.urdf"), options);
+  const btMultiBody& mb = body->multibody();
+  EXPECT_DOUBLE_EQ(mb.getLinearDamping(), 0.01);
+  EXPECT_DOUBLE_EQ(mb.getAngularDamping(), 0.02);
+  EXPECT_DOUBLE_EQ(mb.getMaxCoordinateVelocity(), 42.0);
+  EXPECT_FALSE(mb.getUseGyroTerm());
+  EXPECT_FALSE(mb.getCanSleep());
+  const auto defaults = LoadUrdf(Load(TestTree(), "tree_defaults2.urdf"));
+  EXPECT_EQ(defaults->multibody().getLinearDamping(), 0.0);  // not Bullet's 0.04
+  EXPECT_EQ(defaults->multibody().getAngularDamping(), 0.0);
+  EXPECT_TRUE(defaults->multibody().getUseGyroTerm());
+  EXPECT_TRUE(defaults->multibody().hasSelfCollision());
+}
+
+TEST(UrdfLoader, CollisionGeometryIsDescribedAndPlaced) {
+  const auto body = LoadUrdf(Load(TestTree(), "tree_geometry.urdf"));
+  const std::vector<LinkSphere> spheres = body->Spheres();
+  ASSERT_EQ(spheres.size(), 2u);
+  EXPECT_EQ(spheres[0].link, "l4");
+  EXPECT_DOUBLE_EQ(spheres[0].radius_m, 0.01);
+  EXPECT_LT((spheres[0].p_LS - Eigen::Vector3d(0.025, 0.0, 0.002)).norm(), 1e-15);
+  EXPECT_EQ(spheres[1].link, "b_tip");
+  ASSERT_NE(body->Collider(-1), nullptr);
+  ASSERT_EQ(body->Collider(body->LinkIndex("l1")), nullptr);
+  // The Bullet sphere's world centre equals X_WL * p_LS.
+  body->SetJointPositions(Eigen::VectorXd::Constant(body->num_dofs(), -0.2));
+  const int l4 = body->LinkIndex("l4");
+  const btMultiBodyLinkCollider* col = body->Collider(l4);
+  ASSERT_NE(col, nullptr);
+  const auto* compound = static_cast<const btCompoundShape*>(col->getCollisionShape());
+  ASSERT_EQ(compound->getNumChildShapes(), 1);
+  const btTransform X_WS_bullet = col->getWorldTransform() * compound->getChildTransform(0);
+  const Eigen::Vector3d c_bullet(X_WS_bullet.getOrigin().x(), X_WS_bullet.getOrigin().y(),
+                                 X_WS_bullet.getOrigin().z());
+  EXPECT_LT((c_bullet - body->X_WL(l4) * spheres[0].p_LS).norm(), 1e-14);
+  // Box margins keep the outer size.
+  const auto* base = static_cast<const btCompoundShape*>(body->Collider(-1)->getCollisionShape());
+  const auto* box = static_cast<const btBoxShape*>(base->getChildShape(0));
+  const btVector3 h = box->getHalfExtentsWithMargin();
+  EXPECT_NEAR(h.x(), 0.05, 1e-15);
+  EXPECT_NEAR(h.y(), 0.04, 1e-15);
+  EXPECT_NEAR(h.z(), 0.015, 1e-15);
+  EXPECT_DOUBLE_EQ(box->getMargin(), UrdfLoadOptions().collision_margin_m);
+}
+
+// Links of different branches collide; a link never collides with its ancestors.
+TEST(UrdfLoader, SelfCollisionOnlyBetweenDifferentBranches) {
+  const auto body = LoadUrdf(Load(TestTree(), "tree_self.urdf"));
+  const btMultiBodyLinkCollider* a = body->Collider(body->LinkIndex("l4"));
+  const btMultiBodyLinkCollider* b = body->Collider(body->LinkIndex("b_tip"));
+  const btMultiBodyLinkCollider* root = body->Collider(-1);
+  EXPECT_TRUE(a->checkCollideWithOverride(b));
+  EXPECT_TRUE(b->checkCollideWithOverride(a));
+  EXPECT_FALSE(a->checkCollideWithOverride(root));
+  EXPECT_FALSE(root->checkCollideWithOverride(a));
+  UrdfLoadOptions off;
+  off.self_collision = false;
+  const auto body2 = LoadUrdf(Load(TestTree(), "tree_self2.urdf"), off);
+  EXPECT_FALSE(body2->Collider(body2->LinkIndex("l4"))
+                   ->checkCollideWithOverride(body2->Collider(body2->LinkIndex("b_tip"))));
+}
+
+TEST(UrdfLoader, JointLimitsBecomeConstraints) {
+  SimulationWorld world;
+  const auto body = LoadUrdf(Load(TestTree(), "tree_limits.urdf"));
+  int limited = 0;
+  for (const JointInfo& j : body->joints()) limited += j.has_position_limits ? 1 : 0;
+  EXPECT_EQ(limited, 4);  // j1, j2, j5, j6; j4 is continuous, j3 fixed
+  const JointInfo& j2 = body->joints()[body->JointLinkIndex("j2")];
+  EXPECT_DOUBLE_EQ(j2.lower, -0.02);
+  EXPECT_DOUBLE_EQ(j2.upper, 0.03);
+  EXPECT_DOUBLE_EQ(j2.effort, 0.7);
+  body->AddToWorld(world.world());
+  EXPECT_EQ(world.NumMultiBodyConstraints(), 4);
+  body->RemoveFromWorld();
+  EXPECT_EQ(world.NumMultiBodyConstraints(), 0);
+}
+
+// A pendulum falling onto its upper limit stops there. The limit is a unilateral velocity
+// constraint with Baumgarte correction (ERP 0.2): it can overshoot by at most one step of
+// motion at impact speed, |qdot| dt, with |qdot| = sqrt(2 m g L sin(0.3) / I_axis) from energy
+// conservation. Resting on the limit, the constraint acts on the velocity after gravity, so the
+// penetration shrinks by (1 - ERP) per step: after ~900 steps of rest nothing measurable is
+// left (1e-8 rad is rounding-level for a 0.3 rad angle accumulated over 1e3 steps).
+TEST(UrdfLoader, JointLimitStopsTheJointInSimulation) {
+  TestRobot robot;
+  TestLink base;
+  base.name = "base";
+  TestLink arm;
+  arm.name = "arm";
+  arm.mass = 0.1;
+  arm.com_xyz = {0.1, 0, 0};
+  arm.inertia = {1e-5, 0, 0, 1e-4, 0, 1e-4};
+  robot.links = {base, arm};
+  TestJoint j{"hinge", "revolute", "base", "arm"};
+  j.axis = {0, 1, 0};  // gravity -z pulls the arm (along +x) to positive q about +y
+  j.lower = -0.5;
+  j.upper = 0.3;
+  robot.joints = {j};
+  SimulationWorld world;
+  const auto body = LoadUrdf(Load(robot, "pendulum_limit.urdf"));
+  body->AddToWorld(world.world());
+  double q_max = -1.0;
+  for (int i = 0; i < 1000; ++i) {
+    world.Step();
+    q_max = std::max(q_max, body->GetJointPositions()[0]);
+  }
+  const double q_end = body->GetJointPositions()[0];
+  std::printf("[ measured ] limit 0.3 rad: max q %.6f (overshoot %.2e rad), final %.8f\n", q_max,
+              q_max - 0.3, q_end);
+  const double I_axis = 1e-4 + 0.1 * 0.1 * 0.1;  // iyy + m L^2
+  const double impact_speed = std::sqrt(2 * 0.1 * 9.81 * 0.1 * std::sin(0.3) / I_axis);
+  EXPECT_LT(q_max, 0.3 + impact_speed * 1e-3);
+  EXPECT_NEAR(q_end, 0.3, 1e-8);
+  // Without the limit it swings far past 0.3 rad.
+  UrdfLoadOptions options;
+  TestRobot free = robot;
+  free.joints[0].type = "continuous";
+  SimulationWorld world2;
+  const auto free_body = LoadUrdf(Load(free, "pendulum_nolimit.urdf"), options);
+  free_body->AddToWorld(world2.world());
+  world2.Step(300);
+  EXPECT_GT(free_body->GetJointPositions()[0], 1.0);
+}
+
+// --- errors ---------------------------------------------------------------------------------
+
+TEST(UrdfLoader, MissingInertialIsAnErrorNamingTheLink) {
+  TestRobot robot = TestTree();
+  robot.links[3].has_inertial = false;  // l3
+  const std::string path = Load(robot, "no_inertial.urdf");
+  const std::string error = LoadError(path);
+  EXPECT_TRUE(Contains(error, "'l3'")) << error;
+  EXPECT_TRUE(Contains(error, "no_inertial.urdf")) << error;
+  EXPECT_TRUE(Contains(error, "inertial")) << error;
+}
+
+// With derive_inertia_density_kg_m3, a link without <inertial> gets the mass properties of its
+// collision solids: here a rotated, offset box (m = rho abc, I = m/12 diag(b^2+c^2, ...)) and a
+// sphere (2/5 m r^2), combined by the parallel-axis theorem.
+TEST(UrdfLoader, DerivesInertiaFromCollisionGeometryWhenAsked) {
+  TestRobot robot;
+  TestLink base;
+  base.name = "base";
+  TestLink arm;
+  arm.name = "arm";
+  arm.has_inertial = false;
+  arm.box_size = Eigen::Vector3d(0.04, 0.02, 0.01);
+  arm.box_xyz = {0.03, 0.0, 0.0};
+  arm.box_rpy = {0.0, 0.0, 0.5};
+  arm.sphere_radius = 0.01;
+  arm.sphere_xyz = {0.06, 0.0, 0.0};
+  robot.links = {base, arm};
+  robot.joints = {TestJoint{"hinge", "revolute", "base", "arm"}};
+  const std::string path = Load(robot, "derive.urdf");
+  EXPECT_TRUE(Contains(LoadError(path), "'arm'"));
+  UrdfLoadOptions options;
+  options.derive_inertia_density_kg_m3 = 1000.0;
+  const auto body = LoadUrdf(path, options);
+  const double rho = 1000.0;
+  const double m_box = rho * 0.04 * 0.02 * 0.01;
+  const double r = 0.01;
+  const double m_sph = rho * 4.0 / 3.0 * M_PI * r * r * r;
+  const LinkInfo& info = body->link(0);
+  EXPECT_NEAR(info.mass_kg, m_box + m_sph, 1e-15);
+  const Eigen::Vector3d c_box(0.03, 0, 0), c_sph(0.06, 0, 0);
+  const Eigen::Vector3d com = (m_box * c_box + m_sph * c_sph) / (m_box + m_sph);
+  EXPECT_LT((info.X_LC.translation() - com).norm(), 1e-15);
+  const Eigen::Matrix3d R = Rpy(arm.box_rpy);
+  const Eigen::Matrix3d I_box =
+      R *
+      (m_box / 12.0 *
+       Eigen::Vector3d(0.02 * 0.02 + 0.01 * 0.01, 0.04 * 0.04 + 0.01 * 0.01,
+                       0.04 * 0.04 + 0.02 * 0.02)
+           .asDiagonal()
+           .toDenseMatrix()) *
+      R.transpose();
+  const Eigen::Matrix3d I_sph = 0.4 * m_sph * r * r * Eigen::Matrix3d::Identity();
+  auto shift = [](double m, const Eigen::Vector3d& d) -> Eigen::Matrix3d {
+    return m * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+  };
+  const Eigen::Matrix3d I_ref =
+      I_box + shift(m_box, c_box - com) + I_sph + shift(m_sph, c_sph - com);
+  const Eigen::Matrix3d R_LC = info.X_LC.linear();
+  EXPECT_LT((R_LC * info.principal_inertia.asDiagonal() * R_LC.transpose() - I_ref).norm(),
+            1e-12 * I_ref.norm());
+}
+
+TEST(UrdfLoader, UnsupportedJointTypesNameTheJoint) {
+  for (const std::string type : {"planar", "floating"}) {
+    TestRobot robot = TestTree();
+    robot.joints[4].type = type;  // j5
+    const std::string error = LoadError(Load(robot, "joint_" + type + ".urdf"));
+    EXPECT_TRUE(Contains(error, "'j5'")) << error;
+    EXPECT_TRUE(Contains(error, type)) << error;
+  }
+  // A type urdfdom does not know at all fails the parse; urdfdom's diagnostic (which names the
+  // joint) is carried into the error together with the file name.
+  TestRobot robot = TestTree();
+  robot.joints[1].type = "ball_and_socket";  // j2
+  const std::string error = LoadError(Load(robot, "joint_unknown.urdf"));
+  EXPECT_TRUE(Contains(error, "joint_unknown.urdf")) << error;
+  EXPECT_TRUE(Contains(error, "j2")) << error;
+}
+
+TEST(UrdfLoader, ZeroAxisAndMasslessMovableLinkAreErrors) {
+  TestRobot robot = TestTree();
+  robot.joints[0].axis = Eigen::Vector3d::Zero();
+  std::string error = LoadError(Load(robot, "zero_axis.urdf"));
+  EXPECT_TRUE(Contains(error, "'j1'")) << error;
+  robot = TestTree();
+  robot.links[1].mass = 0.0;
+  error = LoadError(Load(robot, "massless.urdf"));
+  EXPECT_TRUE(Contains(error, "'l1'")) << error;
+}
+
+TEST(UrdfLoader, MalformedOrMissingFileNamesTheFile) {
+  const std::string bad = WriteTempFile("malformed.urdf", "<robot name=\"x\"><link name=\"a\">");
+  std::string error = LoadError(bad);
+  EXPECT_TRUE(Contains(error, "malformed.urdf")) << error;
+  const std::string empty_robot = WriteTempFile("no_links.urdf", "<robot name=\"x\"></robot>");
+  error = LoadError(empty_robot);
+  EXPECT_TRUE(Contains(error, "no_links.urdf")) << error;
+  error = LoadError("/nonexistent/dir/hand.urdf");
+  EXPECT_TRUE(Contains(error, "/nonexistent/dir/hand.urdf")) << error;
+}
+
+// A unit cube [-0.5, 0.5]^3 * 20 (so 20 x 20 x 20 file units), as binary STL.
+std::string CubeStlBinary() {
+  const float h = 10.0f;
+  const float v[8][3] = {{-h, -h, -h}, {h, -h, -h}, {h, h, -h}, {-h, h, -h},
+                         {-h, -h, h},  {h, -h, h},  {h, h, h},  {-h, h, h}};
+  const int f[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                        {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+  std::string out(80, '\0');
+  const uint32_t n = 12;
+  out.append(reinterpret_cast<const char*>(&n), 4);
+  for (const auto& t : f) {
+    const float normal[3] = {0, 0, 0};
+    out.append(reinterpret_cast<const char*>(normal), 12);
+    for (int k = 0; k < 3; ++k) out.append(reinterpret_cast<const char*>(v[t[k]]), 12);
+    const uint16_t attr = 0;
+    out.append(reinterpret_cast<const char*>(&attr), 2);
+  }
+  return out;
+}
+
+std::string MeshLink(const std::string& filename, const std::string& scale) {
+  return "    <collision><origin xyz=\"0.01 0 0\" rpy=\"0 0 0\"/><geometry><mesh filename=\"" +
+         filename + "\" scale=\"" + scale + "\"/></geometry></collision>\n";
+}
+
+TEST(UrdfLoader, PackageUrisResolveThroughPackagePaths) {
+  const std::string stl = WriteTempFile("pkg_root/my_hand/meshes/cube.stl", CubeStlBinary());
+  const std::string package_dir = std::filesystem::path(stl).parent_path().parent_path().string();
+  TestRobot robot;
+  TestLink base;
+  base.name = "base";
+  TestLink arm;
+  arm.name = "arm";
+  arm.has_inertial = false;
+  arm.extra_xml = MeshLink("package://my_hand/meshes/cube.stl", "0.001 0.002 0.001");
+  robot.links = {base, arm};
+  robot.joints = {TestJoint{"hinge", "revolute", "base", "arm"}};
+  const std::string path = Load(robot, "package_mesh.urdf");
+
+  UrdfLoadOptions options;
+  options.derive_inertia_density_kg_m3 = 500.0;
+  // Without the package path: an error naming the package.
+  std::string error = LoadError(path, options);
+  EXPECT_TRUE(Contains(error, "my_hand")) << error;
+  options.package_paths["my_hand"] = package_dir;
+  const auto body = LoadUrdf(path, options);
+  ASSERT_EQ(body->Geometries().size(), 1u);
+  const LinkGeometry& g = body->Geometries()[0];
+  EXPECT_EQ(g.shape, LinkGeometry::Shape::kConvexMesh);
+  EXPECT_EQ(std::filesystem::path(g.mesh_file), std::filesystem::path(stl).lexically_normal());
+  ASSERT_EQ(g.vertices_G.size(), 8u);
+  for (const Eigen::Vector3d& v : g.vertices_G) {  // scaled to 0.02 x 0.04 x 0.02 m
+    EXPECT_NEAR(std::abs(v.x()), 0.01, 1e-9);
+    EXPECT_NEAR(std::abs(v.y()), 0.02, 1e-9);
+    EXPECT_NEAR(std::abs(v.z()), 0.01, 1e-9);
+  }
+  // Mass from the hull at 500 kg/m^3; STL floats are exact here (10.0f), so only the scale
+  // multiplication rounds.
+  EXPECT_NEAR(body->link(0).mass_kg, 500.0 * 0.02 * 0.04 * 0.02, 1e-12);
+  EXPECT_LT((body->link(0).X_LC.translation() - Eigen::Vector3d(0.01, 0, 0)).norm(), 1e-12);
+  EXPECT_EQ(ResolveUrdfUri("package://my_hand/meshes/cube.stl", path, options.package_paths),
+            std::filesystem::path(stl).lexically_normal().string());
+  // Relative paths are relative to the URDF's directory.
+  EXPECT_EQ(ResolveUrdfUri("meshes/a.stl", "/x/y/robot.urdf", {}), "/x/y/meshes/a.stl");
+  EXPECT_EQ(ResolveUrdfUri("file:///abs/a.stl", "/x/y/robot.urdf", {}), "/abs/a.stl");
+}
+
+TEST(UrdfLoader, MissingMeshNamesTheFile) {
+  TestRobot robot;
+  TestLink base;
+  base.name = "base";
+  base.extra_xml = MeshLink("meshes/not_there.stl", "1 1 1");
+  robot.links = {base};
+  const std::string error = LoadError(Load(robot, "missing_mesh.urdf"));
+  EXPECT_TRUE(Contains(error, "not_there.stl")) << error;
+  EXPECT_TRUE(Contains(error, "'base'")) << error;
+}
+
+TEST(UrdfLoader, AsciiStlAndObjMeshesLoad) {
+  const std::string obj = WriteTempFile(
+      "meshes/tet.obj",
+      "v 0 0 0\nv 0.02 0 0\nv 0 0.02 0\nv 0 0 0.02\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  const std::string ascii = WriteTempFile(
+      "meshes/tet_ascii.stl",
+      "solid t\n facet normal 0 0 0\n  outer loop\n   vertex 0 0 0\n   vertex 0 0.02 0\n   vertex "
+      "0.02 0 0\n  endloop\n endfacet\n facet normal 0 0 0\n  outer loop\n   vertex 0 0 0\n   "
+      "vertex 0.02 0 0\n   vertex 0 0 0.02\n  endloop\n endfacet\n facet normal 0 0 0\n  outer "
+      "loop\n   vertex 0 0 0\n   vertex 0 0 0.02\n   vertex 0 0.02 0\n  endloop\n endfacet\n facet "
+      "normal 0 0 0\n  outer loop\n   vertex 0.02 0 0\n   vertex 0 0.02 0\n   vertex 0 0 0.02\n  "
+      "endloop\n endfacet\nendsolid t\n");
+  for (const std::string& file : {obj, ascii}) {
+    TestRobot robot;
+    TestLink base;
+    base.name = "base";
+    base.extra_xml = MeshLink(file, "1 1 1");
+    robot.links = {base};
+    const auto body = LoadUrdf(Load(robot, "mesh_formats.urdf"));
+    ASSERT_EQ(body->Geometries().size(), 1u) << file;
+    EXPECT_EQ(body->Geometries()[0].vertices_G.size(), 4u) << file;
+  }
+}
+
+TEST(UrdfLoader, OptionsValidation) {
+  std::string why;
+  EXPECT_TRUE(UrdfLoadOptions().IsValid(&why)) << why;
+  UrdfLoadOptions o;
+  o.collision_margin_m = -1e-3;
+  EXPECT_FALSE(o.IsValid(&why));
+  o = UrdfLoadOptions();
+  o.derive_inertia_density_kg_m3 = 0.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  o = UrdfLoadOptions();
+  o.X_WR.linear() *= 2.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  o = UrdfLoadOptions();
+  o.max_coordinate_velocity = 0.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THROW(LoadUrdf(Load(TestTree(), "opts.urdf"), o), std::invalid_argument);
+}
+
+// --- the project's hand models ----------------------------------------------------------------
+
+TEST(UrdfLoader, ProjectHandsLoad) {
+  for (const std::string side : {"right", "left"}) {
+    const std::string path = testing::SourceFile("assets/hands/" + side + "_hand.urdf");
+    if (path.empty()) GTEST_SKIP() << "assets/hands/" << side << "_hand.urdf not checked in yet";
+    UrdfLoadOptions options;
+    options.X_WR = SomeRootPose();
+    const auto body = LoadUrdf(path, options);
+    EXPECT_EQ(body->num_dofs(), 16) << side;
+    const Eigen::VectorXd effort = body->EffortLimits();
+    EXPECT_EQ(effort.minCoeff(), 0.7);
+    EXPECT_EQ(effort.maxCoeff(), 0.7);
+    const std::vector<Fingertip> tips = FindFingertips(*body);
+    ASSERT_EQ(tips.size(), 4u) << side;
+    for (const Fingertip& tip : tips) {
+      EXPECT_EQ(tip.dofs.size(), 4u) << tip.link;
+      EXPECT_NEAR(tip.radius_m, 0.012, 1e-3) << tip.link;
+    }
+    EXPECT_LT((body->X_WR().matrix() - options.X_WR.matrix()).norm(), 1e-15);
+  }
+}
+
+}  // namespace
+}  // namespace bigrasp::physics
