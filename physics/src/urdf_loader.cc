@@ -15,6 +15,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -244,8 +245,30 @@ BuiltGeometry BuildGeometry(const urdf::Collision& collision, const std::string&
         throw UrdfError(LinkWhere(urdf_path, link_name) + ": mesh " + file +
                         ": no convex hull: " + e.what());
       }
-      g.shape = LinkGeometry::Shape::kConvexMesh;
       g.mesh_file = file;
+      Eigen::Vector3d lo = hull.vertices.front(), hi = hull.vertices.front();
+      for (const Eigen::Vector3d& v : hull.vertices) {
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+      }
+      const Eigen::Vector3d centre = 0.5 * (lo + hi);
+      double r_min = std::numeric_limits<double>::infinity(), r_max = 0.0;
+      for (const Eigen::Vector3d& v : hull.vertices) {
+        r_min = std::min(r_min, (v - centre).norm());
+        r_max = std::max(r_max, (v - centre).norm());
+      }
+      if (options.sphere_mesh_tolerance > 0.0 && hull.vertices.size() >= 12 && r_max > 0.0 &&
+          r_max - r_min <= options.sphere_mesh_tolerance * r_max) {
+        g.shape = LinkGeometry::Shape::kSphere;
+        g.radius_m = r_max;
+        g.X_LG = g.X_LG * Eigen::Translation3d(centre);
+        out.shape = std::make_unique<btSphereShape>(r_max);
+        const double V = 4.0 / 3.0 * M_PI * r_max * r_max * r_max;
+        out.unit_density = SolidInLinkFrame(V, 0.4 * r_max * r_max * Eigen::Matrix3d::Identity(),
+                                            Eigen::Vector3d::Zero(), g.X_LG);
+        break;
+      }
+      g.shape = LinkGeometry::Shape::kConvexMesh;
       g.vertices_G = hull.vertices;
       auto shape = std::make_unique<btConvexHullShape>();
       for (const Eigen::Vector3d& v : hull.vertices) shape->addPoint(ToBullet(v), false);
@@ -329,6 +352,9 @@ bool UrdfLoadOptions::IsValid(std::string* why) const {
   if (!(linear_damping >= 0.0 && angular_damping >= 0.0)) return fail("damping must be >= 0");
   if (!(max_coordinate_velocity > 0.0)) return fail("max_coordinate_velocity must be > 0");
   if (!(limit_max_impulse > 0.0)) return fail("limit_max_impulse must be > 0");
+  if (!(sphere_mesh_tolerance >= 0.0 && sphere_mesh_tolerance < 1.0)) {
+    return fail("sphere_mesh_tolerance must be in [0, 1)");
+  }
   if (!(std::isfinite(friction) && friction >= 0.0)) return fail("friction must be >= 0");
   for (const auto& [name, dir] : package_paths) {
     if (name.empty()) return fail("package_paths: empty package name");

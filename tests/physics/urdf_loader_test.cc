@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "bigrasp/physics/kinematics.h"
@@ -611,6 +613,148 @@ TEST(UrdfLoader, ProjectHandsLoad) {
     }
     EXPECT_LT((body->X_WR().matrix() - options.X_WR.matrix()).norm(), 1e-15);
   }
+}
+
+// --- fixtures of tests/physics/data (README there) ---------------------------------------------
+
+std::string DataDir() { return testing::SourceFile("tests/physics/data"); }
+
+nlohmann::json Expected() {
+  std::ifstream in(DataDir() + "/expected.json");
+  return nlohmann::json::parse(in);
+}
+
+Eigen::Vector3d J3(const nlohmann::json& a) { return Eigen::Vector3d(a[0], a[1], a[2]); }
+Eigen::Matrix3d J33(const nlohmann::json& a) {
+  Eigen::Matrix3d M;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) M(r, c) = a[r][c];
+  return M;
+}
+
+// Checks a loaded model against expected.json: masses, CoMs, inertia tensors (as R diag R^T),
+// principal moments, joints, and the URDF link frames in the root frame at the listed q.
+// expected.json stores 12 significant digits, so: 1e-11 relative for inertias and moments,
+// 1e-11 m / 1e-11 for positions / rotation entries (unit-scale values).
+void CheckAgainstExpected(ArticulatedBody& body, const nlohmann::json& expected,
+                          const Eigen::Isometry3d& X_WR) {
+  EXPECT_EQ(body.LinkName(-1), expected["root"].get<std::string>());
+  for (const auto& [name, link] : expected["links"].items()) {
+    const LinkInfo& info = body.link(body.LinkIndex(name));
+    EXPECT_NEAR(info.mass_kg, link["mass"].get<double>(), 1e-12) << name;
+    EXPECT_LT((info.X_LC.translation() - J3(link["com_in_link"])).norm(), 1e-12) << name;
+    const Eigen::Matrix3d I_ref = J33(link["inertia_about_com_in_link_axes"]);
+    const Eigen::Matrix3d R = info.X_LC.linear();
+    const Eigen::Matrix3d I = R * info.principal_inertia.asDiagonal() * R.transpose();
+    EXPECT_LT((I - I_ref).norm(), 1e-11 * I_ref.norm()) << name;
+    EXPECT_LT((info.principal_inertia - J3(link["principal_moments_ascending"])).norm(),
+              1e-11 * I_ref.norm())
+        << name;
+    EXPECT_NEAR(R.determinant(), 1.0, 1e-14) << name;
+  }
+  for (const auto& [name, joint] : expected["joints"].items()) {
+    const JointInfo& j = body.joints()[body.JointLinkIndex(name)];
+    EXPECT_EQ(ToString(j.type), joint["type"].get<std::string>()) << name;
+    EXPECT_EQ(j.parent_link, joint["parent"].get<std::string>()) << name;
+    EXPECT_EQ(j.child_link, joint["child"].get<std::string>()) << name;
+    if (j.type == JointType::kFixed) continue;
+    EXPECT_LT((j.axis_J - J3(joint["unit_axis_in_child"])).norm(), 1e-11) << name;
+    EXPECT_DOUBLE_EQ(j.effort, joint["effort"].get<double>()) << name;
+    EXPECT_DOUBLE_EQ(j.velocity, joint["velocity"].get<double>()) << name;
+    if (j.has_position_limits) {
+      EXPECT_DOUBLE_EQ(j.lower, joint["lower"].get<double>()) << name;
+      EXPECT_DOUBLE_EQ(j.upper, joint["upper"].get<double>()) << name;
+    }
+  }
+  for (const auto& sample : expected["forward_kinematics"]) {
+    std::map<std::string, double> q;
+    for (const auto& [name, value] : sample["q"].items()) q[name] = value.get<double>();
+    body.SetJointPositions(q);
+    for (const auto& [name, frame] : sample["link_frames_in_root"].items()) {
+      const Eigen::Isometry3d X_RL = X_WR.inverse() * body.X_WL(body.LinkIndex(name));
+      EXPECT_LT((X_RL.translation() - J3(frame["p"])).norm(), 1e-11) << name;
+      EXPECT_LT((X_RL.linear() - J33(frame["R"])).norm(), 1e-11) << name;
+    }
+  }
+}
+
+TEST(UrdfFixtures, AllegroStylePackageLoadsThroughPackagePaths) {
+  if (DataDir().empty()) GTEST_SKIP() << "tests/physics/data not checked in";
+  const std::string urdf = DataDir() + "/allegro_style_description/urdf/allegro_style_right.urdf";
+  UrdfLoadOptions options;
+  options.X_WR = SomeRootPose();
+  // Without the package path the first mesh's package is named.
+  const std::string error = LoadError(urdf, options);
+  EXPECT_TRUE(Contains(error, "allegro_style_description")) << error;
+  options.package_paths["allegro_style_description"] = DataDir() + "/allegro_style_description";
+  const auto body = LoadUrdf(urdf, options);
+  EXPECT_EQ(body->num_dofs(), 16);
+  EXPECT_EQ(body->MovableJointNames().front(), "joint_0.0");
+  CheckAgainstExpected(*body, Expected()["allegro_style_right"], options.X_WR);
+  // The icosphere tip meshes become exact 12 mm spheres; the fingertips are found by them.
+  const std::vector<Fingertip> tips = FindFingertips(*body);
+  ASSERT_EQ(tips.size(), 4u);
+  std::vector<std::string> links;
+  for (const Fingertip& t : tips) {
+    links.push_back(t.link);
+    EXPECT_NEAR(t.radius_m, 0.012, 1e-9) << t.link;  // vertices written to 12 digits
+    EXPECT_LT(t.p_LS.norm(), 1e-9) << t.link;        // centred on the tip link origin
+    EXPECT_EQ(t.dofs.size(), 4u);
+  }
+  EXPECT_EQ(links, (std::vector<std::string>{"link_3.0_tip", "link_7.0_tip", "link_11.0_tip",
+                                             "link_15.0_tip"}));
+  // Every other mesh is a convex hull (boxes: 8 vertices).
+  int hulls = 0;
+  for (const LinkGeometry& g : body->Geometries()) {
+    if (g.shape == LinkGeometry::Shape::kConvexMesh) {
+      ++hulls;
+      EXPECT_EQ(g.vertices_G.size(), 8u) << g.link;
+    }
+  }
+  EXPECT_EQ(hulls, 17);  // base_link + 16 finger links
+  // base_link.stl is in millimetres, scaled by 0.001: its hull spans centimetres, not metres.
+  for (const LinkGeometry& g : body->Geometries()) {
+    if (g.link != "base_link") continue;
+    double extent = 0.0;
+    for (const Eigen::Vector3d& v : g.vertices_G)
+      extent = std::max(extent, v.cwiseAbs().maxCoeff());
+    EXPECT_GT(extent, 0.01);
+    EXPECT_LT(extent, 0.2);
+  }
+}
+
+TEST(UrdfFixtures, SmallModelsMatchExpectedValues) {
+  if (DataDir().empty()) GTEST_SKIP() << "tests/physics/data not checked in";
+  for (const std::string model : {"pendulum_rotated_inertia", "prismatic_slider"}) {
+    UrdfLoadOptions options;
+    options.X_WR = SomeRootPose();
+    const auto body = LoadUrdf(DataDir() + "/urdf/" + model + ".urdf", options);
+    SCOPED_TRACE(model);
+    CheckAgainstExpected(*body, Expected()[model], options.X_WR);
+  }
+}
+
+TEST(UrdfFixtures, BadFilesNameTheirDefect) {
+  if (DataDir().empty()) GTEST_SKIP() << "tests/physics/data not checked in";
+  const std::string bad = DataDir() + "/bad/";
+  struct Case {
+    std::string file, must_name;
+  };
+  for (const Case& c : std::vector<Case>{{"missing_inertial.urdf", "'proximal'"},
+                                         {"unsupported_joint_type.urdf", "'wrist_slide'"},
+                                         {"missing_mesh.urdf", "does_not_exist.stl"},
+                                         {"unknown_package.urdf", "no_such_package"},
+                                         {"zero_size_geometry.urdf", "'proximal'"},
+                                         {"malformed.urdf", "malformed.urdf"}}) {
+    const std::string error = LoadError(bad + c.file);
+    EXPECT_TRUE(Contains(error, c.must_name)) << c.file << ": " << error;
+    EXPECT_TRUE(Contains(error, c.file)) << c.file << ": " << error;
+  }
+  // missing_inertial.urdf loads when inertia may be derived from its collision geometry.
+  UrdfLoadOptions derive;
+  derive.derive_inertia_density_kg_m3 = 1100.0;
+  const auto body = LoadUrdf(bad + "missing_inertial.urdf", derive);
+  EXPECT_GT(body->link(body->LinkIndex("proximal")).mass_kg, 0.0);
 }
 
 }  // namespace

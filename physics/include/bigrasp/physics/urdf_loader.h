@@ -35,6 +35,11 @@ struct UrdfLoadOptions {
   /// (links of different fingers). A link never collides with its ancestors (adjacent links
   /// and, in a finger chain, every link closer to the root).
   bool self_collision = true;
+  /// A mesh collider whose vertices all lie on one sphere (|v - c| within this fraction of the
+  /// largest |v - c|, c the centre of the vertices' bounding box), such as an icosphere
+  /// fingertip, becomes an exact sphere of the circumscribed radius (btSphereShape and a
+  /// LinkGeometry kSphere), so that Bullet and FCL see the same tip. 0 keeps every mesh a hull.
+  double sphere_mesh_tolerance = 0.01;
   bool fixed_base = true;                  ///< the root link is fixed at X_WR
   double linear_damping = 0.0;             ///< btMultiBody linear damping (Bullet default 0.04)
   double angular_damping = 0.0;            ///< btMultiBody angular damping (Bullet default 0.04)
