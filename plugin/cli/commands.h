@@ -22,6 +22,7 @@ class Registry {
 
 // One function per subcommand, defined in <name>_command.cc and called from
 // RegisterCommands in main.cc.
+void RegisterExportProblem(CLI::App& app, Registry& registry);
 
 
 }  // namespace bigrasp::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
       "  bigrasp solve examples/antipodal_pinch.json --cost l2\n"
       "Exit codes: 0 ok or pass, 1 fail, 2 bad input.");
   bigrasp::cli::Registry registry;
+  bigrasp::cli::RegisterExportProblem(app, registry);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,73 @@
+// bigrasp export-problem SCENARIO.yaml [--out FILE]: builds the scenario's scene
+// (hands from URDF, grasp set-up, FCL contacts, Jacobians) and writes its GFO
+// problem JSON (design.md 3.1), with the object's weight as the wrench.
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "bigrasp/physics/grasp_scene.h"
+#include "bigrasp/plugin/problem_json.h"
+#include "bigrasp/plugin/scenario.h"
+#include "cli/commands.h"
+
+namespace bigrasp::cli {
+namespace {
+
+struct ExportProblemArgs {
+  std::string scenario;
+  std::string out;
+};
+
+int RunExportProblem(const ExportProblemArgs& args) {
+  std::string json;
+  try {
+    const plugin::Scenario scenario = plugin::LoadScenario(args.scenario);
+    const std::unique_ptr<physics::GraspScene> scene = physics::BuildGraspScene(scenario.scene);
+    physics::GraspProblemOptions options;
+    options.soft_gamma_m = scenario.solve.soft_gamma_m;
+    json = plugin::WriteProblemJson(physics::ToGraspProblem(*scene, options));
+  } catch (const std::exception& e) {
+    // Scenario, URDF, mesh and set-up errors all name the file and field already.
+    std::cerr << "bigrasp export-problem: " << e.what() << "\n";
+    return kBadInput;
+  }
+  if (args.out.empty()) {
+    std::cout << json;
+    if (!json.empty() && json.back() != '\n') std::cout << "\n";
+    std::cout.flush();
+    return std::cout ? kOk : kBadInput;
+  }
+  std::ofstream out(args.out, std::ios::binary);
+  out << json;
+  if (!json.empty() && json.back() != '\n') out << "\n";
+  out.close();
+  if (!out) {
+    std::cerr << "bigrasp export-problem: --out: cannot write " << args.out << "\n";
+    return kBadInput;
+  }
+  return kOk;
+}
+
+}  // namespace
+
+void RegisterExportProblem(CLI::App& app, Registry& registry) {
+  auto args = std::make_shared<ExportProblemArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "export-problem",
+      "Build a scenario's grasp (hands, set-up, FCL contacts, Jacobians) and write its GFO\n"
+      "problem JSON: contacts with points, inward normals and Jacobians, tau_max from the\n"
+      "URDF effort limits, the object's weight about its centre of mass as the wrench, and\n"
+      "the 'scene' block (hand base poses and joint positions, object shape, pose, mass).");
+  sub->add_option("scenario", args->scenario, "Scenario file (configs/*.yaml)")->required();
+  sub->add_option("--out,-o", args->out, "Write the JSON to this file instead of stdout");
+  sub->footer(
+      "Examples:\n"
+      "  bigrasp export-problem configs/rugby_symmetric.yaml\n"
+      "  bigrasp export-problem configs/detergent_a.yaml --out detergent_a.json\n"
+      "  bigrasp export-problem configs/rugby_irregular.yaml | bigrasp solve /dev/stdin\n"
+      "Exit codes: 0 written, 2 bad input (scenario, URDF, mesh, or a finger that cannot be\n"
+      "put in contact; one line on stderr naming the file and field).");
+  registry.Add(sub, [args] { return RunExportProblem(*args); });
+}
+
+}  // namespace bigrasp::cli
