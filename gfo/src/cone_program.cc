@@ -131,7 +131,7 @@ void GivensAddRow(double* R, double* v, int nc) {
     const double vj = v[j];
     if (vj == 0.0) continue;
     double* Rj = R + j * kRc;
-    const double r = std::hypot(Rj[j], vj);
+    const double r = std::sqrt(Rj[j] * Rj[j] + vj * vj);  // no overflow: normalised data
     const double c = Rj[j] / r, sn = vj / r;
     Rj[j] = r;
     for (int k = j + 1; k < nc; ++k) {
@@ -682,26 +682,58 @@ void ConeProgramSolver::Workspace::Pmul(const Eigen::VectorXd& xv, Eigen::Vector
   if (P.P_globals.size() > 0) out->tail(ng).noalias() = P.P_globals * xv.tail(ng);
 }
 
+// Row loops grouped by block (brow), so that the block size is a loop constant.
+template <int NB>
+inline void GtMulBlock(const double* gb, const double* xb, double* out) {
+  double a = 0;
+  for (int i = 0; i < NB; ++i) a += gb[i] * xb[i];
+  *out += a;
+}
+
 void ConeProgramSolver::Workspace::GtMul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const {
   const ConeProgram& P = *pr;
+  double* o = out->data();
+  const double* xg = xv.data() + nbv;
   for (int r = 0; r < m; ++r) {
-    const int k = P.row_block[r];
     double a = 0;
-    if (k >= 0)
-      for (int i = 0; i < P.block_sizes[k]; ++i) a += Gt_b(r, i) * xv[boff[k] + i];
-    for (int g = 0; g < ng; ++g) a += Gt_g(r, g) * xv[nbv + g];
-    (*out)[r] = a;
+    for (int g = 0; g < ng; ++g) a += Gt_g(r, g) * xg[g];
+    o[r] = a;
+  }
+  for (int k = 0; k < nb; ++k) {
+    const int nk = P.block_sizes[k];
+    const double* xb = xv.data() + boff[k];
+    for (int t = brow_ptr[k]; t < brow_ptr[k + 1]; ++t) {
+      const int r = brow[t];
+      const double* gb = &Gt_b(r, 0);
+      if (nk == 3) {
+        GtMulBlock<3>(gb, xb, o + r);
+      } else if (nk == 4) {
+        GtMulBlock<4>(gb, xb, o + r);
+      } else {
+        double a = 0;
+        for (int i = 0; i < nk; ++i) a += gb[i] * xb[i];
+        o[r] += a;
+      }
+    }
   }
 }
 
 void ConeProgramSolver::Workspace::GtTAdd(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
   const ConeProgram& P = *pr;
-  for (int r = 0; r < m; ++r) {
-    const int k = P.row_block[r];
-    const double a = zv[r];
-    if (k >= 0)
-      for (int i = 0; i < P.block_sizes[k]; ++i) (*out)[boff[k] + i] += Gt_b(r, i) * a;
-    for (int g = 0; g < ng; ++g) (*out)[nbv + g] += Gt_g(r, g) * a;
+  double* o = out->data();
+  const double* z = zv.data();
+  for (int r = 0; r < m; ++r)
+    for (int g = 0; g < ng; ++g) o[nbv + g] += Gt_g(r, g) * z[r];
+  for (int k = 0; k < nb; ++k) {
+    const int nk = P.block_sizes[k];
+    double acc[kB] = {0, 0, 0, 0, 0, 0};
+    for (int t = brow_ptr[k]; t < brow_ptr[k + 1]; ++t) {
+      const int r = brow[t];
+      const double* gb = &Gt_b(r, 0);
+      const double a = z[r];
+      for (int i = 0; i < kB; ++i) acc[i] += gb[i] * a;  // entries beyond nk are zero
+    }
+    for (int i = 0; i < nk; ++i) o[boff[k] + i] += acc[i];
   }
 }
 
