@@ -287,7 +287,9 @@ struct ContactQuery::Impl {
         const Eigen::Vector3d e2 = mesh.vertices[tri[(k + 2) % 3]] - mesh.vertices[tri[k]];
         const double angle = std::atan2(e1.cross(e2).norm(), e1.dot(e2));
         vertex_normals[tri[k]] += angle * face_normals[t];
-        edge_normals[EdgeKey(tri[k], tri[(k + 1) % 3])] += face_normals[t];
+        // Eigen does not zero-initialise: insert an explicit zero first.
+        edge_normals.try_emplace(EdgeKey(tri[k], tri[(k + 1) % 3]), Eigen::Vector3d::Zero())
+            .first->second += face_normals[t];
       }
     }
     auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
@@ -364,34 +366,50 @@ struct ContactQuery::Impl {
     return shape == ObjectModel::Shape::kEllipsoid ? ProjectEllipsoid(p_O) : ProjectMesh(p_O);
   }
 
-  // FCL shape-vs-shape path, world frame. Conventions measured in
-  // contact_query_test: nearest_points are in the world frame; the collide
-  // contact normal points from o1 (the object) to o2 (the sphere), i.e. outward.
+  // FCL path, world frame. Conventions measured in contact_query_test (see
+  // the comments below); the libccd collide normal points from o1 (the
+  // object) to o2 (the sphere), i.e. outward, as FCL documents.
   SphereContact QueryFcl(const Eigen::Isometry3d& X_WO, const Eigen::Vector3d& p_WS,
                          double radius) const {
     fcl::Transform3d X_WS = fcl::Transform3d::Identity();
     X_WS.translation() = p_WS;
     fcl::CollisionObjectd object(geometry, fcl::Transform3d(X_WO.matrix()));
     fcl::CollisionObjectd sphere(std::make_shared<fcl::Sphered>(radius), X_WS);
-    fcl::DistanceRequestd request(/*enable_nearest_points=*/true, /*enable_signed_distance=*/true);
+    // FCL's own GJK (GST_INDEP): measured 3.5e-6 m on the rugby ball, against
+    // 1.2e-4 m (and worse at some poses) for the default libccd solver.
+    // Signed distance stays off: for a non-libccd solver FCL 0.7 then runs
+    // collide() itself and indexes its first contact without checking there is
+    // one. Penetration is handled below.
+    fcl::DistanceRequestd request(/*enable_nearest_points=*/true, /*enable_signed_distance=*/false,
+                                  /*rel_err=*/0.0, /*abs_err=*/0.0, /*distance_tolerance=*/1e-6,
+                                  fcl::GST_INDEP);
     fcl::DistanceResultd result;
     fcl::distance(&object, &sphere, request, result);
+    // Measured (contact_query_test): FCL 0.7 returns nearest points in the
+    // world frame for shape-vs-shape, but in the mesh's LOCAL frame for a
+    // BVHModel<OBBRSS> against a shape.
+    const Eigen::Vector3d p_WC_fcl = shape == ObjectModel::Shape::kMesh
+                                         ? Eigen::Vector3d(X_WO * result.nearest_points[0])
+                                         : Eigen::Vector3d(result.nearest_points[0]);
     SphereContact c;
     if (result.min_distance > 0.0) {
       c.signed_distance_m = result.min_distance;
-      c.p_WC = result.nearest_points[0];
-      c.nhat_W = (result.nearest_points[0] - p_WS).normalized();
+      c.p_WC = p_WC_fcl;
+      c.nhat_W = (p_WC_fcl - p_WS).normalized();
       return c;
     }
+    // libccd (the default) for penetration: measured, GST_INDEP's EPA returns
+    // this normal flipped (from o2 to o1) for the ellipsoid and its depth off
+    // by millimetres; libccd keeps the documented o1 -> o2 direction.
     fcl::CollisionRequestd collision_request(/*num_max_contacts=*/1, /*enable_contact=*/true);
     fcl::CollisionResultd collision_result;
     fcl::collide(&object, &sphere, collision_request, collision_result);
     if (collision_result.numContacts() == 0) {
       // Touching exactly, or (mesh) the sphere lies wholly inside the surface
       // soup, which FCL cannot see.
-      c.signed_distance_m = result.min_distance;
-      c.p_WC = result.nearest_points[0];
-      c.nhat_W = (result.nearest_points[0] - p_WS).normalized();
+      c.signed_distance_m = std::max(result.min_distance, 0.0);
+      c.p_WC = p_WC_fcl;
+      c.nhat_W = (p_WC_fcl - p_WS).normalized();
       return c;
     }
     const fcl::Contactd& contact = collision_result.getContact(0);

@@ -2,6 +2,8 @@
 
 #include <LinearMath/btConvexHullComputer.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -400,6 +402,65 @@ TriangleMesh ConvexHull(const TriangleMesh& mesh, double shrink_m) {
   for (int i = 0; i < computer.vertices.size(); ++i) {
     const btVector3& v = computer.vertices[i];
     hull.vertices.emplace_back(v.x(), v.y(), v.z());
+  }
+  if (shrink_m == 0.0) {
+    // btConvexHullComputer rounds the points to an integer grid of
+    // extent / 10216 per axis (for its exact predicates) and returns grid
+    // coordinates. Snap each hull vertex back to the input point it stands for
+    // (the nearest one, within one grid-cell diagonal), so the hull's vertices
+    // are exact input points.
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector3d hi = -lo;
+    for (size_t i = 0; i < coords.size(); i += 3) {
+      const Eigen::Vector3d p(coords[i], coords[i + 1], coords[i + 2]);
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    const double cell_diagonal = (hi - lo).norm() / 10216.0;
+    // Bucket the input points on a grid of cell_diagonal; a hull vertex's
+    // source point is then in its own or a neighbouring bucket.
+    auto bucket_of = [&](const Eigen::Vector3d& p) {
+      const Eigen::Vector3d q = (p - lo) / cell_diagonal;
+      return Eigen::Vector3i(static_cast<int>(std::floor(q.x())),
+                             static_cast<int>(std::floor(q.y())),
+                             static_cast<int>(std::floor(q.z())));
+    };
+    auto key_of = [](const Eigen::Vector3i& b) {
+      return (static_cast<int64_t>(b.x()) * 1000003 + b.y()) * 1000003 + b.z();
+    };
+    std::unordered_map<int64_t, std::vector<size_t>> buckets;
+    for (size_t i = 0; i < coords.size(); i += 3) {
+      buckets[key_of(bucket_of(Eigen::Vector3d(coords[i], coords[i + 1], coords[i + 2])))]
+          .push_back(i / 3);
+    }
+    std::vector<char> taken(coords.size() / 3, 0);
+    for (Eigen::Vector3d& v : hull.vertices) {
+      double best = std::numeric_limits<double>::infinity();
+      size_t best_index = 0;
+      const Eigen::Vector3i b = bucket_of(v);
+      for (int dx = -1; dx <= 1; ++dx) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dz = -1; dz <= 1; ++dz) {
+            const auto it = buckets.find(key_of(b + Eigen::Vector3i(dx, dy, dz)));
+            if (it == buckets.end()) continue;
+            for (const size_t i : it->second) {
+              const double d =
+                  (Eigen::Vector3d(coords[3 * i], coords[3 * i + 1], coords[3 * i + 2]) - v)
+                      .squaredNorm();
+              if (d < best) {
+                best = d;
+                best_index = i;
+              }
+            }
+          }
+        }
+      }
+      if (std::sqrt(best) <= cell_diagonal && !taken[best_index]) {
+        taken[best_index] = 1;
+        v = Eigen::Vector3d(coords[3 * best_index], coords[3 * best_index + 1],
+                            coords[3 * best_index + 2]);
+      }
+    }
   }
   for (int f = 0; f < computer.faces.size(); ++f) {
     const btConvexHullComputer::Edge* first = &computer.edges[computer.faces[f]];

@@ -27,8 +27,10 @@ struct ContactQueryOptions {
     /// by the angle-weighted pseudo-normal of the closest feature.
     kExact,
     /// FCL sphere-vs-shape distance (enable_nearest_points,
-    /// enable_signed_distance) and, on penetration, fcl::collide with
-    /// enable_contact. GJK/EPA accuracy (~1e-6 m); for cross-checks.
+    /// enable_signed_distance, FCL's own GJK solver GST_INDEP) and, on
+    /// penetration, fcl::collide with enable_contact. For cross-checks: on the
+    /// ellipsoid FCL's GJK/EPA is far from exact (contact_query_test prints
+    /// the measured errors); on a mesh it cannot see a sphere wholly inside.
     kFclShapes,
   };
   Method method = Method::kExact;

@@ -94,13 +94,19 @@ MassProperties ComputeMassProperties(const TriangleMesh& mesh);
 
 /// Convex hull of the mesh's vertices as a closed, outward-wound triangle mesh
 /// (hull faces fan-triangulated), computed with Bullet's btConvexHullComputer.
-/// Throws MeshError (source "mesh") if the points are coplanar.
+/// That algorithm decides the hull on an integer grid of (bounding-box extent)
+/// / 10216 per axis; the returned vertices are snapped back to the exact input
+/// points, so every input point lies inside the hull or within about one grid
+/// cell (extent * 1.7e-4; 40 um for a 250 mm object) of it. Throws MeshError
+/// (source "mesh") if the points are coplanar.
 TriangleMesh ConvexHull(const TriangleMesh& mesh);
 
 /// Convex hull with every face moved inward by shrink_m (m, >= 0; clamped by
 /// Bullet to half the hull's inner radius): the core of a Bullet hull shape
 /// whose margin equals shrink_m, so that core + margin coincides with the hull
-/// on its faces and rounds its edges and vertices.
+/// on its faces and rounds its edges and vertices. For shrink_m > 0 the
+/// vertices stay on Bullet's grid (see above): faces are off by up to one grid
+/// cell.
 TriangleMesh ConvexHull(const TriangleMesh& mesh, double shrink_m);
 
 /// Axis-aligned box [-h, h] as a closed outward mesh (12 triangles); for tests
