@@ -485,14 +485,27 @@ FingerSetupResult ReachContactTarget(ArticulatedBody& hand, const Fingertip& tip
   Eigen::VectorXd lower, upper;
   JointLimits(hand, &lower, &upper);
   const Eigen::VectorXd q_start = Clamp(hand.GetJointPositions(), lower, upper);
-  // Seed k blends the start pose towards the middle of the finger's joint ranges
-  // (start itself for k = 0); joints without limits keep the start value.
-  Eigen::VectorXd q_mid = q_start;
-  for (int dof : tip.dofs) {
-    if (std::isfinite(lower[dof]) && std::isfinite(upper[dof])) {
-      q_mid[dof] = 0.5 * (lower[dof] + upper[dof]);
+  // Seed 0 is the start pose; seed k >= 1 is the k-th point of a Halton sequence
+  // (bases 2, 3, 5, 7, ...) over the finger's joint box: deterministic and evenly
+  // spread, so a target reachable in several ways is found in a clear way too.
+  // Joints without limits keep the start value.
+  auto seed_pose = [&](int k) {
+    Eigen::VectorXd q = q_start;
+    if (k == 0) return q;
+    static constexpr int kPrimes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29};
+    for (size_t j = 0; j < tip.dofs.size(); ++j) {
+      const int dof = tip.dofs[j];
+      if (!std::isfinite(lower[dof]) || !std::isfinite(upper[dof])) continue;
+      const int base = kPrimes[j % 10];
+      double f = 1.0, h = 0.0;
+      for (int i = k; i > 0; i /= base) {
+        f /= base;
+        h += f * (i % base);
+      }
+      q[dof] = lower[dof] + h * (upper[dof] - lower[dof]);
     }
-  }
+    return q;
+  };
 
   FingerSetupResult result;
   result.finger = tip.finger;
@@ -505,11 +518,7 @@ FingerSetupResult ReachContactTarget(ArticulatedBody& hand, const Fingertip& tip
   std::string best_link;
   Eigen::VectorXd q_best = q_start;
   for (int seed = 0; seed < options.num_seeds; ++seed) {
-    const double alpha =
-        options.num_seeds == 1 ? 0.0 : static_cast<double>(seed) / (options.num_seeds - 1);
-    Eigen::VectorXd q = q_start;
-    for (int dof : tip.dofs) q[dof] = (1.0 - alpha) * q_start[dof] + alpha * q_mid[dof];
-    hand.SetJointPositions(q);
+    hand.SetJointPositions(seed_pose(seed));
     const double residual =
         DampedLeastSquares(hand, tip, c_target_W, lower, upper, options, &result.iterations);
     std::string link;

@@ -47,8 +47,9 @@ struct InverseKinematicsOptions {
   double tolerance_m = 1e-6;     ///< stop when |c(q) - c_target| <= tolerance_m (m)
   double max_step_rad = 0.1;     ///< largest joint change per iteration (rad), keeps steps local
   double max_residual_m = 2e-4;  ///< a finger whose best residual exceeds this is kUnreachable (m)
-  int num_seeds = 5;             ///< deterministic restarts: the start pose, then limit mid-points
-                                 ///< and blends of them, until one reaches tolerance
+  /// Deterministic restarts: the start pose, then Halton points over the finger's
+  /// joint ranges, until one reaches tolerance with the finger's other links clear.
+  int num_seeds = 16;
 
   bool IsValid(std::string* why) const;
 };
