@@ -230,6 +230,57 @@ TEST(Kinematics, GravityTorquesGiveZeroAccelerationAtRest) {
   body->RemoveFromWorld();
 }
 
+// Holds `body` at q0 for `duration_s` with GravityTorques (recomputed at the current q) added
+// every step; returns max |q - q0| over the run. Fails the test if any contact occurs (the hold
+// must test gravity compensation alone).
+double GravityHoldDrift(ArticulatedBody& body, const Eigen::VectorXd& q0, double duration_s) {
+  SimulationWorld world;
+  body.AddToWorld(world.world());
+  body.SetJointPositions(q0);
+  body.SetJointVelocities(Eigen::VectorXd::Zero(body.num_dofs()));
+  const std::vector<std::string> names = body.MovableJointNames();
+  const Eigen::Vector3d g_W = world.options().gravity_W;
+  double drift = 0.0;
+  int contacts = 0;
+  const int steps = static_cast<int>(std::lround(duration_s / world.options().time_step_s));
+  for (int s = 0; s < steps; ++s) {
+    const Eigen::VectorXd tau = GravityTorques(body, g_W);
+    for (int k = 0; k < body.num_dofs(); ++k) {
+      body.multibody().addJointTorque(body.JointLinkIndex(names[k]), tau[k]);
+    }
+    world.Step();
+    drift = std::max(drift, (body.GetJointPositions() - q0).cwiseAbs().maxCoeff());
+    btDispatcher* dispatcher = world.world().getDispatcher();
+    for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+      contacts += dispatcher->getManifoldByIndexInternal(m)->getNumContacts();
+    }
+  }
+  EXPECT_NEAR(world.time_s(), duration_s, 1e-12);
+  EXPECT_EQ(contacts, 0) << "links touch: the hold would not test gravity compensation alone";
+  body.RemoveFromWorld();
+  return drift;
+}
+
+// Without compensation the same configuration sags within 0.2 s (so the hold test can fail).
+double UncompensatedSag(ArticulatedBody& body, const Eigen::VectorXd& q0) {
+  SimulationWorld world;
+  body.AddToWorld(world.world());
+  body.SetJointPositions(q0);
+  body.SetJointVelocities(Eigen::VectorXd::Zero(body.num_dofs()));
+  world.Step(200);
+  const double sag = (body.GetJointPositions() - q0).cwiseAbs().maxCoeff();
+  body.RemoveFromWorld();
+  return sag;
+}
+
+Eigen::VectorXd FractionOfRange(const ArticulatedBody& body, double fraction) {
+  Eigen::VectorXd q(body.num_dofs());
+  for (const JointInfo& j : body.joints()) {
+    if (j.dof_index >= 0) q[j.dof_index] = j.lower + fraction * (j.upper - j.lower);
+  }
+  return q;
+}
+
 // Issue 5: a hand with GravityTorques applied every step (recomputed at the current q) keeps
 // its pose for 2 s within 1e-3 rad, in a rotated pose where gravity loads every joint.
 TEST(Kinematics, GravityCompensatedHandHoldsItsPoseForTwoSeconds) {
@@ -237,47 +288,30 @@ TEST(Kinematics, GravityCompensatedHandHoldsItsPoseForTwoSeconds) {
       Pose(Eigen::Vector3d(0.0, 0.0, 0.5), Eigen::Vector3d(M_PI / 2, 0.3, 0.2));
   auto body = LoadRightHand(X_WR);
   if (!body) GTEST_SKIP() << "assets/hands/right_hand.urdf not checked in yet";
-  SimulationWorld world;
-  body->AddToWorld(world.world());
   // Mid-range flexion: fingers curled, well inside every limit, not touching each other.
-  Eigen::VectorXd q0(body->num_dofs());
-  for (const JointInfo& j : body->joints()) {
-    if (j.dof_index >= 0) q0[j.dof_index] = j.lower + 0.4 * (j.upper - j.lower);
-  }
-  body->SetJointPositions(q0);
-  const std::vector<std::string> names = body->MovableJointNames();
-  const Eigen::Vector3d g_W = world.options().gravity_W;
-  // The uncompensated hand does sag (so the test can fail).
-  {
-    auto sagging = LoadRightHand(X_WR);
-    SimulationWorld world2;
-    sagging->AddToWorld(world2.world());
-    sagging->SetJointPositions(q0);
-    world2.Step(200);
-    EXPECT_GT((sagging->GetJointPositions() - q0).cwiseAbs().maxCoeff(), 1e-2);
-    sagging->RemoveFromWorld();
-  }
-  double drift = 0.0;
-  const int steps = static_cast<int>(std::lround(2.0 / world.options().time_step_s));
-  for (int s = 0; s < steps; ++s) {
-    const Eigen::VectorXd tau = GravityTorques(*body, g_W);
-    for (int k = 0; k < body->num_dofs(); ++k) {
-      body->multibody().addJointTorque(body->JointLinkIndex(names[k]), tau[k]);
-    }
-    world.Step();
-    drift = std::max(drift, (body->GetJointPositions() - q0).cwiseAbs().maxCoeff());
-  }
-  int contacts = 0;
-  btDispatcher* dispatcher = world.world().getDispatcher();
-  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
-    contacts += dispatcher->getManifoldByIndexInternal(m)->getNumContacts();
-  }
-  EXPECT_EQ(contacts, 0) << "fingers touch: the hold would not test gravity compensation alone";
-  std::printf("[ measured ] gravity-compensated hand, 2 s at 1 ms: max |q - q0| = %.3e rad\n",
+  const Eigen::VectorXd q0 = FractionOfRange(*body, 0.4);
+  EXPECT_GT(UncompensatedSag(*body, q0), 1e-2);
+  const double drift = GravityHoldDrift(*body, q0, 2.0);
+  std::printf("[ measured ] gravity-compensated right hand, 2 s at 1 ms: max |q - q0| = %.3e rad\n",
               drift);
-  EXPECT_NEAR(world.time_s(), 2.0, 1e-12);
   EXPECT_LT(drift, 1e-3);
-  body->RemoveFromWorld();
+}
+
+// The same on the Allegro-style ROS package (mesh hulls, rotated inertial frames, non-unit axes,
+// a near-gimbal thumb origin).
+TEST(Kinematics, GravityCompensatedAllegroStyleHandHoldsItsPose) {
+  const std::string dir = testing::SourceFile("tests/physics/data/allegro_style_description");
+  if (dir.empty()) GTEST_SKIP() << "tests/physics/data not checked in";
+  UrdfLoadOptions options;
+  options.package_paths["allegro_style_description"] = dir;
+  options.X_WR = Pose(Eigen::Vector3d(0.0, 0.0, 0.5), Eigen::Vector3d(0.4, -M_PI / 2, 0.1));
+  auto body = LoadUrdf(dir + "/urdf/allegro_style_right.urdf", options);
+  const Eigen::VectorXd q0 = FractionOfRange(*body, 0.4);
+  EXPECT_GT(UncompensatedSag(*body, q0), 1e-2);
+  const double drift = GravityHoldDrift(*body, q0, 2.0);
+  std::printf("[ measured ] gravity-compensated allegro-style hand, 2 s: max |q - q0| = %.3e rad\n",
+              drift);
+  EXPECT_LT(drift, 1e-3);
 }
 
 TEST(Kinematics, FindsFingertipsOnTestTree) {
