@@ -60,6 +60,7 @@ struct LinkSphere {
 
 /// One collision primitive of a link, described independently of Bullet (for FCL).
 struct LinkGeometry {
+  /// kCapsule is reserved: urdfdom 3.0 parses no capsule geometry.
   enum class Shape { kSphere, kBox, kCylinder, kCapsule, kConvexMesh };
   std::string link;
   int link_index = -1;

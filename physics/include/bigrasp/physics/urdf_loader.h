@@ -61,7 +61,8 @@ struct UrdfLoadOptions {
 /// merged), so every URDF link stays addressable by name and its own CoM frame.
 /// The inertia tensor of each link is diagonalised and the rotation folded into the link's
 /// centre-of-mass frame (LinkInfo::X_LC). Joint axes are normalised (zero axis: UrdfError).
-/// Colliders: box, sphere, cylinder, capsule and meshes (binary/ASCII STL, OBJ) as convex hulls.
+/// Colliders: box, sphere, cylinder and meshes (binary/ASCII STL, OBJ) as convex hulls
+/// (urdfdom 3.0 parses no capsule). Links without geometry get a placeholder collider.
 /// Joint limits become btMultiBodyJointLimitConstraint (revolute/prismatic with lower < upper).
 /// The body is created at q = 0 with zero velocity, can never sleep, and the btMultiBody
 /// defaults (damping, max coordinate velocity, gyro term, fixed base) are set from `options`.
