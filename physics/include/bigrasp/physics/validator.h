@@ -5,11 +5,14 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "bigrasp/gfo/grasp_problem.h"
 #include "bigrasp/gfo/grasp_solver.h"
+#include "bigrasp/physics/grasp_scene.h"
+#include "bigrasp/physics/simulation_world.h"
 
 namespace bigrasp::physics {
 
@@ -37,8 +40,8 @@ struct HoldThresholds {
   double max_translation_mm = 5.0;  ///< largest allowed object translation from its start (mm)
   double max_rotation_deg = 3.0;    ///< largest allowed object rotation from its start (deg)
   bool allow_contact_loss = false;  ///< if false, any lost planned contact fails the hold
-  /// If false, any step after settling in which a planned contact is at its friction-cone
-  /// boundary (HoldReport::friction.violation_steps > 0) fails the hold.
+  /// If false, any step after settling in which a planned contact's friction exceeds its cone
+  /// (HoldReport::friction.violation_steps > 0) fails the hold.
   bool allow_friction_violation = false;
 
   bool IsValid(std::string* why) const;
@@ -90,10 +93,19 @@ struct ValidatorOptions {
   /// manifold point within the tolerance. 20 steps = 20 ms at 1 ms: longer than a solver
   /// chatter flicker, shorter than any drop.
   int contact_lost_steps = 20;
-  /// Bullet projects the friction impulse onto the cone, so |f_t| / (mu f_n) never exceeds 1
-  /// by more than rounding; a contact whose utilisation is >= 1 - this (dimensionless) is held
-  /// at the cone boundary, i.e. slides, and that step counts as a friction violation.
+  /// A step after settling in which a planned contact's utilisation |f_t| / (mu f_n) exceeds
+  /// 1 + this counts as a friction violation. Bullet's implicit cone projects the friction
+  /// impulse onto the disc mu f_n of the final normal impulse (atan2/sin/cos, rounding ~1e-15),
+  /// so with kImplicitCone a violation cannot occur beyond rounding and sliding shows as
+  /// boundary steps, slip and motion instead; the pyramid model clamps the two directions
+  /// separately and does exceed 1 (up to sqrt 2) when the load is diagonal.
+  double friction_violation_tolerance = 1e-6;
+  /// A contact whose utilisation is >= 1 - this is at the cone boundary: it slides or is about
+  /// to (reported as boundary_steps; not part of the verdict, whose motion limits judge slip).
   double friction_boundary_tolerance = 1e-3;
+  /// Friction model of the multibody solver. kImplicitCone is the cone the optimiser plans with;
+  /// kPyramid exists to show what the pyramid does (and that the violation check can fail).
+  FrictionModel friction_model = FrictionModel::kImplicitCone;
   /// Planned forces smaller than this fraction of the largest planned force in the run are
   /// compared against that floor, so a near-zero planned force does not turn a small absolute
   /// error into a huge relative one (force_error.max_rel).
@@ -122,7 +134,8 @@ struct ContactHoldMetrics {
   /// max over the steps after settling of |f_t| / (mu f_n) from Bullet's impulses; 0 while
   /// the contact carries no normal force.
   double max_utilization = 0.0;
-  int violation_steps = 0;  ///< steps after settling at the cone boundary (see options)
+  int violation_steps = 0;  ///< steps after settling with utilisation > 1 + tolerance
+  int boundary_steps = 0;   ///< steps after settling with utilisation >= 1 - tolerance
   bool lost = false;        ///< no manifold point within tolerance for contact_lost_steps steps
   int absent_steps = 0;     ///< steps after settling without a manifold point within tolerance
   /// Largest displacement (mm) of the contact point, tracked in the object frame, from where
@@ -158,7 +171,8 @@ struct HoldReport {
 
   struct Friction {
     double max_utilization = 0.0;  ///< max over contacts of ContactHoldMetrics::max_utilization
-    int violation_steps = 0;       ///< steps in which at least one contact was at the boundary
+    int violation_steps = 0;       ///< steps in which at least one contact exceeded its cone
+    int boundary_steps = 0;        ///< steps in which at least one contact was at its cone boundary
   } friction;
   int contacts_lost = 0;     ///< planned contacts lost after settling
   int saturation_steps = 0;  ///< steps in which at least one joint command was clamped
@@ -207,5 +221,81 @@ struct ValidationReport {
   bool deterministic = false;  ///< valid when determinism_checked
   double wall_time_s = 0.0;
 };
+
+/// One hand as the validator drives it. The body is borrowed; the validator adds it to a fresh
+/// world for each run and removes it again, and leaves it at q0 with zero velocity.
+struct HoldHand {
+  std::string name;  ///< the contacts' `hand`
+  ArticulatedBody* body = nullptr;
+  Eigen::VectorXd q0;       ///< the grasp configuration the problem was built at (num_dofs)
+  Eigen::VectorXd tau_max;  ///< per-dof torque clamp (num_dofs; N m), > 0 or +inf
+};
+
+/// Where a planned contact (GraspProblem::contacts[i]) lives in the scene.
+struct HoldContact {
+  int hand = 0;           ///< index into HoldScene::hands
+  int link = -1;          ///< Bullet link index of the fingertip link
+  std::vector<int> dofs;  ///< dof index of each column of the contact's Jacobian
+};
+
+/// A set-up grasp as the validator sees it: hands at their grasp configuration, the object at its
+/// grasp pose, and the GFO problem whose contacts were taken there. Everything is borrowed.
+struct HoldScene {
+  std::vector<HoldHand> hands;
+  const ObjectModel* object = nullptr;
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< object frame O in W at the grasp
+  double mu = 0.4;  ///< fingertip-object friction; must equal problem.mu
+  Eigen::Vector3d gravity_W = Eigen::Vector3d(0.0, 0.0, -9.81);  ///< (m/s^2)
+  /// The GFO problem. Its contacts must match `contacts` one to one; its w_e and reference point
+  /// are replaced by the validator for each load case (weight + extra wrench about the CoM).
+  gfo::GraspProblem problem;
+  std::vector<HoldContact> contacts;
+
+  bool IsValid(std::string* why) const;
+};
+
+/// The HoldScene of a built GraspScene: its hands at their CURRENT configuration as q0 (call it
+/// right after BuildGraspScene), URDF effort limits as tau_max (+inf where the URDF gives 0),
+/// the object at spec().object.X_WO, and ToGraspProblem(scene, problem_options) with its
+/// contacts' links and dofs. The scene must not be in a world while the validator runs.
+HoldScene MakeHoldScene(GraspScene& scene, const GraspProblemOptions& problem_options = {});
+
+/// The load of one hold.
+struct HoldLoad {
+  std::string name = "gravity";
+  double mass_kg = 0.0;  ///< object mass in Bullet (its inertia is scaled with it)
+  /// Acceleration of the object's own gravity (m/s^2): scene gravity for the gravity case, the
+  /// turned vector for the six-direction test. The hands always feel scene.gravity_W.
+  Eigen::Vector3d object_gravity_W = Eigen::Vector3d(0.0, 0.0, -9.81);
+  gfo::Vector6d extra_wrench_W = gfo::Vector6d::Zero();  ///< (N; N m about the CoM)
+
+  /// w_e = [m g_obj + f_extra; m_extra] about the CoM.
+  gfo::Vector6d Wrench() const;
+};
+
+/// Called while a run progresses: the load name and the fraction of its steps done.
+using ProgressCallback = std::function<void(const std::string& load, double fraction)>;
+
+/// Runs one hold of `solution` (its contacts' torques are tau_ff; ignored in pd_only mode) under
+/// `load` in a fresh SimulationWorld. Deterministic: the same arguments give the same report bit
+/// for bit (wall_time_s aside). Throws std::invalid_argument for an invalid scene or options.
+HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, const HoldLoad& load,
+                   const ValidatorOptions& options, const ProgressCallback& progress = {});
+
+/// The GFO problem of `load`: scene.problem with w_e = load.Wrench() about the object's CoM.
+gfo::GraspProblem ProblemForLoad(const HoldScene& scene, const HoldLoad& load);
+
+/// The whole protocol: solve and hold the gravity load (+ extra wrench), then the six
+/// directions and the load ramp when asked, and give the verdict. A grasp that cannot be held
+/// is a kFail verdict with reasons, never an exception. Throws std::invalid_argument for an
+/// invalid scene or options.
+ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& options,
+                          const ProgressCallback& progress = {});
+
+/// True when the two reports are identical bit for bit, ignoring wall times.
+bool SameHold(const HoldReport& a, const HoldReport& b);
+
+/// A few lines for people: verdict, motion, friction, force error per load case.
+std::string Summary(const ValidationReport& report);
 
 }  // namespace bigrasp::physics
