@@ -172,13 +172,19 @@ ObjectModel ObjectModel::FromMesh(TriangleMesh mesh, double mass_kg, const std::
 
   try {
     model.hull_ = std::make_unique<TriangleMesh>(ConvexHull(mesh));
-    TriangleMesh core = ConvexHull(mesh, kBulletMarginM);
+    // Bullet's face shrinking and polyhedral feature extraction grow
+    // super-linearly with the hull (measured: 20 s and 2.5 min for a
+    // 29k-vertex hull); above kMaxShrunkHullVertices the exact hull is the core
+    // and Bullet's surface lies kBulletMarginM outside it.
+    const bool shrink = model.hull_->num_vertices() <= kMaxShrunkHullVertices;
+    const TriangleMesh core = shrink ? ConvexHull(mesh, kBulletMarginM) : *model.hull_;
+    model.bullet_surface_offset_m_ = shrink ? 0.0 : kBulletMarginM;
     auto shape = std::make_unique<btConvexHullShape>();
     const Eigen::Isometry3d X_BO = model.X_OB_.inverse();
     for (const Eigen::Vector3d& p_O : core.vertices) shape->addPoint(ToBt(X_BO * p_O), false);
     shape->recalcLocalAabb();
     shape->setMargin(kBulletMarginM);
-    shape->initializePolyhedralFeatures();
+    if (shrink) shape->initializePolyhedralFeatures();
     model.bullet_shape_ = std::move(shape);
   } catch (const MeshError& e) {
     throw MeshError(source, e.what());

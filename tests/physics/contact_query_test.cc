@@ -282,12 +282,17 @@ TEST(ContactQueryTest, TessellatedEllipsoidMeshAgreesWithTheAnalyticEllipsoid) {
   // R^2) of its plane: that bounds the distance difference. Normals (facet,
   // edge or vertex directions vs the true normal) differ by at most the angle
   // 2 R / rho_min swept by the surface normal across a facet.
-  const TriangleMesh m = testing::TessellatedEllipsoid(kRugby, 128, 256);
+  const TriangleMesh m = testing::TessellatedEllipsoid(kRugby, 48, 96);
   const double rho_min = 0.09 * 0.09 / 0.14;
   const double R = testing::MaxCircumradius(m);
   const double distance_bound = rho_min - std::sqrt(rho_min * rho_min - R * R);
   const double normal_bound = 2.0 * R / rho_min;
-  const ContactQuery mesh_query(ObjectModel::FromMesh(m, 0.218, "tessellated"));
+  const ObjectModel mesh_model = ObjectModel::FromMesh(m, 0.218, "tessellated");
+  // 4500 hull vertices: over kMaxShrunkHullVertices, so Bullet's hull is not
+  // shrunk and sits one margin outside.
+  EXPECT_GT(mesh_model.hull().num_vertices(), ObjectModel::kMaxShrunkHullVertices);
+  EXPECT_EQ(mesh_model.bullet_surface_offset_m(), ObjectModel::kBulletMarginM);
+  const ContactQuery mesh_query(mesh_model);
   const ContactQuery exact_query(ObjectModel::Ellipsoid(kRugby, 0.218));
   std::mt19937 rng(8);
   double worst_distance = 0.0, worst_normal = 0.0;
@@ -301,7 +306,7 @@ TEST(ContactQueryTest, TessellatedEllipsoidMeshAgreesWithTheAnalyticEllipsoid) {
     worst_normal = std::max(worst_normal, (a.nhat_W - b.nhat_W).norm());
   }
   std::printf(
-      "[ measured ] tessellated (128x256) vs analytic ellipsoid: distance %.3g m, normal %.3g\n",
+      "[ measured ] tessellated (48x96) vs analytic ellipsoid: distance %.3g m, normal %.3g\n",
       worst_distance, worst_normal);
   std::printf("[ measured ] bounds: distance %.3g m, normal %.3g (max circumradius %.3g m)\n",
               distance_bound, normal_bound, R);

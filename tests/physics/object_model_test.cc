@@ -308,6 +308,7 @@ TEST(ObjectModelTest, MeshObjectFramesAndInertia) {
   const double reach_bound = 2.0 * (hi - lo).norm() / 10216.0;
   const auto& hull_shape = static_cast<const btConvexShape&>(model.bullet_shape());
   EXPECT_DOUBLE_EQ(hull_shape.getMargin(), ObjectModel::kBulletMarginM);
+  EXPECT_EQ(model.bullet_surface_offset_m(), 0.0);
   double worst_reach = 0.0;
   for (int i = 0; i < 3; ++i) {
     for (double sign : {-1.0, 1.0}) {

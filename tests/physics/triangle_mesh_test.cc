@@ -354,3 +354,48 @@ TEST(ConvexHullTest, RandomPointCloudHullContainsEveryPoint) {
 
 }  // namespace
 }  // namespace bigrasp::physics
+
+namespace bigrasp::physics {
+namespace {
+
+// Fixtures written by tests/physics/data/generate_fixtures.py (assets engineer).
+std::string Fixture(const std::string& name) {
+  return std::string(BIGRASP_SOURCE_DIR) + "/tests/physics/data/meshes/" + name;
+}
+
+TEST(TriangleMeshFixtureTest, TetrahedronInAllThreeFormats) {
+  // Corner tetrahedron with legs L = 0.1 m: volume L^3/6, centroid L/4, unit
+  // inertia about the centroid 3 L^2/40 on the diagonal, +L^2/80 off it.
+  const double L = 0.1;
+  Eigen::Matrix3d expected = Eigen::Matrix3d::Constant(L * L / 80);
+  expected.diagonal().setConstant(3 * L * L / 40);
+  for (const std::string name : {"tetrahedron.obj", "tetrahedron.stl", "tetrahedron_ascii.stl"}) {
+    const TriangleMesh m = LoadTriangleMesh(Fixture(name));
+    EXPECT_EQ(m.num_triangles(), 4) << name;
+    EXPECT_EQ(m.num_vertices(), 4) << name;
+    const MassProperties p = ComputeMassProperties(m);
+    // Binary STL stores float32: 0.1f is off by 1.49e-8 relative, so volume
+    // (L^3) by 4.5e-8, inertia (L^2) by 3e-8, centroid (L) by 1.5e-8: 1e-7
+    // relative covers every format (the OBJ and ASCII files are exact to 1e-15).
+    EXPECT_NEAR(p.volume_m3, L * L * L / 6, 1e-7 * L * L * L / 6) << name;
+    EXPECT_LT((p.p_OCom - Eigen::Vector3d::Constant(L / 4)).norm(), 1e-7 * L) << name;
+    EXPECT_LT((p.unit_inertia_Com - expected).norm(), 1e-7 * expected.norm()) << name;
+  }
+}
+
+TEST(TriangleMeshFixtureTest, UserStyleCubeAndBadFiles) {
+  const TriangleMesh cube = LoadTriangleMesh(Fixture("cube_quads.obj"));
+  EXPECT_EQ(cube.num_triangles(), 12);
+  const MassProperties p = ComputeMassProperties(cube);
+  EXPECT_NEAR(p.volume_m3, 6.4e-5, 1e-12 * 6.4e-5);
+  EXPECT_LT((p.p_OCom - Eigen::Vector3d(0.1, 0, 0)).norm(), 1e-13);
+  ExpectMeshError([] { LoadTriangleMesh(Fixture("empty.obj")); }, Fixture("empty.obj"),
+                  "no triangles");
+  ExpectMeshError([] { LoadTriangleMesh(Fixture("non_manifold.obj")); },
+                  Fixture("non_manifold.obj"), "non-manifold: edge (1, 0)");
+  ExpectMeshError([] { LoadTriangleMesh(Fixture("open_box.obj")); }, Fixture("open_box.obj"),
+                  "open");
+}
+
+}  // namespace
+}  // namespace bigrasp::physics

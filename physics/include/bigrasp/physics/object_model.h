@@ -74,6 +74,10 @@ class ObjectModel {
   /// are moved inward by it (ConvexHull(mesh, margin)), so the Bullet surface
   /// lies on the hull's faces and rounds its edges and corners with this radius.
   static constexpr double kBulletMarginM = 0.5e-3;
+  /// Mesh hulls with more vertices than this are not shrunk by the margin (and
+  /// get no polyhedral contact features): Bullet's shrinking is too slow for
+  /// them. See bullet_surface_offset_m().
+  static constexpr int kMaxShrunkHullVertices = 2000;
 
   /// A solid ellipsoid with semi-axes (a, b, c) in m along O's x, y, z (the
   /// rugby ball: a prolate spheroid (0.14, 0.09, 0.09)). Throws
@@ -125,8 +129,15 @@ class ObjectModel {
   /// outlive every body using it). Ellipsoid: EllipsoidShape. Mesh: a
   /// btConvexHullShape of the mesh's convex hull shrunk by kBulletMarginM, with
   /// that margin and polyhedral features initialised (CONVEX: concavities of
-  /// the mesh are filled in Bullet; no convex decomposition is done).
+  /// the mesh are filled in Bullet; no convex decomposition is done). Hulls of
+  /// more than kMaxShrunkHullVertices vertices are not shrunk.
   btCollisionShape& bullet_shape() const;
+
+  /// How far Bullet's collision surface lies outside the true surface (m),
+  /// beyond the known deviations: 0 for the ellipsoid (within 12 um, see
+  /// EllipsoidShape) and for shrunk mesh hulls (within Bullet's hull grid,
+  /// extent / 10216); kBulletMarginM for hulls over kMaxShrunkHullVertices.
+  double bullet_surface_offset_m() const { return bullet_surface_offset_m_; }
 
   /// A dynamic rigid body (mass, principal moments, bullet_shape()) at object
   /// pose X_WO, with the given friction coefficient (>= 0; Bullet multiplies
@@ -151,6 +162,7 @@ class ObjectModel {
   Eigen::Isometry3d X_OB_ = Eigen::Isometry3d::Identity();
   Eigen::Vector3d principal_moments_ = Eigen::Vector3d::Zero();
   std::unique_ptr<btCollisionShape> bullet_shape_;
+  double bullet_surface_offset_m_ = 0.0;
 };
 
 /// Inertia about the centre of a solid ellipsoid with semi-axes (a, b, c) m and
