@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
       "Exit codes: 0 ok or pass, 1 fail, 2 bad input.");
   bigrasp::cli::Registry registry;
   bigrasp::cli::RegisterExportProblem(app, registry);
+  bigrasp::cli::RegisterSweep(app, registry);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

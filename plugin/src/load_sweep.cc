@@ -1,0 +1,466 @@
+#include "bigrasp/plugin/load_sweep.h"
+
+#include <algorithm>
+#include <atomic>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "bigrasp/gfo/exact_solver.h"
+#include "bigrasp/physics/grasp_scene.h"
+
+namespace bigrasp::plugin {
+
+bool LoadSweepOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (steps < 1) return fail("steps: must be >= 1");
+  if (!std::isfinite(increment_kg) || increment_kg < 0)
+    return fail("increment_kg: must be finite and >= 0");
+  if (costs.empty()) return fail("costs: empty");
+  if (methods.empty()) return fail("methods: empty");
+  for (size_t i = 0; i < costs.size(); ++i) {
+    if (std::count(costs.begin(), costs.end(), costs[i]) > 1)
+      return fail(std::string("costs: ") + gfo::ToString(costs[i]) + " given twice");
+  }
+  for (size_t i = 0; i < methods.size(); ++i) {
+    if (std::count(methods.begin(), methods.end(), methods[i]) > 1)
+      return fail(std::string("methods: ") + gfo::ToString(methods[i]) + " given twice");
+  }
+  if (hold_s && !(std::isfinite(*hold_s) && *hold_s > 0))
+    return fail("hold_s: must be finite and > 0");
+  if (timing_repeats < 1) return fail("timing_repeats: must be >= 1");
+  if (jobs < 1) return fail("jobs: must be >= 1");
+  std::string solve_why;
+  if (!solve.IsValid(&solve_why)) return fail("solve." + solve_why);
+  return true;
+}
+
+namespace {
+
+double HandForce(const gfo::GraspSolution& s, const std::string& hand) {
+  const auto it = s.hand_force.find(hand);
+  return it == s.hand_force.end() ? std::numeric_limits<double>::quiet_NaN() : it->second;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// One unit of work: one scenario and one method, every cost and step, with its own scene
+/// (a Bullet body can be in one world at a time, so threads cannot share a scene).
+struct SweepUnit {
+  int scenario_index = 0;
+  int method_index = 0;
+};
+
+std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
+                                  const LoadSweepOptions& options,
+                                  const std::function<void(const LoadSweepRow&)>& on_row) {
+  const std::unique_ptr<physics::GraspScene> scene = physics::BuildGraspScene(scenario.scene);
+  physics::GraspProblemOptions problem_options;
+  problem_options.soft_gamma_m = scenario.solve.soft_gamma_m;
+  const physics::HoldScene hold = physics::MakeHoldScene(*scene, problem_options);
+
+  physics::ValidatorOptions validator;
+  ApplyTo(scenario, &validator);
+  if (options.hold_s) validator.hold_s = *options.hold_s;
+  validator.progress_period_s = 0.0;
+
+  const double base_mass_kg = scenario.scene.object.mass_kg;
+  std::vector<LoadSweepRow> rows;
+  // The capacity does not depend on the cost or method: one cone program per step.
+  std::vector<double> capacity(options.steps, std::numeric_limits<double>::quiet_NaN());
+  for (gfo::Cost cost : options.costs) {
+    gfo::GraspSolution previous;
+    bool have_previous = false;
+    for (int k = 0; k < options.steps; ++k) {
+      physics::HoldLoad load;
+      load.mass_kg = base_mass_kg + k * options.increment_kg;
+      load.name = "step " + std::to_string(k);
+      load.object_gravity_W = hold.gravity_W;
+      const gfo::GraspProblem problem = physics::ProblemForLoad(hold, load);
+
+      gfo::SolveOptions solve = options.solve;
+      solve.method = method;
+      solve.cost = cost;
+      solve.compute_capacity = false;
+      const bool warm = method == gfo::Method::kExact && options.warm_start_exact &&
+                        have_previous && previous.status == gfo::SolveStatus::kOptimal &&
+                        previous.contacts.size() == problem.contacts.size();
+      solve.warm_start = warm ? &previous : nullptr;
+
+      gfo::GraspSolution solution;
+      std::vector<double> times_us;
+      for (int r = 0; r < options.timing_repeats; ++r) {
+        const auto start = std::chrono::steady_clock::now();
+        gfo::GraspSolution s = gfo::Solve(problem, solve);
+        const auto stop = std::chrono::steady_clock::now();
+        times_us.push_back(std::chrono::duration<double, std::micro>(stop - start).count());
+        if (r == 0) solution = std::move(s);
+      }
+      if (std::isnan(capacity[k])) {
+        gfo::SolveOptions capacity_options = options.solve;
+        capacity_options.warm_start = nullptr;
+        const gfo::CapacityResult c = gfo::ComputeCapacity(problem, capacity_options);
+        if (c.status == gfo::SolveStatus::kOptimal) capacity[k] = c.capacity;
+      }
+
+      LoadSweepRow row;
+      row.scenario = scenario.name;
+      row.file = scenario.file;
+      row.step = k;
+      row.mass_kg = load.mass_kg;
+      row.cost = cost;
+      row.method = method;
+      row.status = solution.status;
+      row.reason = solution.reason;
+      row.objective = solution.objective;
+      row.phi0 = solution.phi0;
+      row.phi1 = solution.phi1;
+      row.h_left = HandForce(solution, "left");
+      row.h_right = HandForce(solution, "right");
+      row.fdi = solution.fdi;
+      row.capacity = capacity[k];
+      row.wrench_residual = solution.wrench_residual;
+      row.cone_violations = solution.cone_violations;
+      row.pulling_contacts = solution.pulling_contacts;
+      row.max_cone_violation = solution.max_cone_violation;
+      row.null_space_torque = solution.null_space_torque;
+      row.iterations = solution.paper ? solution.paper->evaluations : solution.iterations;
+      row.warm_started = warm;
+      row.solve_us = Median(times_us);
+
+      if (options.validate) {
+        const physics::HoldReport h = physics::RunHold(hold, solution, load, validator);
+        row.validated = true;
+        row.verdict = h.verdict;
+        row.reasons = h.reasons;
+        // As physics::Validate judges a case: an answer that is not optimal fails the hold.
+        if (solution.status != gfo::SolveStatus::kOptimal) {
+          row.verdict = physics::Verdict::kFail;
+          std::string why = std::string("GFO answer is ") + gfo::ToString(solution.status);
+          if (solution.reason != gfo::InfeasibleReason::kNone)
+            why += std::string(" (") + gfo::ToString(solution.reason) + ")";
+          row.reasons.insert(row.reasons.begin(), why);
+        }
+        row.translation_mm = h.translation_mm.max;
+        row.rotation_deg = h.rotation_deg.max;
+        row.friction_violations = h.friction.violation_steps;
+        row.friction_boundary_steps = h.friction.boundary_steps;
+        row.contacts_lost = h.contacts_lost;
+        row.saturation_steps = h.saturation_steps;
+        row.max_slip_mm = h.max_slip_mm;
+        row.force_error_max_rel = h.force_error.max_rel;
+        row.hold_wall_s = h.wall_time_s;
+      }
+      on_row(row);
+      rows.push_back(std::move(row));
+      previous = std::move(solution);
+      have_previous = true;
+    }
+  }
+  return rows;
+}
+
+}  // namespace
+
+LoadSweepResult RunLoadSweep(const std::vector<Scenario>& scenarios,
+                             const LoadSweepOptions& options, const LoadSweepProgress& progress) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("load sweep options: " + why);
+  const auto wall_start = std::chrono::steady_clock::now();
+
+  std::vector<SweepUnit> units;
+  for (int s = 0; s < static_cast<int>(scenarios.size()); ++s) {
+    for (int m = 0; m < static_cast<int>(options.methods.size()); ++m) units.push_back({s, m});
+  }
+  const int total = static_cast<int>(units.size() * options.costs.size()) * options.steps;
+  std::vector<std::vector<LoadSweepRow>> unit_rows(units.size());
+  std::vector<std::exception_ptr> unit_errors(units.size());
+
+  std::mutex progress_mutex;
+  int done = 0;
+  auto on_row = [&](const LoadSweepRow& row) {
+    if (!progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    progress(row, ++done, total);
+  };
+  std::atomic<size_t> next{0};
+  auto worker = [&]() {
+    for (size_t u = next++; u < units.size(); u = next++) {
+      try {
+        unit_rows[u] = RunUnit(scenarios[units[u].scenario_index],
+                               options.methods[units[u].method_index], options, on_row);
+      } catch (...) {
+        unit_errors[u] = std::current_exception();
+      }
+    }
+  };
+  const int threads = std::min<int>(options.jobs, static_cast<int>(units.size()));
+  if (threads <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+    for (std::thread& t : pool) t.join();
+  }
+  for (const std::exception_ptr& e : unit_errors) {
+    if (e) std::rethrow_exception(e);
+  }
+
+  // Order: scenario, step, cost, method (units are scenario-major, method-minor).
+  LoadSweepResult result;
+  result.options = options;
+  result.options.solve.warm_start = nullptr;
+  auto cost_index = [&](gfo::Cost c) {
+    return std::find(options.costs.begin(), options.costs.end(), c) - options.costs.begin();
+  };
+  for (int s = 0; s < static_cast<int>(scenarios.size()); ++s) {
+    std::vector<LoadSweepRow> rows;
+    for (size_t u = 0; u < units.size(); ++u) {
+      if (units[u].scenario_index != s) continue;
+      for (LoadSweepRow& r : unit_rows[u]) rows.push_back(std::move(r));
+    }
+    const auto method_index = [&](gfo::Method m) {
+      return std::find(options.methods.begin(), options.methods.end(), m) - options.methods.begin();
+    };
+    std::stable_sort(rows.begin(), rows.end(), [&](const LoadSweepRow& a, const LoadSweepRow& b) {
+      if (a.step != b.step) return a.step < b.step;
+      if (a.cost != b.cost) return cost_index(a.cost) < cost_index(b.cost);
+      return method_index(a.method) < method_index(b.method);
+    });
+    for (LoadSweepRow& r : rows) result.rows.push_back(std::move(r));
+  }
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+const std::vector<std::string>& LoadSweepCsvColumns() {
+  static const std::vector<std::string> columns = {"scenario",
+                                                   "step",
+                                                   "mass_kg",
+                                                   "cost",
+                                                   "method",
+                                                   "status",
+                                                   "reason",
+                                                   "objective",
+                                                   "phi0",
+                                                   "phi1",
+                                                   "h_left",
+                                                   "h_right",
+                                                   "fdi",
+                                                   "capacity",
+                                                   "wrench_residual",
+                                                   "cone_violations",
+                                                   "pulling_contacts",
+                                                   "max_cone_violation",
+                                                   "null_space_torque",
+                                                   "iterations",
+                                                   "warm_started",
+                                                   "solve_us",
+                                                   "verdict",
+                                                   "translation_mm",
+                                                   "rotation_deg",
+                                                   "friction_violations",
+                                                   "friction_boundary_steps",
+                                                   "contacts_lost",
+                                                   "saturation_steps",
+                                                   "max_slip_mm",
+                                                   "force_error_max_rel"};
+  return columns;
+}
+
+namespace {
+
+/// Shortest text that reads back to the same double; "nan" / "inf" / "-inf" otherwise.
+std::string Number(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buffer[64];
+  const auto r = std::to_chars(buffer, buffer + sizeof(buffer), v);
+  return std::string(buffer, r.ptr);
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string quoted = "\"";
+  for (char c : s) {
+    if (c == '"') quoted += '"';
+    quoted += c;
+  }
+  return quoted + "\"";
+}
+
+nlohmann::json JsonNumber(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+std::string WriteLoadSweepCsv(const std::vector<LoadSweepRow>& rows) {
+  std::ostringstream out;
+  const std::vector<std::string>& columns = LoadSweepCsvColumns();
+  for (size_t i = 0; i < columns.size(); ++i) out << (i ? "," : "") << columns[i];
+  out << "\n";
+  for (const LoadSweepRow& r : rows) {
+    const std::vector<std::string> fields = {
+        CsvField(r.scenario),
+        std::to_string(r.step),
+        Number(r.mass_kg),
+        gfo::ToString(r.cost),
+        gfo::ToString(r.method),
+        gfo::ToString(r.status),
+        gfo::ToString(r.reason),
+        Number(r.objective),
+        Number(r.phi0),
+        Number(r.phi1),
+        Number(r.h_left),
+        Number(r.h_right),
+        Number(r.fdi),
+        Number(r.capacity),
+        Number(r.wrench_residual),
+        std::to_string(r.cone_violations),
+        std::to_string(r.pulling_contacts),
+        Number(r.max_cone_violation),
+        Number(r.null_space_torque),
+        std::to_string(r.iterations),
+        r.warm_started ? "1" : "0",
+        Number(r.solve_us),
+        r.validated ? physics::ToString(r.verdict) : "skipped",
+        r.validated ? Number(r.translation_mm) : "",
+        r.validated ? Number(r.rotation_deg) : "",
+        r.validated ? std::to_string(r.friction_violations) : "",
+        r.validated ? std::to_string(r.friction_boundary_steps) : "",
+        r.validated ? std::to_string(r.contacts_lost) : "",
+        r.validated ? std::to_string(r.saturation_steps) : "",
+        r.validated ? Number(r.max_slip_mm) : "",
+        r.validated ? Number(r.force_error_max_rel) : ""};
+    for (size_t i = 0; i < fields.size(); ++i) out << (i ? "," : "") << fields[i];
+    out << "\n";
+  }
+  return out.str();
+}
+
+namespace {
+
+struct Stats {
+  std::vector<double> values;
+  void Add(double v) {
+    if (std::isfinite(v)) values.push_back(v);
+  }
+  nlohmann::json Json() const {
+    if (values.empty()) return nullptr;
+    double sum = 0.0;
+    for (double v : values) sum += v;
+    return {{"min", *std::min_element(values.begin(), values.end())},
+            {"mean", sum / values.size()},
+            {"max", *std::max_element(values.begin(), values.end())}};
+  }
+};
+
+}  // namespace
+
+std::string WriteLoadSweepSummaryJson(const LoadSweepResult& result) {
+  const LoadSweepOptions& o = result.options;
+  nlohmann::json j;
+  nlohmann::json costs = nlohmann::json::array();
+  for (gfo::Cost c : o.costs) costs.push_back(gfo::ToString(c));
+  nlohmann::json methods = nlohmann::json::array();
+  for (gfo::Method m : o.methods) methods.push_back(gfo::ToString(m));
+  j["options"] = {{"steps", o.steps},
+                  {"increment_kg", o.increment_kg},
+                  {"costs", costs},
+                  {"methods", methods},
+                  {"warm_start_exact", o.warm_start_exact},
+                  {"validate", o.validate},
+                  {"hold_s", o.hold_s ? nlohmann::json(*o.hold_s) : nlohmann::json(nullptr)},
+                  {"timing_repeats", o.timing_repeats},
+                  {"jobs", o.jobs}};
+  j["rows"] = result.rows.size();
+  j["wall_time_s"] = result.wall_time_s;
+
+  // Groups in first-appearance order: scenario, then cost and method.
+  std::vector<std::string> keys;
+  std::map<std::string, std::vector<const LoadSweepRow*>> groups;
+  for (const LoadSweepRow& r : result.rows) {
+    const std::string key =
+        r.scenario + "\n" + gfo::ToString(r.cost) + "\n" + gfo::ToString(r.method);
+    if (groups.find(key) == groups.end()) keys.push_back(key);
+    groups[key].push_back(&r);
+  }
+  nlohmann::json out_groups = nlohmann::json::array();
+  for (const std::string& key : keys) {
+    const std::vector<const LoadSweepRow*>& rows = groups[key];
+    const LoadSweepRow& first = *rows.front();
+    std::map<std::string, int> statuses;
+    Stats fdi, h_left, h_right, objective, translation;
+    std::vector<double> solve_us;
+    int validated = 0, passed = 0, friction_violations = 0, cone_violations = 0, pulling = 0;
+    double max_null_space = 0.0, max_cone_violation = 0.0;
+    for (const LoadSweepRow* r : rows) {
+      ++statuses[gfo::ToString(r->status)];
+      fdi.Add(r->fdi);
+      h_left.Add(r->h_left);
+      h_right.Add(r->h_right);
+      objective.Add(r->objective);
+      if (std::isfinite(r->solve_us)) solve_us.push_back(r->solve_us);
+      cone_violations += r->cone_violations;
+      pulling += r->pulling_contacts;
+      max_null_space = std::max(max_null_space, r->null_space_torque);
+      max_cone_violation = std::max(max_cone_violation, r->max_cone_violation);
+      if (r->validated) {
+        ++validated;
+        if (r->verdict == physics::Verdict::kPass) ++passed;
+        translation.Add(r->translation_mm);
+        friction_violations += r->friction_violations;
+      }
+    }
+    nlohmann::json g;
+    g["scenario"] = first.scenario;
+    g["file"] = first.file;
+    g["cost"] = gfo::ToString(first.cost);
+    g["method"] = gfo::ToString(first.method);
+    g["rows"] = rows.size();
+    g["status"] = statuses;
+    g["fdi"] = fdi.Json();
+    g["h_left"] = h_left.Json();
+    g["h_right"] = h_right.Json();
+    g["objective"] = objective.Json();
+    g["solve_us"] = {{"median", JsonNumber(Median(solve_us))},
+                     {"max", solve_us.empty() ? nlohmann::json(nullptr)
+                                              : nlohmann::json(*std::max_element(solve_us.begin(),
+                                                                                 solve_us.end()))}};
+    g["cone_violations"] = cone_violations;
+    g["pulling_contacts"] = pulling;
+    g["max_cone_violation"] = max_cone_violation;
+    g["max_null_space_torque"] = max_null_space;
+    if (validated > 0) {
+      g["validation"] = {{"validated", validated},
+                         {"passed", passed},
+                         {"translation_mm", translation.Json()},
+                         {"friction_violations", friction_violations}};
+    } else {
+      g["validation"] = nullptr;
+    }
+    out_groups.push_back(std::move(g));
+  }
+  j["groups"] = std::move(out_groups);
+  return j.dump(2) + "\n";
+}
+
+}  // namespace bigrasp::plugin
