@@ -82,8 +82,8 @@ double DampedLeastSquares(ArticulatedBody& hand, const Fingertip& tip,
     q = Clamp(q, lower, upper);
     hand.SetJointPositions(q);
     const double next = (c_target_W - TipCenter_W(hand, tip)).norm();
-    // A step that no longer reduces the residual by a meaningful amount means
-    // the target is out of reach (or at a joint limit): stop, keep the pose.
+    // A vanishing step that no longer reduces the residual is a stationary point
+    // of the damped problem (target out of reach, or held by a joint limit).
     if (next > residual - 1e-12 && largest < 1e-10) {
       residual = next;
       break;

@@ -26,9 +26,14 @@ int RunExportProblem(const ExportProblemArgs& args) {
     physics::GraspProblemOptions options;
     options.soft_gamma_m = scenario.solve.soft_gamma_m;
     json = plugin::WriteProblemJson(physics::ToGraspProblem(*scene, options));
-  } catch (const std::exception& e) {
-    // Scenario, URDF, mesh and set-up errors all name the file and field already.
+  } catch (const plugin::ScenarioError& e) {
+    // Already "<file>:<line>: <field>: <what>".
     std::cerr << "bigrasp export-problem: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const std::exception& e) {
+    // Scene errors name the scenario, hand and finger (or the URDF / mesh file);
+    // prefix the scenario file so the line is complete on its own.
+    std::cerr << "bigrasp export-problem: " << args.scenario << ": " << e.what() << "\n";
     return kBadInput;
   }
   if (args.out.empty()) {
