@@ -277,7 +277,7 @@ std::unique_ptr<GraspScene> BuildGraspScene(const SceneSpec& spec,
 std::string SceneJson(const GraspScene& scene) {
   const SceneSpec& spec = scene.spec();
   std::ostringstream out;
-  out << "{\"name\": " << JsonString(spec.name) << ", \"hands\": [";
+  out << "{\"hands\": [";
   for (int h = 0; h < scene.num_hands(); ++h) {
     const HandSpec& hand = spec.hands[h];
     out << (h ? ", " : "") << "{\"name\": " << JsonString(hand.name)
