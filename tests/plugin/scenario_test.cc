@@ -10,6 +10,7 @@
 #include "bigrasp/gfo/grasp_solver.h"
 #include "bigrasp/physics/grasp_scene.h"
 #include "bigrasp/physics/validator.h"
+#include "bigrasp/plugin/problem_json.h"
 
 namespace bigrasp::plugin {
 namespace {
@@ -268,6 +269,10 @@ TEST(ScenarioTest, SixPaperScenariosHaveEightContactsAndSolveOptimal) {
     // The wrench is exactly the weight: m g with m = W / 9.81 and g = (0, 0, -9.81).
     EXPECT_NEAR(problem.w_e[2], -(std::string(name).rfind("rugby", 0) == 0 ? 2.13858 : 2.923),
                 1e-12);
+    // The exported JSON reads back (the reader rejects unknown fields, also in "scene").
+    const gfo::GraspProblem read = ParseProblemJson(WriteProblemJson(problem), name);
+    EXPECT_EQ(read.num_contacts(), 8);
+    EXPECT_EQ(read.contacts[3].J_WC, problem.contacts[3].J_WC);
     gfo::SolveOptions options;
     options.method = s.solve.method;
     options.cost = s.solve.cost;
