@@ -1,0 +1,747 @@
+#include "bigrasp/physics/validator.h"
+
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include "bigrasp/physics/articulated_body.h"
+#include "bigrasp/physics/joint_controller.h"
+#include "bigrasp/physics/object_model.h"
+#include "bigrasp/physics/simulation_world.h"
+
+namespace bigrasp::physics {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool Fail(std::string* why, const std::string& message) {
+  if (why != nullptr) *why = message;
+  return false;
+}
+
+btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+
+Eigen::Matrix3d ToEigen(const btMatrix3x3& m) {
+  Eigen::Matrix3d r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = m[i][j];
+  return r;
+}
+
+/// Angle of the rotation R (rad), robust near 0 and pi.
+double RotationAngle(const Eigen::Matrix3d& R) {
+  return Eigen::AngleAxisd(Eigen::Quaterniond(R).normalized()).angle();
+}
+
+std::string Format(const char* fmt, double a, double b = 0.0) {
+  char buf[160];
+  std::snprintf(buf, sizeof(buf), fmt, a, b);
+  return buf;
+}
+
+bool SameDouble(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+
+template <typename Derived>
+bool SameMatrix(const Eigen::MatrixBase<Derived>& a, const Eigen::MatrixBase<Derived>& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return false;
+  for (Eigen::Index i = 0; i < a.size(); ++i)
+    if (!SameDouble(a.derived().data()[i], b.derived().data()[i])) return false;
+  return true;
+}
+
+/// Restores what a run changed on the borrowed bodies and takes everything out of the world,
+/// also when the run throws.
+class RunGuard {
+ public:
+  explicit RunGuard(btMultiBodyDynamicsWorld& world) : world_(world) {}
+  ~RunGuard() {
+    if (object_ != nullptr) world_.removeRigidBody(object_);
+    for (auto& [body, frictions] : hands_) {
+      body->RemoveFromWorld();
+      for (auto& [collider, friction] : frictions) collider->setFriction(friction);
+    }
+  }
+  RunGuard(const RunGuard&) = delete;
+  RunGuard& operator=(const RunGuard&) = delete;
+
+  /// Sets every collider of the hand to friction mu (the object has friction 1, and Bullet
+  /// multiplies the two: the fingertip-object coefficient is exactly mu) and adds the hand.
+  void AddHand(ArticulatedBody& body, double mu) {
+    std::vector<std::pair<btMultiBodyLinkCollider*, double>> frictions;
+    for (int link = -1; link < body.num_links(); ++link) {
+      btMultiBodyLinkCollider* collider = body.Collider(link);
+      if (collider == nullptr) continue;
+      frictions.emplace_back(collider, collider->getFriction());
+      collider->setFriction(mu);
+      collider->setRollingFriction(0.0);
+      collider->setSpinningFriction(0.0);
+    }
+    hands_.emplace_back(&body, std::move(frictions));
+    body.AddToWorld(world_);
+  }
+  void AddObject(btRigidBody* object) {
+    world_.addRigidBody(object);
+    object_ = object;
+  }
+
+ private:
+  btMultiBodyDynamicsWorld& world_;
+  btRigidBody* object_ = nullptr;
+  std::vector<std::pair<ArticulatedBody*, std::vector<std::pair<btMultiBodyLinkCollider*, double>>>>
+      hands_;
+};
+
+/// Per-contact accumulators of one run.
+struct ContactTrack {
+  int consecutive_absent = 0;
+  bool have_reference = false;
+  Eigen::Vector3d p_B_reference = Eigen::Vector3d::Zero();  // contact point in the body frame
+  Eigen::Vector3d force_sum_W = Eigen::Vector3d::Zero();
+  int force_samples = 0;
+};
+
+void Judge(const HoldThresholds& t, HoldReport* r) {
+  r->reasons.clear();
+  if (!r->simulated) {
+    r->reasons.push_back("not simulated: no joint torques to apply");
+  } else {
+    if (!(r->translation_mm.max <= t.max_translation_mm)) {
+      r->reasons.push_back(
+          Format("translation %.3g mm > %.3g mm", r->translation_mm.max, t.max_translation_mm));
+    }
+    if (!(r->rotation_deg.max <= t.max_rotation_deg)) {
+      r->reasons.push_back(
+          Format("rotation %.3g deg > %.3g deg", r->rotation_deg.max, t.max_rotation_deg));
+    }
+    if (!t.allow_contact_loss && r->contacts_lost > 0) {
+      std::string lost;
+      for (const ContactHoldMetrics& c : r->contacts)
+        if (c.lost) lost += (lost.empty() ? "" : ", ") + c.hand + "/" + c.finger;
+      r->reasons.push_back(std::to_string(r->contacts_lost) + " contact(s) lost (" + lost + ")");
+    }
+    if (!t.allow_friction_violation && r->friction.violation_steps > 0) {
+      r->reasons.push_back(std::to_string(r->friction.violation_steps) +
+                           " step(s) with a contact force outside its friction cone");
+    }
+  }
+  r->verdict = r->reasons.empty() ? Verdict::kPass : Verdict::kFail;
+}
+
+}  // namespace
+
+const char* ToString(ControlMode mode) {
+  switch (mode) {
+    case ControlMode::kTorque:
+      return "torque";
+    case ControlMode::kImpedance:
+      return "impedance";
+    case ControlMode::kPdOnly:
+      return "pd_only";
+  }
+  return "?";
+}
+
+bool ParseControlMode(const std::string& s, ControlMode* mode) {
+  if (s == "torque") {
+    *mode = ControlMode::kTorque;
+  } else if (s == "impedance") {
+    *mode = ControlMode::kImpedance;
+  } else if (s == "pd_only") {
+    *mode = ControlMode::kPdOnly;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+const char* ToString(Verdict verdict) { return verdict == Verdict::kPass ? "pass" : "fail"; }
+
+bool HoldThresholds::IsValid(std::string* why) const {
+  if (!(max_translation_mm >= 0.0)) return Fail(why, "max_translation_mm: must be >= 0");
+  if (!(max_rotation_deg >= 0.0)) return Fail(why, "max_rotation_deg: must be >= 0");
+  return true;
+}
+
+const JointGains& ValidatorOptions::gains() const {
+  switch (mode) {
+    case ControlMode::kTorque:
+      return torque_gains;
+    case ControlMode::kPdOnly:
+      return pd_only_gains;
+    case ControlMode::kImpedance:
+      break;
+  }
+  return impedance_gains;
+}
+
+bool ValidatorOptions::IsValid(std::string* why) const {
+  const std::pair<const char*, const JointGains*> all_gains[] = {
+      {"torque_gains", &torque_gains},
+      {"impedance_gains", &impedance_gains},
+      {"pd_only_gains", &pd_only_gains}};
+  for (const auto& [name, g] : all_gains) {
+    if (!(std::isfinite(g->kp) && g->kp >= 0.0))
+      return Fail(why, std::string(name) + ".kp: must be finite and >= 0");
+    if (!(std::isfinite(g->kd) && g->kd >= 0.0))
+      return Fail(why, std::string(name) + ".kd: must be finite and >= 0");
+  }
+  if (torque_gains.kp != 0.0) return Fail(why, "torque_gains.kp: torque mode has no stiffness");
+  if (!(time_step_s > 0.0 && std::isfinite(time_step_s)))
+    return Fail(why, "time_step_s: must be > 0");
+  if (solver_iterations < 1) return Fail(why, "solver_iterations: must be >= 1");
+  if (!(settle_s >= 0.0 && std::isfinite(settle_s))) return Fail(why, "settle_s: must be >= 0");
+  if (!(hold_s > 0.0 && std::isfinite(hold_s))) return Fail(why, "hold_s: must be > 0");
+  if (directions != 1 && directions != 6) return Fail(why, "directions: must be 1 or 6");
+  if (!extra_wrench_W.allFinite()) return Fail(why, "extra_wrench: not finite");
+  if (ramp_steps < 0) return Fail(why, "ramp_steps: must be >= 0");
+  if (!(ramp_increment_kg > 0.0 && std::isfinite(ramp_increment_kg)))
+    return Fail(why, "ramp_increment_kg: must be > 0");
+  if (!(contact_distance_tolerance_m >= 0.0 && std::isfinite(contact_distance_tolerance_m)))
+    return Fail(why, "contact_distance_tolerance_m: must be >= 0");
+  if (contact_lost_steps < 1) return Fail(why, "contact_lost_steps: must be >= 1");
+  if (!(friction_violation_tolerance >= 0.0 && std::isfinite(friction_violation_tolerance)))
+    return Fail(why, "friction_violation_tolerance: must be finite and >= 0");
+  if (!(friction_boundary_tolerance >= 0.0 && friction_boundary_tolerance < 1.0))
+    return Fail(why, "friction_boundary_tolerance: must be in [0, 1)");
+  if (!(force_error_floor_fraction >= 0.0 && force_error_floor_fraction <= 1.0))
+    return Fail(why, "force_error_floor_fraction: must be in [0, 1]");
+  std::string sub;
+  if (!thresholds.IsValid(&sub)) return Fail(why, "thresholds." + sub);
+  if (!solve.IsValid(&sub)) return Fail(why, "solve." + sub);
+  return true;
+}
+
+bool HoldScene::IsValid(std::string* why) const {
+  if (object == nullptr) return Fail(why, "object: null");
+  if (hands.empty()) return Fail(why, "hands: empty");
+  for (size_t h = 0; h < hands.size(); ++h) {
+    const std::string at = "hands[" + std::to_string(h) + "]";
+    const HoldHand& hand = hands[h];
+    if (hand.body == nullptr) return Fail(why, at + ".body: null");
+    const int n = hand.body->num_dofs();
+    if (hand.q0.size() != n) return Fail(why, at + ".q0: needs " + std::to_string(n) + " entries");
+    if (!hand.q0.allFinite()) return Fail(why, at + ".q0: not finite");
+    if (hand.tau_max.size() != n)
+      return Fail(why, at + ".tau_max: needs " + std::to_string(n) + " entries");
+    for (int k = 0; k < n; ++k)
+      if (!(hand.tau_max[k] > 0.0))
+        return Fail(why, at + ".tau_max[" + std::to_string(k) + "]: must be > 0");
+  }
+  if (!(mu >= 0.0 && std::isfinite(mu))) return Fail(why, "mu: must be finite and >= 0");
+  if (mu != problem.mu) return Fail(why, "mu: differs from problem.mu");
+  if (!gravity_W.allFinite()) return Fail(why, "gravity_W: not finite");
+  std::string sub;
+  if (!problem.IsValid(&sub)) return Fail(why, "problem." + sub);
+  if (contacts.size() != problem.contacts.size())
+    return Fail(why, "contacts: " + std::to_string(contacts.size()) + " records for " +
+                         std::to_string(problem.contacts.size()) + " problem contacts");
+  for (size_t i = 0; i < contacts.size(); ++i) {
+    const std::string at = "contacts[" + std::to_string(i) + "]";
+    const HoldContact& c = contacts[i];
+    if (c.hand < 0 || c.hand >= static_cast<int>(hands.size()))
+      return Fail(why, at + ".hand: no such hand");
+    const ArticulatedBody& body = *hands[c.hand].body;
+    if (c.link < 0 || c.link >= body.num_links()) return Fail(why, at + ".link: no such link");
+    if (static_cast<int>(c.dofs.size()) != problem.contacts[i].num_joints())
+      return Fail(why, at + ".dofs: one per Jacobian column");
+    for (int dof : c.dofs)
+      if (dof < 0 || dof >= body.num_dofs()) return Fail(why, at + ".dofs: out of range");
+    if (body.Collider(c.link) == nullptr) return Fail(why, at + ".link: has no collider");
+  }
+  return true;
+}
+
+HoldScene MakeHoldScene(GraspScene& scene, const GraspProblemOptions& problem_options) {
+  if (scene.in_world()) {
+    throw std::invalid_argument("MakeHoldScene: scene '" + scene.spec().name +
+                                "' is in a world; the validator adds it to its own");
+  }
+  HoldScene hold;
+  for (int h = 0; h < scene.num_hands(); ++h) {
+    ArticulatedBody& body = scene.hand(h);
+    HoldHand hand;
+    hand.name = scene.spec().hands[h].name;
+    hand.body = &body;
+    hand.q0 = body.GetJointPositions();
+    hand.tau_max = body.EffortLimits();
+    for (Eigen::Index k = 0; k < hand.tau_max.size(); ++k)
+      if (!(hand.tau_max[k] > 0.0)) hand.tau_max[k] = std::numeric_limits<double>::infinity();
+    hold.hands.push_back(std::move(hand));
+  }
+  hold.object = &scene.object();
+  hold.X_WO = scene.X_WO();
+  hold.mu = scene.spec().mu;
+  hold.gravity_W = scene.spec().gravity_W;
+  hold.problem = ToGraspProblem(scene, problem_options);
+  for (const SceneContact& c : scene.contacts()) {
+    HoldContact contact;
+    contact.hand = c.hand_index;
+    contact.link = c.link_index;
+    contact.dofs = c.dofs;
+    hold.contacts.push_back(std::move(contact));
+  }
+  return hold;
+}
+
+gfo::Vector6d HoldLoad::Wrench() const {
+  gfo::Vector6d w = extra_wrench_W;
+  w.head<3>() += mass_kg * object_gravity_W;
+  return w;
+}
+
+gfo::GraspProblem ProblemForLoad(const HoldScene& scene, const HoldLoad& load) {
+  gfo::GraspProblem p = scene.problem;
+  p.mu = scene.mu;
+  p.p_WRef = scene.X_WO * scene.object->p_OCom();
+  p.w_e = load.Wrench();
+  return p;
+}
+
+HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, const HoldLoad& load,
+                   const ValidatorOptions& options, const ProgressCallback& progress) {
+  std::string why;
+  if (!scene.IsValid(&why)) throw std::invalid_argument("validator scene: " + why);
+  if (!options.IsValid(&why)) throw std::invalid_argument("validator options: " + why);
+  if (!(load.mass_kg > 0.0) || !load.object_gravity_W.allFinite() ||
+      !load.extra_wrench_W.allFinite()) {
+    throw std::invalid_argument("validator load '" + load.name + "': bad mass or wrench");
+  }
+  const auto wall_start = std::chrono::steady_clock::now();
+  const int n = static_cast<int>(scene.contacts.size());
+  const double dt = options.time_step_s;
+  const double mu = scene.mu;
+  const bool use_feedforward = options.mode != ControlMode::kPdOnly;
+
+  HoldReport r;
+  r.load = load.name;
+  r.w_e = load.Wrench();
+  r.mass_kg = load.mass_kg;
+  r.contacts.resize(n);
+  const bool have_answer = static_cast<int>(solution.contacts.size()) == n;
+  double largest_planned = 0.0;
+  for (int i = 0; i < n; ++i) {
+    r.contacts[i].hand = scene.problem.contacts[i].hand;
+    r.contacts[i].finger = scene.problem.contacts[i].finger;
+    if (have_answer) {
+      r.contacts[i].planned_force_W = solution.contacts[i].f_W;
+      largest_planned = std::max(largest_planned, solution.contacts[i].f_W.norm());
+    }
+  }
+  if (use_feedforward && !have_answer) {
+    Judge(options.thresholds, &r);
+    return r;
+  }
+  for (int i = 0; use_feedforward && i < n; ++i) {
+    if (solution.contacts[i].tau.size() != static_cast<int>(scene.contacts[i].dofs.size())) {
+      throw std::invalid_argument("validator: solution contacts[" + std::to_string(i) +
+                                  "].tau has the wrong size");
+    }
+  }
+  const double force_floor = options.force_error_floor_fraction * largest_planned;
+
+  WorldOptions world_options;
+  world_options.time_step_s = dt;
+  world_options.solver_iterations = options.solver_iterations;
+  world_options.gravity_W = scene.gravity_W;
+  world_options.friction_model = options.friction_model;
+  SimulationWorld sim(world_options);
+  btMultiBodyDynamicsWorld& world = sim.world();
+  // Without SOLVER_USE_2_FRICTION_DIRECTIONS the multibody solver makes ONE friction row per
+  // contact (along btPlaneSpace1 of the normal): the orthogonal direction would be frictionless.
+  // With it (and the implicit cone left on) the two rows are clamped jointly to the disc
+  // mu f_n, the cone the optimiser plans with.
+  world.getSolverInfo().m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+  if (options.friction_model == FrictionModel::kImplicitCone) {
+    world.getSolverInfo().m_solverMode &= ~SOLVER_DISABLE_IMPLICIT_CONE_FRICTION;
+  } else {
+    world.getSolverInfo().m_solverMode |= SOLVER_DISABLE_IMPLICIT_CONE_FRICTION;
+  }
+
+  // Declared before the guard, so that the guard takes it out of the world before it is freed.
+  std::unique_ptr<btRigidBody> object = scene.object->MakeRigidBody(scene.X_WO, 1.0);
+  if (load.mass_kg != scene.object->mass_kg()) {
+    // Same shape, different density: the inertia scales with the mass.
+    const double scale = load.mass_kg / scene.object->mass_kg();
+    object->setMassProps(load.mass_kg, ToBt(scene.object->principal_moments() * scale));
+    object->updateInertiaTensor();
+  }
+  RunGuard guard(world);
+  std::vector<std::unique_ptr<JointController>> controllers;
+  std::map<std::pair<const btMultiBody*, int>, int> contact_of_link;
+  for (size_t h = 0; h < scene.hands.size(); ++h) {
+    const HoldHand& hand = scene.hands[h];
+    ArticulatedBody& body = *hand.body;
+    body.SetJointPositions(hand.q0);
+    body.SetJointVelocities(Eigen::VectorXd::Zero(body.num_dofs()));
+    body.multibody().clearForcesAndTorques();
+    guard.AddHand(body, mu);
+    controllers.push_back(std::make_unique<JointController>(body, hand.q0, hand.tau_max,
+                                                            options.gains(), scene.gravity_W));
+  }
+  std::vector<Eigen::VectorXd> tau_ff;
+  for (const HoldHand& hand : scene.hands) tau_ff.push_back(Eigen::VectorXd::Zero(hand.q0.size()));
+  for (int i = 0; i < n; ++i) {
+    const HoldContact& c = scene.contacts[i];
+    contact_of_link[{&scene.hands[c.hand].body->multibody(), c.link}] = i;
+    if (!use_feedforward) continue;
+    for (size_t k = 0; k < c.dofs.size(); ++k)
+      tau_ff[c.hand][c.dofs[k]] += solution.contacts[i].tau[k];
+  }
+  for (size_t h = 0; h < controllers.size(); ++h) controllers[h]->set_feedforward(tau_ff[h]);
+
+  object->setFriction(1.0);
+  object->setRollingFriction(0.0);
+  object->setSpinningFriction(0.0);
+  // The object's load may point anywhere (six-direction test): give it its own gravity.
+  object->setFlags(object->getFlags() | BT_DISABLE_WORLD_GRAVITY);
+  guard.AddObject(object.get());
+  object->setGravity(ToBt(load.object_gravity_W));
+
+  const btVector3 extra_force = ToBt(load.extra_wrench_W.head<3>());
+  const btVector3 extra_moment = ToBt(load.extra_wrench_W.tail<3>());
+  const bool apply_extra = !load.extra_wrench_W.isZero(0.0);
+
+  const Eigen::Vector3d p_W0 = ToEigen(object->getWorldTransform().getOrigin());
+  const Eigen::Matrix3d R_W0 = ToEigen(object->getWorldTransform().getBasis());
+  const int settle_steps = static_cast<int>(std::llround(options.settle_s / dt));
+  const int hold_steps = std::max(1, static_cast<int>(std::llround(options.hold_s / dt)));
+  const int total_steps = settle_steps + hold_steps;
+
+  std::vector<ContactTrack> tracks(n);
+  std::vector<Eigen::Vector3d> force_W(n);
+  std::vector<Eigen::Vector3d> point_sum_B(n);
+  std::vector<double> normal_sum(n);
+  std::vector<double> utilization(n);
+  std::vector<bool> present(n);
+  auto last_progress = wall_start;
+
+  for (int step = 0; step < total_steps; ++step) {
+    int clamped = 0;
+    for (auto& controller : controllers) clamped += controller->ApplyTorques();
+    if (clamped > 0) ++r.saturation_steps;
+    if (apply_extra) {
+      object->applyCentralForce(extra_force);
+      object->applyTorque(extra_moment);
+    }
+    sim.Step();
+
+    // Object motion, from the start pose (settle and hold).
+    const btTransform& X_WB = object->getWorldTransform();
+    const Eigen::Vector3d p_WB = ToEigen(X_WB.getOrigin());
+    const Eigen::Matrix3d R_WB = ToEigen(X_WB.getBasis());
+    const double translation_mm = 1e3 * (p_WB - p_W0).norm();
+    const double rotation_deg = RotationAngle(R_W0.transpose() * R_WB) * 180.0 / kPi;
+    r.translation_mm.max = std::max(r.translation_mm.max, translation_mm);
+    r.rotation_deg.max = std::max(r.rotation_deg.max, rotation_deg);
+    r.translation_mm.final = translation_mm;
+    r.rotation_deg.final = rotation_deg;
+
+    // Contacts, from Bullet's manifolds.
+    std::fill(force_W.begin(), force_W.end(), Eigen::Vector3d::Zero());
+    std::fill(point_sum_B.begin(), point_sum_B.end(), Eigen::Vector3d::Zero());
+    std::fill(normal_sum.begin(), normal_sum.end(), 0.0);
+    std::fill(utilization.begin(), utilization.end(), 0.0);
+    std::fill(present.begin(), present.end(), false);
+    bool unplanned = false;
+    btDispatcher* dispatcher = world.getDispatcher();
+    for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+      const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+      const bool object_is_a = manifold->getBody0() == object.get();
+      if (!object_is_a && manifold->getBody1() != object.get()) continue;
+      const btCollisionObject* other = object_is_a ? manifold->getBody1() : manifold->getBody0();
+      const btMultiBodyLinkCollider* collider = btMultiBodyLinkCollider::upcast(other);
+      int ci = -1;
+      if (collider != nullptr) {
+        const auto it = contact_of_link.find({collider->m_multiBody, collider->m_link});
+        if (it != contact_of_link.end()) ci = it->second;
+      }
+      // Impulses act on body A along +n_B (+d1, +d2); the object gets the opposite if it is B.
+      const double sign = object_is_a ? 1.0 : -1.0;
+      for (int p = 0; p < manifold->getNumContacts(); ++p) {
+        const btManifoldPoint& pt = manifold->getContactPoint(p);
+        const btVector3 impulse = pt.m_appliedImpulse * pt.m_normalWorldOnB +
+                                  pt.m_appliedImpulseLateral1 * pt.m_lateralFrictionDir1 +
+                                  pt.m_appliedImpulseLateral2 * pt.m_lateralFrictionDir2;
+        if (ci < 0) {
+          unplanned = unplanned || pt.m_appliedImpulse > 0.0;
+          continue;
+        }
+        if (std::abs(pt.m_combinedFriction - mu) > 1e-12 * std::max(1.0, mu)) {
+          throw std::logic_error("validator: Bullet combined friction " +
+                                 std::to_string(pt.m_combinedFriction) + " differs from mu " +
+                                 std::to_string(mu));
+        }
+        force_W[ci] += (sign / dt) * ToEigen(impulse);
+        if (pt.getDistance() <= options.contact_distance_tolerance_m) present[ci] = true;
+        if (pt.m_appliedImpulse > 0.0) {
+          const double lateral =
+              std::hypot(pt.m_appliedImpulseLateral1, pt.m_appliedImpulseLateral2);
+          const double u = mu > 0.0
+                               ? lateral / (mu * pt.m_appliedImpulse)
+                               : (lateral > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
+          utilization[ci] = std::max(utilization[ci], u);
+          const btVector3& p_B = object_is_a ? pt.m_localPointA : pt.m_localPointB;
+          point_sum_B[ci] += pt.m_appliedImpulse * ToEigen(p_B);
+          normal_sum[ci] += pt.m_appliedImpulse;
+        }
+      }
+    }
+
+    const bool holding = step >= settle_steps;
+    if (holding) {
+      if (unplanned) ++r.unplanned_contact_steps;
+      bool violation = false;
+      bool boundary = false;
+      for (int i = 0; i < n; ++i) {
+        ContactHoldMetrics& c = r.contacts[i];
+        ContactTrack& track = tracks[i];
+        if (present[i]) {
+          track.consecutive_absent = 0;
+        } else {
+          ++c.absent_steps;
+          if (++track.consecutive_absent >= options.contact_lost_steps) c.lost = true;
+        }
+        c.max_utilization = std::max(c.max_utilization, utilization[i]);
+        if (utilization[i] > 1.0 + options.friction_violation_tolerance) {
+          ++c.violation_steps;
+          violation = true;
+        }
+        if (utilization[i] >= 1.0 - options.friction_boundary_tolerance) {
+          ++c.boundary_steps;
+          boundary = true;
+        }
+        if (normal_sum[i] > 0.0) {
+          const Eigen::Vector3d p_B = point_sum_B[i] / normal_sum[i];
+          if (!track.have_reference) {
+            track.p_B_reference = p_B;
+            track.have_reference = true;
+          }
+          c.slip_mm = std::max(c.slip_mm, 1e3 * (p_B - track.p_B_reference).norm());
+        }
+        if (have_answer) {
+          const double scale = std::max(c.planned_force_W.norm(), force_floor);
+          if (scale > 0.0) {
+            c.force_error_max_rel =
+                std::max(c.force_error_max_rel, (force_W[i] - c.planned_force_W).norm() / scale);
+          }
+        }
+        track.force_sum_W += force_W[i];
+        ++track.force_samples;
+      }
+      if (violation) ++r.friction.violation_steps;
+      if (boundary) ++r.friction.boundary_steps;
+    }
+
+    if (progress && options.progress_period_s > 0.0) {
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - last_progress).count() >= options.progress_period_s) {
+        last_progress = now;
+        progress(load.name, static_cast<double>(step + 1) / total_steps);
+      }
+    }
+  }
+
+  r.simulated = true;
+  r.steps = total_steps;
+  r.simulated_s = total_steps * dt;
+  for (int i = 0; i < n; ++i) {
+    ContactHoldMetrics& c = r.contacts[i];
+    const ContactTrack& track = tracks[i];
+    if (track.force_samples > 0) c.mean_measured_force_W = track.force_sum_W / track.force_samples;
+    if (have_answer) {
+      const double scale = std::max(c.planned_force_W.norm(), force_floor);
+      if (scale > 0.0)
+        c.force_error_mean_rel = (c.mean_measured_force_W - c.planned_force_W).norm() / scale;
+    }
+    r.friction.max_utilization = std::max(r.friction.max_utilization, c.max_utilization);
+    r.max_slip_mm = std::max(r.max_slip_mm, c.slip_mm);
+    r.force_error.max_rel = std::max(r.force_error.max_rel, c.force_error_max_rel);
+    r.force_error.max_mean_rel = std::max(r.force_error.max_mean_rel, c.force_error_mean_rel);
+    if (c.lost) ++r.contacts_lost;
+  }
+  Judge(options.thresholds, &r);
+  r.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return r;
+}
+
+namespace {
+
+void AddCase(const std::string& prefix, const gfo::GraspSolution& solution, bool judge_solver,
+             HoldReport* hold, ValidationReport* report) {
+  if (judge_solver && solution.status != gfo::SolveStatus::kOptimal) {
+    std::string reason = std::string("GFO answer is ") + gfo::ToString(solution.status);
+    if (solution.reason != gfo::InfeasibleReason::kNone)
+      reason += std::string(" (") + gfo::ToString(solution.reason) + ")";
+    if (std::isfinite(solution.phi0)) reason += Format(", Phi_0 = %.4g", solution.phi0);
+    hold->reasons.insert(hold->reasons.begin(), reason);
+    hold->verdict = Verdict::kFail;
+  }
+  for (const std::string& why : hold->reasons) report->reasons.push_back(prefix + ": " + why);
+  if (hold->verdict != Verdict::kPass) report->verdict = Verdict::kFail;
+}
+
+}  // namespace
+
+ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& options,
+                          const ProgressCallback& progress) {
+  std::string why;
+  if (!scene.IsValid(&why)) throw std::invalid_argument("validator scene: " + why);
+  if (!options.IsValid(&why)) throw std::invalid_argument("validator options: " + why);
+  const auto wall_start = std::chrono::steady_clock::now();
+
+  ValidationReport report;
+  report.verdict = Verdict::kPass;
+  report.method = options.solve.method;
+  report.cost = options.solve.cost;
+  report.mode = options.mode;
+  report.gains = options.gains();
+  report.mass_kg = scene.object->mass_kg();
+  report.time_step_s = options.time_step_s;
+  report.solver_iterations = options.solver_iterations;
+  // In pd_only mode the optimiser's answer is not applied, so its status does not judge the hold.
+  const bool judge_solver = options.mode != ControlMode::kPdOnly;
+
+  HoldLoad gravity;
+  gravity.name = "gravity";
+  gravity.mass_kg = report.mass_kg;
+  gravity.object_gravity_W = scene.gravity_W;
+  gravity.extra_wrench_W = options.extra_wrench_W;
+  report.solver = gfo::Solve(ProblemForLoad(scene, gravity), options.solve);
+  report.hold = RunHold(scene, report.solver, gravity, options, progress);
+  if (options.check_determinism) {
+    const HoldReport again = RunHold(scene, report.solver, gravity, options, progress);
+    report.determinism_checked = true;
+    report.deterministic = SameHold(report.hold, again);
+    if (!report.deterministic) report.reasons.push_back("gravity: two identical runs differ");
+  }
+  AddCase("gravity", report.solver, judge_solver, &report.hold, &report);
+  if (report.determinism_checked && !report.deterministic) report.verdict = Verdict::kFail;
+
+  if (options.directions == 6) {
+    const double g = scene.gravity_W.norm();
+    const char* names[6] = {"+x", "-x", "+y", "-y", "+z", "-z"};
+    for (int d = 0; d < 6; ++d) {
+      HoldLoad load = gravity;
+      load.name = names[d];
+      load.object_gravity_W = Eigen::Vector3d::Zero();
+      load.object_gravity_W[d / 2] = (d % 2 == 0 ? g : -g);
+      LoadCaseReport c;
+      c.solution = gfo::Solve(ProblemForLoad(scene, load), options.solve);
+      c.hold = RunHold(scene, c.solution, load, options, progress);
+      AddCase(load.name, c.solution, judge_solver, &c.hold, &report);
+      report.directions.push_back(std::move(c));
+    }
+  }
+
+  if (options.ramp_steps > 0) {
+    gfo::GraspSolution previous = report.solver;
+    for (int k = 1; k <= options.ramp_steps; ++k) {
+      HoldLoad load = gravity;
+      load.mass_kg = report.mass_kg + k * options.ramp_increment_kg;
+      load.name = "ramp+" + Format("%.3f", k * options.ramp_increment_kg) + "kg";
+      gfo::SolveOptions solve = options.solve;
+      const bool warm = previous.status == gfo::SolveStatus::kOptimal &&
+                        previous.contacts.size() == scene.contacts.size();
+      solve.warm_start = warm ? &previous : nullptr;
+      LoadCaseReport c;
+      c.solution = gfo::Solve(ProblemForLoad(scene, load), solve);
+      c.hold = RunHold(scene, c.solution, load, options, progress);
+      AddCase(load.name, c.solution, judge_solver, &c.hold, &report);
+      previous = c.solution;
+      report.ramp.push_back(std::move(c));
+    }
+  }
+  report.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return report;
+}
+
+bool SameHold(const HoldReport& a, const HoldReport& b) {
+  if (a.load != b.load || !SameMatrix(a.w_e, b.w_e) || !SameDouble(a.mass_kg, b.mass_kg) ||
+      a.simulated != b.simulated || !SameDouble(a.translation_mm.max, b.translation_mm.max) ||
+      !SameDouble(a.translation_mm.final, b.translation_mm.final) ||
+      !SameDouble(a.rotation_deg.max, b.rotation_deg.max) ||
+      !SameDouble(a.rotation_deg.final, b.rotation_deg.final) ||
+      !SameDouble(a.friction.max_utilization, b.friction.max_utilization) ||
+      a.friction.violation_steps != b.friction.violation_steps ||
+      a.friction.boundary_steps != b.friction.boundary_steps ||
+      a.contacts_lost != b.contacts_lost || a.saturation_steps != b.saturation_steps ||
+      !SameDouble(a.max_slip_mm, b.max_slip_mm) ||
+      !SameDouble(a.force_error.max_rel, b.force_error.max_rel) ||
+      !SameDouble(a.force_error.max_mean_rel, b.force_error.max_mean_rel) ||
+      a.unplanned_contact_steps != b.unplanned_contact_steps || a.steps != b.steps ||
+      !SameDouble(a.simulated_s, b.simulated_s) || a.verdict != b.verdict ||
+      a.reasons != b.reasons || a.contacts.size() != b.contacts.size()) {
+    return false;
+  }
+  for (size_t i = 0; i < a.contacts.size(); ++i) {
+    const ContactHoldMetrics& x = a.contacts[i];
+    const ContactHoldMetrics& y = b.contacts[i];
+    if (x.hand != y.hand || x.finger != y.finger ||
+        !SameDouble(x.max_utilization, y.max_utilization) ||
+        x.violation_steps != y.violation_steps || x.boundary_steps != y.boundary_steps ||
+        x.lost != y.lost || x.absent_steps != y.absent_steps || !SameDouble(x.slip_mm, y.slip_mm) ||
+        !SameMatrix(x.planned_force_W, y.planned_force_W) ||
+        !SameMatrix(x.mean_measured_force_W, y.mean_measured_force_W) ||
+        !SameDouble(x.force_error_max_rel, y.force_error_max_rel) ||
+        !SameDouble(x.force_error_mean_rel, y.force_error_mean_rel)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+namespace {
+
+void SummariseHold(const HoldReport& h, std::ostringstream& out) {
+  char line[400];
+  std::snprintf(line, sizeof(line),
+                "  %-14s %s  translation max %.4g mm (final %.4g)  rotation max %.4g deg  "
+                "friction max %.4f (%d over, %d at boundary)  lost %d  slip %.3g mm  "
+                "force error max %.3g (mean-force %.3g)  saturated %d steps\n",
+                h.load.c_str(), ToString(h.verdict), h.translation_mm.max, h.translation_mm.final,
+                h.rotation_deg.max, h.friction.max_utilization, h.friction.violation_steps,
+                h.friction.boundary_steps, h.contacts_lost, h.max_slip_mm, h.force_error.max_rel,
+                h.force_error.max_mean_rel, h.saturation_steps);
+  out << line;
+  for (const std::string& why : h.reasons) out << "      - " << why << "\n";
+}
+
+}  // namespace
+
+std::string Summary(const ValidationReport& report) {
+  std::ostringstream out;
+  char line[400];
+  std::snprintf(line, sizeof(line),
+                "verdict %s  method %s  cost %s  mode %s (kp %.4g N m/rad, kd %.4g N m s/rad)  "
+                "mass %.4g kg\n",
+                ToString(report.verdict), gfo::ToString(report.method), gfo::ToString(report.cost),
+                ToString(report.mode), report.gains.kp, report.gains.kd, report.mass_kg);
+  out << line;
+  out << "  GFO: " << report.solver.BriefReport() << "\n";
+  SummariseHold(report.hold, out);
+  for (const LoadCaseReport& c : report.directions) SummariseHold(c.hold, out);
+  for (const LoadCaseReport& c : report.ramp) SummariseHold(c.hold, out);
+  std::snprintf(
+      line, sizeof(line), "  Bullet: dt %.4g s, %d solver iterations%s; wall %.3f s\n",
+      report.time_step_s, report.solver_iterations,
+      report.determinism_checked
+          ? (report.deterministic ? ", deterministic (two runs identical)" : ", NOT deterministic")
+          : "",
+      report.wall_time_s);
+  out << line;
+  return out.str();
+}
+
+}  // namespace bigrasp::physics

@@ -1,0 +1,368 @@
+// Tests of the validator on a two-finger pinch whose forces are known in closed form.
+//
+// The scene: a solid sphere of radius R = 30 mm (an ObjectModel ellipsoid with equal semi-axes)
+// held between two single-finger "hands" on the world x axis. Each finger is a Cartesian
+// finger: a prismatic "lift" joint along world z, then a prismatic "squeeze" joint pointing at
+// the sphere, carrying a fingertip sphere of radius r = 10 mm. Its contact Jacobian is constant
+// and exact (columns e_z and the squeeze axis), so the antipodal pinch has the closed-form
+// answer f_right = (-N, 0, W/2), f_left = (N, 0, W/2), tau = J^T f = (W/2, N), with W = m g and
+// N = k W / (2 mu): k = 1 puts both contacts on the cone boundary, k > 1 inside it.
+#include "bigrasp/physics/validator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "bigrasp/physics/articulated_body.h"
+#include "bigrasp/physics/kinematics.h"
+#include "bigrasp/physics/object_model.h"
+#include "bigrasp/physics/urdf_loader.h"
+
+namespace bigrasp::physics {
+namespace {
+
+constexpr double kG = 9.81;
+constexpr double kObjectRadius = 0.03;  // m
+constexpr double kTipRadius = 0.01;     // m
+constexpr double kPi = 3.14159265358979323846;
+
+std::string WriteFingerUrdf(double effort) {
+  const std::string path = std::string(BIGRASP_BINARY_DIR) + "/validator_test_finger_" +
+                           std::to_string(static_cast<int>(effort * 1000)) + ".urdf";
+  std::ofstream out(path);
+  const std::string e = std::to_string(effort);
+  out << R"(<?xml version="1.0"?>
+<robot name="cartesian_finger">
+  <link name="base">
+    <inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+  <joint name="lift" type="prismatic">
+    <parent link="base"/><child link="carriage"/><axis xyz="0 0 1"/>
+    <limit lower="-0.05" upper="0.05" effort=")"
+      << e << R"(" velocity="1"/>
+  </joint>
+  <link name="carriage">
+    <inertial><mass value="0.02"/><inertia ixx="2e-6" iyy="2e-6" izz="2e-6" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+  <joint name="squeeze" type="prismatic">
+    <parent link="carriage"/><child link="tip"/><axis xyz="1 0 0"/>
+    <limit lower="-0.05" upper="0.05" effort=")"
+      << e << R"(" velocity="1"/>
+  </joint>
+  <link name="tip">
+    <inertial><mass value="0.02"/><inertia ixx="8e-7" iyy="8e-7" izz="8e-7" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><sphere radius=")"
+      << kTipRadius << R"("/></geometry></collision>
+  </link>
+</robot>
+)";
+  return path;
+}
+
+/// The pinch scene: owns the two fingers and the object; `hold` borrows them.
+struct Pinch {
+  std::unique_ptr<ArticulatedBody> right;
+  std::unique_ptr<ArticulatedBody> left;
+  std::unique_ptr<ObjectModel> object;
+  HoldScene hold;
+};
+
+std::unique_ptr<Pinch> MakePinch(double mass_kg, double mu, double effort) {
+  auto pinch = std::make_unique<Pinch>();
+  const std::string urdf = WriteFingerUrdf(effort);
+  const double d = kObjectRadius + kTipRadius;  // tip centres touch the sphere at q = 0
+  UrdfLoadOptions right_options;
+  right_options.X_WR =
+      Eigen::Translation3d(d, 0, 0) * Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitZ());
+  UrdfLoadOptions left_options;
+  left_options.X_WR = Eigen::Isometry3d(Eigen::Translation3d(-d, 0, 0));
+  pinch->right = LoadUrdf(urdf, right_options);
+  pinch->left = LoadUrdf(urdf, left_options);
+  pinch->object = std::make_unique<ObjectModel>(
+      ObjectModel::Ellipsoid(Eigen::Vector3d::Constant(kObjectRadius), mass_kg));
+
+  HoldScene& s = pinch->hold;
+  s.object = pinch->object.get();
+  s.X_WO = Eigen::Isometry3d::Identity();
+  s.mu = mu;
+  s.gravity_W = Eigen::Vector3d(0, 0, -kG);
+  s.problem.mu = mu;
+  const char* names[2] = {"right", "left"};
+  ArticulatedBody* bodies[2] = {pinch->right.get(), pinch->left.get()};
+  for (int h = 0; h < 2; ++h) {
+    ArticulatedBody& body = *bodies[h];
+    HoldHand hand;
+    hand.name = names[h];
+    hand.body = &body;
+    hand.q0 = Eigen::VectorXd::Zero(body.num_dofs());
+    hand.tau_max = body.EffortLimits();
+    s.hands.push_back(hand);
+
+    body.SetJointPositions(hand.q0);
+    HoldContact contact;
+    contact.hand = h;
+    contact.link = body.LinkIndex("tip");
+    contact.dofs = {body.JointDofIndex("lift"), body.JointDofIndex("squeeze")};
+    s.contacts.push_back(contact);
+
+    const double side = h == 0 ? 1.0 : -1.0;  // right finger on +x
+    gfo::Contact c;
+    c.hand = names[h];
+    c.finger = "pinch";
+    c.p_WC = Eigen::Vector3d(side * kObjectRadius, 0, 0);
+    c.nhat_W = Eigen::Vector3d(-side, 0, 0);
+    c.J_WC = PointJacobian(body, contact.link, c.p_WC, contact.dofs);
+    c.tau_max = Eigen::Vector2d(effort, effort);
+    c.link = "tip";
+    c.joints = {"lift", "squeeze"};
+    s.problem.contacts.push_back(c);
+  }
+  s.problem.p_WRef = Eigen::Vector3d::Zero();
+  s.problem.w_e << 0, 0, -mass_kg * kG, 0, 0, 0;
+  return pinch;
+}
+
+/// The closed-form pinch answer for total load `w` (force part only; no moment) with squeeze
+/// factor k (N = k |w_t| / (2 mu) where w_t is the load's part along y and z).
+gfo::GraspSolution AnalyticPinch(const HoldScene& s, const Eigen::Vector3d& load_W, double k) {
+  // Each finger carries half the tangential (y, z) load by friction; the normal pushes cancel.
+  const Eigen::Vector3d t_half(0, -0.5 * load_W.y(), -0.5 * load_W.z());
+  const double n = k * t_half.norm() / s.mu;
+  gfo::GraspSolution sol;
+  sol.status = gfo::SolveStatus::kOptimal;
+  for (int i = 0; i < 2; ++i) {
+    const gfo::Contact& c = s.problem.contacts[i];
+    gfo::ContactSolution cs;
+    cs.f_W = n * c.nhat_W + t_half;
+    cs.tau = c.J_WC.transpose() * cs.f_W;
+    sol.contacts.push_back(cs);
+  }
+  return sol;
+}
+
+ValidatorOptions ShortHold(ControlMode mode) {
+  ValidatorOptions o;
+  o.mode = mode;
+  // Cartesian fingers: prismatic joints, gains in N/m and N s/m. 2000 N/m at the fingertip is
+  // the prototype's stiff impedance (issue 5). Kd = 5 N s/m damps the 20-40 g finger links at
+  // zeta ~ 0.3-0.4 (Kd / (2 sqrt(Kp m))) and keeps explicit damping stable (Kd dt / m = 0.25 < 2).
+  o.impedance_gains = {2000.0, 5.0};
+  o.pd_only_gains = {2000.0, 5.0};
+  o.torque_gains = {0.0, 0.05};
+  o.settle_s = 0.1;
+  o.hold_s = 0.4;  // short: full 2 s holds belong to scenario runs and the benchmark
+  return o;
+}
+
+TEST(ValidatorTest, ClosedFormPinchHoldsAndMeasuredForcesMatchThePlan) {
+  const double mass = 0.1, mu = 0.5;
+  auto pinch = MakePinch(mass, mu, 5.0);
+  const HoldScene& s = pinch->hold;
+  // The Jacobian taken from the btMultiBody equals the closed form: columns e_z (lift) and
+  // the squeeze axis (towards the object), to rounding of the base rotation (1e-12 m/m).
+  EXPECT_TRUE(s.problem.contacts[0].J_WC.isApprox(
+      (Eigen::Matrix<double, 3, 2>() << 0, -1, 0, 0, 1, 0).finished(), 1e-12));
+  EXPECT_TRUE(s.problem.contacts[1].J_WC.isApprox(
+      (Eigen::Matrix<double, 3, 2>() << 0, 1, 0, 0, 1, 0).finished(), 1e-12));
+
+  HoldLoad load;
+  load.mass_kg = mass;
+  load.object_gravity_W = s.gravity_W;
+  const gfo::GraspSolution plan = AnalyticPinch(s, load.Wrench().head<3>(), 1.5);
+  const HoldReport r = RunHold(s, plan, load, ShortHold(ControlMode::kImpedance));
+  std::printf(
+      "pinch impedance: translation %.4g mm, rotation %.4g deg, friction max %.4f, "
+      "force error max %.4g mean-force %.4g, slip %.4g mm, %d boundary steps\n",
+      r.translation_mm.max, r.rotation_deg.max, r.friction.max_utilization, r.force_error.max_rel,
+      r.force_error.max_mean_rel, r.max_slip_mm, r.friction.boundary_steps);
+  EXPECT_TRUE(r.simulated);
+  EXPECT_EQ(r.verdict, Verdict::kPass) << (r.reasons.empty() ? "" : r.reasons[0]);
+  // The issue's hold targets for exact torques: <= 2 mm and <= 1 deg.
+  EXPECT_LE(r.translation_mm.max, 2.0);
+  EXPECT_LE(r.rotation_deg.max, 1.0);
+  EXPECT_EQ(r.contacts_lost, 0);
+  EXPECT_EQ(r.saturation_steps, 0);
+  // Planned utilisation is 1/k = 2/3 at both contacts; the measured one matches it when the
+  // measured forces match (checked next), so it stays well inside the cone.
+  EXPECT_LT(r.friction.max_utilization, 0.8);
+  EXPECT_EQ(r.friction.boundary_steps, 0);
+  // The end-to-end check: the forces Bullet applies equal the plan within the issue's 10%.
+  EXPECT_LT(r.force_error.max_rel, 0.10);
+  // Static balance of the measured forces: the object is at rest, so their sum cancels the
+  // weight. The hold-averaged momentum change is < m * (max speed) / T; with sub-millimetre
+  // motion this is far below 1% of W (0.01 N).
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const ContactHoldMetrics& c : r.contacts) sum += c.mean_measured_force_W;
+  EXPECT_LT((sum + load.Wrench().head<3>()).norm(), 0.01 * mass * kG);
+}
+
+TEST(ValidatorTest, PdOnlyDropsTheObject) {
+  auto pinch = MakePinch(0.1, 0.5, 5.0);
+  HoldLoad load;
+  load.mass_kg = 0.1;
+  load.object_gravity_W = pinch->hold.gravity_W;
+  const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.5);
+  const HoldReport r = RunHold(pinch->hold, plan, load, ShortHold(ControlMode::kPdOnly));
+  std::printf("pinch pd_only: translation max %.4g mm, %d contacts lost\n", r.translation_mm.max,
+              r.contacts_lost);
+  EXPECT_EQ(r.verdict, Verdict::kFail);
+  // Free fall over the 0.5 s run is g t^2 / 2 = 1.2 m; anything that held would be < 5 mm.
+  EXPECT_GT(r.translation_mm.max, 100.0);
+  EXPECT_EQ(r.contacts_lost, 2);
+}
+
+TEST(ValidatorTest, OverloadSaturatesAndFails) {
+  // tau_max = 1 N: the pinch holds at most W = 2 mu tau_max = 1 N (0.102 kg). A 0.3 kg object
+  // needs N = 1.5 * 2.94 / 1 = 4.4 N per finger; the controller clamps it to 1 N and it slides.
+  auto pinch = MakePinch(0.3, 0.5, 1.0);
+  HoldLoad load;
+  load.mass_kg = 0.3;
+  load.object_gravity_W = pinch->hold.gravity_W;
+  const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.5);
+  const HoldReport r = RunHold(pinch->hold, plan, load, ShortHold(ControlMode::kImpedance));
+  std::printf("pinch overload: translation max %.4g mm, saturated %d steps\n", r.translation_mm.max,
+              r.saturation_steps);
+  EXPECT_EQ(r.verdict, Verdict::kFail);
+  EXPECT_GT(r.saturation_steps, 0);
+  EXPECT_GT(r.translation_mm.max, 5.0);
+}
+
+TEST(ValidatorTest, TwoRunsAreIdenticalBitForBit) {
+  auto pinch = MakePinch(0.1, 0.5, 5.0);
+  HoldLoad load;
+  load.mass_kg = 0.1;
+  load.object_gravity_W = pinch->hold.gravity_W;
+  const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.5);
+  ValidatorOptions o = ShortHold(ControlMode::kImpedance);
+  o.hold_s = 0.2;
+  const HoldReport a = RunHold(pinch->hold, plan, load, o);
+  const HoldReport b = RunHold(pinch->hold, plan, load, o);
+  EXPECT_TRUE(SameHold(a, b));
+  // And SameHold is not trivially true: a different load differs.
+  HoldLoad heavier = load;
+  heavier.mass_kg = 0.11;
+  EXPECT_FALSE(SameHold(a, RunHold(pinch->hold, plan, heavier, o)));
+}
+
+TEST(ValidatorTest, TorqueModeDriftIsMeasured) {
+  // Torque mode has no stiffness about q0: nothing restores the object's position, so any
+  // imbalance integrates into drift. This is a finding to report, not a failure to tune away.
+  auto pinch = MakePinch(0.1, 0.5, 5.0);
+  HoldLoad load;
+  load.mass_kg = 0.1;
+  load.object_gravity_W = pinch->hold.gravity_W;
+  const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.5);
+  ValidatorOptions o = ShortHold(ControlMode::kTorque);
+  o.hold_s = 1.0;
+  const HoldReport torque = RunHold(pinch->hold, plan, load, o);
+  const HoldReport impedance = RunHold(pinch->hold, plan, load, ShortHold(ControlMode::kImpedance));
+  std::printf(
+      "pinch torque mode (1.1 s): translation max %.4g mm final %.4g mm, rotation max "
+      "%.4g deg, verdict %s; impedance (0.5 s): %.4g mm\n",
+      torque.translation_mm.max, torque.translation_mm.final, torque.rotation_deg.max,
+      ToString(torque.verdict), impedance.translation_mm.max);
+  ASSERT_TRUE(torque.simulated);
+  EXPECT_TRUE(std::isfinite(torque.translation_mm.max));
+  EXPECT_TRUE(std::isfinite(torque.rotation_deg.max));
+}
+
+TEST(ValidatorTest, PyramidFrictionExceedsTheConeAndIsFlagged) {
+  // A diagonal tangential load (y and z) planned at 1.2 x the cone's capacity: the implicit
+  // cone cannot carry it (the contacts sit on the boundary and slide), while the pyramid clamps
+  // y and z separately and carries up to sqrt(2) mu f_n, so the measured utilisation exceeds 1
+  // and the violation check fires.
+  const double mass = 0.05, mu = 0.5;
+  auto pinch = MakePinch(mass, mu, 5.0);
+  HoldLoad load;
+  load.mass_kg = mass;
+  load.object_gravity_W = pinch->hold.gravity_W;
+  load.extra_wrench_W << 0, -mass * kG, 0, 0, 0, 0;  // as large as the weight, along -y
+  const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.0 / 1.2);
+  ValidatorOptions o = ShortHold(ControlMode::kImpedance);
+  o.hold_s = 0.2;
+  o.friction_model = FrictionModel::kPyramid;
+  const HoldReport pyramid = RunHold(pinch->hold, plan, load, o);
+  o.friction_model = FrictionModel::kImplicitCone;
+  const HoldReport cone = RunHold(pinch->hold, plan, load, o);
+  std::printf(
+      "diagonal load 1.2 x cone: pyramid utilisation %.4f (%d violation steps), cone "
+      "%.4f (%d violation, %d boundary steps, %.3g mm)\n",
+      pyramid.friction.max_utilization, pyramid.friction.violation_steps,
+      cone.friction.max_utilization, cone.friction.violation_steps, cone.friction.boundary_steps,
+      cone.translation_mm.max);
+  EXPECT_GT(pyramid.friction.max_utilization, 1.0 + o.friction_violation_tolerance);
+  EXPECT_GT(pyramid.friction.violation_steps, 0);
+  EXPECT_EQ(pyramid.verdict, Verdict::kFail);
+  // The implicit cone cannot carry the load: the object slides out at once (a fail judged by
+  // its motion), and the utilisation it measured never exceeded 1 beyond rounding.
+  EXPECT_EQ(cone.verdict, Verdict::kFail);
+  EXPECT_GT(cone.translation_mm.max, 5.0);
+  EXPECT_LE(cone.friction.max_utilization, 1.0 + o.friction_violation_tolerance);
+  EXPECT_EQ(cone.friction.violation_steps, 0);
+}
+
+TEST(ValidatorTest, PlanOnTheConeBoundaryIsMeasuredOnTheBoundary) {
+  // k = 1: the minimum squeeze N = W / (2 mu), both contacts planned exactly on the cone
+  // boundary (what a minimum-torque optimum typically does). Bullet then also holds them on
+  // the boundary: the measured utilisation is 1 to within the force-error of the plan, and
+  // every hold step counts as a boundary step. Whether it still holds is reported, not assumed.
+  auto pinch = MakePinch(0.1, 0.5, 5.0);
+  HoldLoad load;
+  load.mass_kg = 0.1;
+  load.object_gravity_W = pinch->hold.gravity_W;
+  const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.0);
+  const ValidatorOptions o = ShortHold(ControlMode::kImpedance);
+  const HoldReport r = RunHold(pinch->hold, plan, load, o);
+  std::printf(
+      "pinch on the cone boundary: utilisation %.6f, %d boundary steps of %d, "
+      "translation max %.4g mm, force error max %.3g, verdict %s\n",
+      r.friction.max_utilization, r.friction.boundary_steps, r.steps, r.translation_mm.max,
+      r.force_error.max_rel, ToString(r.verdict));
+  EXPECT_NEAR(r.friction.max_utilization, 1.0, o.friction_boundary_tolerance);
+  EXPECT_GT(r.friction.boundary_steps, 0);
+  EXPECT_EQ(r.friction.violation_steps, 0);
+}
+
+TEST(ValidatorTest, RejectsInvalidInput) {
+  auto pinch = MakePinch(0.1, 0.5, 5.0);
+  std::string why;
+  EXPECT_TRUE(pinch->hold.IsValid(&why)) << why;
+  HoldScene bad = pinch->hold;
+  bad.contacts.pop_back();
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("contacts"), std::string::npos);
+  bad = pinch->hold;
+  bad.contacts[0].dofs = {0};
+  EXPECT_FALSE(bad.IsValid(&why));
+  bad = pinch->hold;
+  bad.mu = 0.3;
+  EXPECT_FALSE(bad.IsValid(&why));
+
+  ValidatorOptions o;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.directions = 3;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("directions"), std::string::npos);
+  o = ValidatorOptions();
+  o.torque_gains.kp = 1.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  o = ValidatorOptions();
+  o.hold_s = 0.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  HoldLoad load;
+  load.mass_kg = 0.1;
+  EXPECT_THROW(RunHold(bad, gfo::GraspSolution(), load, ValidatorOptions()), std::invalid_argument);
+
+  ControlMode mode;
+  EXPECT_TRUE(ParseControlMode("pd_only", &mode));
+  EXPECT_EQ(mode, ControlMode::kPdOnly);
+  EXPECT_STREQ(ToString(mode), "pd_only");
+  EXPECT_FALSE(ParseControlMode("pd-only", &mode));
+}
+
+}  // namespace
+}  // namespace bigrasp::physics
