@@ -286,6 +286,8 @@ bool ConeProgram::IsValid(std::string* why) const {
 
 bool ConeSolverOptions::IsValid(std::string* why) const {
   if (!(feasibility_tolerance > 0)) return Fail(why, "feasibility_tolerance: must be > 0");
+  if (!(dual_feasibility_tolerance > 0))
+    return Fail(why, "dual_feasibility_tolerance: must be > 0");
   if (!(absolute_gap_tolerance > 0)) return Fail(why, "absolute_gap_tolerance: must be > 0");
   if (!(relative_gap_tolerance > 0)) return Fail(why, "relative_gap_tolerance: must be > 0");
   if (max_iterations < 1) return Fail(why, "max_iterations: must be >= 1");
@@ -343,6 +345,7 @@ struct ConeProgramSolver::Workspace {
   Eigen::VectorXd rx, ry, rz, bx, by, bz, hs, vm, vm2, ws_s, ws_z, dsa, dza, e_m;
   Eigen::VectorXd kr, ksol, kres, kcorr, ublk, s2, re1, re2, re3, c1, c2, c3, tn;
   double tau = 1, kappa = 1;
+  bool extra_regularization = false;  // set after a failed solve (singular Schur complement)
 
   void Setup(const ConeProgram& program, const ConeSolverOptions& options);
   void IdentityScaling();
@@ -604,8 +607,19 @@ bool ConeProgramSolver::Workspace::Factor() {
       }
     S.bottomRightCorner(p, p).noalias() -= X.middleRows(o, nk).transpose() * X.middleRows(o, nk);
   }
-  if (ns > 0) lu.compute(S);
-  return S.allFinite();
+  if (!S.allFinite()) return false;
+  if (ns > 0) {
+    lu.compute(S);
+    // A (numerically) singular Schur complement, e.g. identical contacts: regularise
+    // it more (quasi-definite signs) and let the refinement remove the perturbation.
+    if (extra_regularization) {
+      const double d2 = 1e-10 * std::max(1.0, S.cwiseAbs().maxCoeff());
+      for (int g = 0; g < ng; ++g) S(g, g) += d2;
+      for (int e = 0; e < p; ++e) S(ng + e, ng + e) -= d2;
+      lu.compute(S);
+    }
+  }
+  return true;
 }
 
 // sol = K_reg^-1 r for the reduced system (r = [rx; ry], sizes n + p).
@@ -962,7 +976,7 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
       return finish(ConeStatus::kNumericalError, "non-finite iterate");
 
     // ---- Stopping tests (CVXOPT conelp/coneqp, ECOS). ----
-    if (pres <= options.feasibility_tolerance && dres <= options.feasibility_tolerance &&
+    if (pres <= options.feasibility_tolerance && dres <= options.dual_feasibility_tolerance &&
         (gap <= options.absolute_gap_tolerance || relgap <= options.relative_gap_tolerance)) {
       const double it = qp ? 1.0 : 1.0 / tau;
       sum.x = w.x * it;
@@ -1025,6 +1039,7 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
     // ---- Scaling and factorisation. ----
     if (!w.ComputeScaling())
       return finish(ConeStatus::kNumericalError, "iterate left the cone interior");
+    w.extra_regularization = false;
     if (!w.Factor()) return finish(ConeStatus::kNumericalError, "KKT factorisation failed");
     const double mu = qp ? sz / nu : (sz + tau * kappa) / (nu + 1);
 
@@ -1033,8 +1048,12 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
     if (!qp) {
       w.bx = -P.c;
       w.ApplyWinv(P.h, &w.hs);  // W^-1 h
-      if (!w.SolveKkt(w.bx, P.b, w.hs, &w.x1, &w.y1, &w.z1))
-        return finish(ConeStatus::kNumericalError, "KKT solve failed");
+      if (!w.SolveKkt(w.bx, P.b, w.hs, &w.x1, &w.y1, &w.z1)) {
+        // Singular Schur complement (e.g. identical contacts): regularise it, retry once.
+        w.extra_regularization = true;
+        if (!w.Factor() || !w.SolveKkt(w.bx, P.b, w.hs, &w.x1, &w.y1, &w.z1))
+          return finish(ConeStatus::kNumericalError, "KKT solve failed");
+      }
       z1norm2 = w.z1.squaredNorm();
     }
     w.ApplyWinv(w.rz, &w.vm2);  // W^-1 rz

@@ -3,7 +3,6 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <sstream>
 
@@ -217,10 +216,15 @@ double Phi0(const GraspProblem& pb, const GraspSolution& sol) {
 ConeSolverOptions ConeOptions(const SolveOptions& o) {
   ConeSolverOptions c;
   c.feasibility_tolerance = o.tolerance;
-  c.absolute_gap_tolerance = o.tolerance;
-  c.relative_gap_tolerance = o.tolerance;
+  // The dual residual only enters the optimality proof (objective error ~ dres x
+  // |x|); 10x looser keeps out of the last, ill-conditioned iterations.
+  c.dual_feasibility_tolerance = 10 * o.tolerance;
+  // Residuals to `tolerance` (the wrench residual target); the gap to 10x that:
+  // still 100x below the 1e-6 relative optimality target, and out of the last
+  // iterations where the Newton systems lose accuracy (gap ~1e-10).
+  c.absolute_gap_tolerance = 10 * o.tolerance;
+  c.relative_gap_tolerance = 10 * o.tolerance;
   c.max_iterations = o.max_iterations;
-  c.verbose = std::getenv("BIGRASP_CONE_VERBOSE") != nullptr;  // DEBUG
   return c;
 }
 

@@ -70,9 +70,10 @@ struct ConeProgram {
 /// Options of the interior-point solver. Tolerances are relative to the
 /// problem data (the caller normalises the problem so that its data are O(1)).
 struct ConeSolverOptions {
-  double feasibility_tolerance = 1e-9;   ///< primal/dual residual, relative to max(1, |data|)
-  double absolute_gap_tolerance = 1e-9;  ///< s'z (objective units)
-  double relative_gap_tolerance = 1e-9;  ///< s'z / |objective|
+  double feasibility_tolerance = 1e-9;       ///< primal/dual residual, relative to max(1, |data|)
+  double dual_feasibility_tolerance = 1e-9;  ///< dual residual (proof of optimality only)
+  double absolute_gap_tolerance = 1e-9;      ///< s'z (objective units)
+  double relative_gap_tolerance = 1e-9;      ///< s'z / |objective|
   int max_iterations = 200;
   double step_fraction = 0.99;           ///< fraction of the maximum step to the cone boundary
   double static_regularization = 1e-13;  ///< delta added to the KKT diagonal (ECOS)
