@@ -1,0 +1,46 @@
+# Detergent bottle, irregular bimanual grasp (after Fig. 4a of the paper).
+# The bottle stands upright (its frame: x depth 90 mm, y width 150 mm, z height
+# 250 mm, origin at the bounding-box centre, centre of mass 22 mm below it).
+# The hands hold it by its narrow sides: the right palm faces +y from the -y
+# side, the left palm faces -y from the +y side, fingers pointing along -x so
+# that they wrap around the back edges, thumbs below on the front edges.
+name: detergent_a
+description: Detergent bottle, irregular grasp (Fig. 4a)
+mu: 0.4
+object:
+  shape: mesh
+  mesh_file: ../assets/objects/detergent_bottle.obj
+  weight_n: 2.923                 # the paper's weight: 0.29796 kg at g = 9.81 m/s^2
+hands:
+  - name: right
+    urdf: ../assets/hands/right_hand.urdf
+    # Palm frame: x (towards the fingers) = world -x, z (palm normal) = world +y.
+    base_pose: {xyz: [0.07, -0.087, -0.01], quat_wxyz: [0, 0, 0.70710678118654752, 0.70710678118654752]}
+    grasp:
+      mode: contact_targets
+      targets:                      # points in the bottle frame, projected onto its surface
+        index:  {point: [-0.045, -0.040, -0.045]}
+        middle: {point: [-0.05, -0.052, -0.010]}
+        ring:   {point: [-0.045, -0.040, 0.030]}
+        thumb:  {point: [0.05, -0.02, -0.13]}
+  - name: left
+    urdf: ../assets/hands/left_hand.urdf
+    # Palm frame: x = world -x, z = world -y; 25 mm lower than the right hand.
+    base_pose: {xyz: [0.07, 0.087, -0.035], quat_wxyz: [0, 0, 0.70710678118654752, -0.70710678118654752]}
+    grasp:
+      mode: contact_targets
+      targets:
+        index:  {point: [-0.045, 0.040, -0.085]}
+        middle: {point: [-0.045, 0.038, -0.040]}
+        ring:   {point: [-0.05, 0.052, 0.005]}
+        thumb:  {point: [0.05, 0.025, -0.13]}
+solve: {method: exact, cost: linf}
+expect:
+  # solver_status and min_capacity measured on the exported problem with the exact
+  # method (gfo::SolveExact + ComputeCapacity; check with
+  #   bigrasp export-problem configs/detergent_a.yaml | bigrasp solve /dev/stdin):
+  # capacity 8.425 (x the weight); the bound sits 2 % below it, above what a
+  # change of the IK (1e-6 m) or solver (1e-9) tolerances can move it. verdict and the
+  # drift / friction keys are to be filled in from validation runs (bigrasp validate).
+  solver_status: optimal
+  min_capacity: 8.2

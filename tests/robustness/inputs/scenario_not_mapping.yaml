@@ -1,0 +1,3 @@
+# A list at the top level.
+- just
+- a list
