@@ -39,3 +39,9 @@ endforeach()
 add_test(NAME assets.hand_grasp_design
          COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/assets/hands/generate_hands.py --grasp-check)
 set_tests_properties(assets.hand_grasp_design PROPERTIES LABELS "assets" TIMEOUT 120)
+
+# Bad input on every CLI entry point: one-line message naming file and field, exit code 2.
+add_test(NAME robustness.cli COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/robustness/run_cases.py $<TARGET_FILE:bigrasp_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(robustness.cli PROPERTIES LABELS "robustness" TIMEOUT 900)
+
+add_subdirectory(fuzz)  # libFuzzer targets; only with -DBIGRASP_BUILD_FUZZERS=ON (default OFF)
