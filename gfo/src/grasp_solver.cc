@@ -1,7 +1,13 @@
 #include "bigrasp/gfo/grasp_solver.h"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
+#include <stdexcept>
+
+#include "bigrasp/gfo/exact_solver.h"
+#include "bigrasp/gfo/paper_solver.h"
+#include "bigrasp/gfo/solution_metrics.h"
 
 namespace bigrasp::gfo {
 
@@ -99,6 +105,43 @@ std::string GraspSolution::BriefReport() const {
       << " residual=" << wrench_residual << " iterations=" << iterations;
   if (!message.empty()) out << ": " << message;
   return out.str();
+}
+
+GraspSolution Solve(const GraspProblem& problem, const SolveOptions& options) {
+  std::string why;
+  if (!problem.IsValid(&why)) throw std::invalid_argument(why);
+  if (!options.IsValid(&why)) throw std::invalid_argument("options." + why);
+  if (options.warm_start != nullptr &&
+      static_cast<int>(options.warm_start->contacts.size()) != problem.num_contacts()) {
+    throw std::invalid_argument(
+        "warm_start: has " + std::to_string(options.warm_start->contacts.size()) +
+        " contacts, the problem has " + std::to_string(problem.num_contacts()));
+  }
+
+  GraspSolution solution = options.method == Method::kExact ? SolveExact(problem, options)
+                                                            : SolvePaper(problem, options);
+  solution.method = options.method;
+  solution.cost = options.cost;
+
+  // The solver's own Phi_0 of an infeasible (torque_limits) answer is what the grasp
+  // needs; keep it if the metrics cannot be computed from the contacts.
+  const double solver_phi0 = solution.phi0;
+  ComputeSolutionMetrics(problem, &solution);
+  if (!std::isfinite(solution.phi0)) solution.phi0 = solver_phi0;
+
+  if (options.compute_capacity) {
+    // Capacity is a property of the grasp, not of the method: always the exact program.
+    const CapacityResult capacity = ComputeCapacity(problem, options);
+    if (capacity.status == SolveStatus::kOptimal) {
+      solution.capacity = capacity.capacity;
+    } else {
+      solution.capacity = std::numeric_limits<double>::quiet_NaN();
+      solution.message += (solution.message.empty() ? "" : "; ") + std::string("capacity: ") +
+                          ToString(capacity.status) +
+                          (capacity.message.empty() ? "" : " (" + capacity.message + ")");
+    }
+  }
+  return solution;
 }
 
 }  // namespace bigrasp::gfo

@@ -20,6 +20,7 @@ void ComputeSolutionMetrics(const GraspProblem& problem, GraspSolution* solution
   int cone_violations = 0;
   int pulling = 0;
   double max_cone_violation = 0.0;
+  const double load = problem.w_e.norm();
   std::map<std::string, double> hand_force;
   for (const std::string& h : problem.HandNames()) hand_force[h] = 0.0;
 
@@ -43,13 +44,16 @@ void ComputeSolutionMetrics(const GraspProblem& problem, GraspSolution* solution
     const double f_t = (f - f_n * c.nhat_W).norm();
     const double excess = f_t - problem.mu * f_n;
     max_cone_violation = std::max(max_cone_violation, excess);
-    bool outside = excess > kConeCheckRelTol * f_norm;
+    // Floor at the load: the exact solver's error is relative to |w_e|, so a force
+    // that is nearly zero carries an error that is large relative to itself.
+    const double tol = kConeCheckRelTol * (f_norm + load);
+    bool outside = excess > tol;
     if (c.soft) {
       const double gamma = c.soft->gamma_m;
-      outside = outside || std::abs(m_n) - gamma * f_n > kConeCheckRelTol * gamma * f_norm;
+      outside = outside || std::abs(m_n) - gamma * f_n > gamma * tol;
     }
     if (outside) ++cone_violations;
-    if (f_n < -kConeCheckRelTol * f_norm) ++pulling;
+    if (f_n < -tol) ++pulling;
     hand_force[c.hand] += f_norm;
   }
 

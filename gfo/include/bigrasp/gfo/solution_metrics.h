@@ -5,12 +5,13 @@
 
 namespace bigrasp::gfo {
 
-/// Relative tolerance of the cone and pulling checks: a contact counts as outside
-/// its cone when ||f_t|| - mu f_n > kConeCheckRelTol * ||f|| (soft finger: also when
-/// |m_n| - gamma f_n > kConeCheckRelTol * gamma ||f||), and as pulling when
-/// f.n < -kConeCheckRelTol * ||f||. 1e-6 is three orders above the exact solver's
-/// default tolerance (1e-9), so round-off in a correct answer never counts, and far
-/// below any violation that matters physically (a 1 N force 1 uN outside its cone).
+/// Relative tolerance of the cone and pulling checks, with tol = kConeCheckRelTol *
+/// (||f|| + ||w_e||): a contact counts as outside its cone when ||f_t|| - mu f_n > tol
+/// (soft finger: also when |m_n| - gamma f_n > gamma tol), and as pulling when
+/// f.n < -tol. The ||w_e|| floor is there because a solver's error is relative to the
+/// load: a force that is nearly zero (1e-8 N) is not relatively accurate to 1e-6. 1e-6 is three
+/// orders above the exact solver's default tolerance (1e-9), so round-off in a correct answer never
+/// counts, and far below any violation that matters physically (a 1 N force 1 uN outside its cone).
 inline constexpr double kConeCheckRelTol = 1e-6;
 
 /// Fills the metrics every method reports, from problem and solution->contacts:
