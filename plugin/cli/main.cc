@@ -12,12 +12,13 @@ int main(int argc, char** argv) {
       "Units are SI throughout: m, kg, N, N m, s.",
       "bigrasp"};
   app.set_version_flag("--version", std::string("bigrasp ") + BIGRASP_VERSION);
-  app.require_subcommand(0, 1);
+  app.require_subcommand(1);
   app.footer(
       "Examples:\n"
       "  bigrasp solve examples/antipodal_pinch.json --cost l2\n"
       "Exit codes: 0 ok or pass, 1 fail, 2 bad input.");
   bigrasp::cli::Registry registry;
+  bigrasp::cli::RegisterSolve(app, registry);
   bigrasp::cli::RegisterExportProblem(app, registry);
   bigrasp::cli::RegisterSweep(app, registry);
   try {
