@@ -1,0 +1,120 @@
+// Embedding bigrasp in your own Bullet simulation: two hands hold a rugby ball (the set-up of
+// configs/rugby_symmetric.yaml). The world, the ball's body and the stepping loop are the
+// user's; bigrasp attaches the hands, solves the grasp forces and drives the fingers from the
+// world's internal tick callback.
+//
+// Usage: embed_in_bullet [ASSETS_HANDS_DIR]   (default: assets/hands). Exit 0 if the ball is held.
+
+#include <btBulletDynamicsCommon.h>
+
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <bigrasp/plugin/grasp_attachment.h>
+#include <bigrasp/plugin/grasp_controller.h>
+
+namespace bp = bigrasp::physics;
+namespace bg = bigrasp::plugin;
+
+int main(int argc, char** argv) {
+  const std::string hands_dir = argc > 1 ? argv[1] : "assets/hands";
+
+  // 1. The user's world. Two friction directions with the implicit cone: the friction cone the
+  //    optimiser plans with (the controller warns otherwise).
+  btDefaultCollisionConfiguration configuration;
+  btCollisionDispatcher dispatcher(&configuration);
+  btDbvtBroadphase broadphase;
+  btMultiBodyConstraintSolver solver;
+  btMultiBodyDynamicsWorld world(&dispatcher, &broadphase, &solver, &configuration);
+  world.setGravity(btVector3(0, 0, -9.81));
+  world.getSolverInfo().m_numIterations = 100;
+  world.getSolverInfo().m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+
+  // 2. The user's object: a 218 g rugby ball (semi-axes 140, 90, 90 mm) at the origin. Its
+  //    friction 0.4 times the hand links' 1.0 is the fingertip friction mu = 0.4.
+  const bp::ObjectModel ball = bp::ObjectModel::Ellipsoid({0.14, 0.09, 0.09}, 0.218);
+  std::unique_ptr<btRigidBody> ball_body = ball.MakeRigidBody(Eigen::Isometry3d::Identity(), 0.4);
+  world.addRigidBody(ball_body.get());
+
+  // 3. Attach the ball and two hands, palms facing the ball from -y and +y, fingertips put on
+  //    target points of the ball's surface by inverse kinematics.
+  bg::GraspAttachment attachment(world);
+  if (!attachment.SetObject(*ball_body, ball).ok()) return 1;
+  const double kDeg = 3.14159265358979323846 / 180.0;
+  const double s = std::sqrt(0.5);
+  struct Side {
+    const char* name;
+    double y, qz_sign, sign;  // the left hand mirrors the right through the x-z plane
+  };
+  for (const Side& side : {Side{"right", -0.125, 1.0, -1.0}, Side{"left", 0.125, -1.0, 1.0}}) {
+    bg::UrdfHandOptions options;
+    options.load.X_WR.translation() = Eigen::Vector3d(0.10, side.y, 0.0);
+    // Palm x (towards the fingers) = world -x, palm normal z = world +y (right) / -y (left).
+    options.load.X_WR.linear() =
+        Eigen::Quaterniond(0.0, 0.0, s, side.qz_sign * s).toRotationMatrix();
+    bp::GraspSetup setup;
+    setup.mode = bp::GraspSetupMode::kContactTargets;
+    const double az = side.sign;  // azimuth sign: the left hand's targets mirror the right's
+    setup.targets["index"] = bp::ContactTarget::Angles(az * 110 * kDeg, -30 * kDeg);
+    setup.targets["middle"] = bp::ContactTarget::Angles(az * 115 * kDeg, 0.0);
+    setup.targets["ring"] = bp::ContactTarget::Angles(az * 110 * kDeg, 30 * kDeg);
+    setup.targets["thumb"] = bp::ContactTarget::Angles(az * 60 * kDeg, -45 * kDeg);
+    options.setup = setup;
+    const std::string urdf = hands_dir + "/" + side.name + "_hand.urdf";
+    const bg::AttachResult r = attachment.AddUrdfHand(side.name, urdf, options);
+    if (!r.ok()) {
+      std::fprintf(stderr, "embed_in_bullet: %s\n", r.message.c_str());
+      return 1;
+    }
+  }
+
+  // 4. Solve from the world's current state, then let the controller hold the grasp: exact
+  //    method, balanced (max |tau| / tau_max) cost, impedance mode.
+  bg::ControllerOptions control;
+  control.solve.method = bigrasp::gfo::Method::kExact;
+  control.solve.cost = bigrasp::gfo::Cost::kLinf;
+  bg::GraspController controller(attachment, control);
+  const bg::EnableResult enabled = controller.Enable();
+  for (const std::string& w : enabled.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (!enabled.ok()) {
+    std::fprintf(stderr, "embed_in_bullet: %s\n", enabled.message.c_str());
+    return 1;
+  }
+  const bigrasp::gfo::GraspSolution& plan = *controller.metrics().plan;
+  std::printf("plan: %d contacts, Phi_0 = %.3f, capacity %.2f x weight, FDI %.3f\n",
+              controller.metrics().planned_contacts, plan.objective, plan.capacity, plan.fdi);
+
+  // 5. The user's loop: 2 s in 1/60 s frames of fixed 1 ms internal steps.
+  for (int frame = 0; frame < 120; ++frame) world.stepSimulation(1.0 / 60.0, 20, 1e-3);
+
+  const bg::GraspMetrics& m = controller.metrics();
+  std::printf("after %.3f s (%lld steps): controller %s\n", m.time_s,
+              static_cast<long long>(m.steps), bg::ToString(m.state));
+  std::printf("  drift: %.3f mm (max %.3f), %.3f deg (max %.3f)\n", m.translation_mm,
+              m.max_translation_mm, m.rotation_deg, m.max_rotation_deg);
+  std::printf("  friction use: max %.3f, %d violation steps; contacts lost %d of %d\n",
+              m.max_friction_utilization, m.friction_violation_steps, m.contacts_lost,
+              m.planned_contacts);
+  std::printf("  solves %d (failed %d), torque saturation steps %d\n", m.solves, m.failed_solves,
+              m.saturation_steps);
+  for (const bg::ContactMetrics& c : m.contacts) {
+    std::printf("  %-5s %-6s use %.3f  planned %6.3f N  measured %6.3f N\n", c.hand.c_str(),
+                c.finger.c_str(), c.utilization, c.planned_force_W.norm(),
+                c.measured_force_W.norm());
+  }
+  // Held: the validator's verdict thresholds (5 mm, 3 degrees, no contact lost).
+  const bool held = m.state == bg::ControllerState::kRunning && m.max_translation_mm <= 5.0 &&
+                    m.max_rotation_deg <= 3.0 && m.contacts_lost == 0;
+  std::printf("%s\n", held ? "held" : "NOT held");
+
+  // 6. Leave the world as it was: bigrasp's callbacks and hands out, the user's ball stays.
+  controller.Disable();
+  attachment.Detach();
+  world.removeRigidBody(ball_body.get());
+  return held ? 0 : 1;
+}

@@ -1,0 +1,24 @@
+# CTest scenario suites (issue 6 item 4): every configs/*.yaml with a top-level `expect:` key is
+# the test scenario.<name> (label `scenario`), run by scenario_check. Drop a file into configs/
+# and re-run cmake (the glob and every scenario file are configure dependencies, so editing or
+# adding one re-runs cmake at the next build).
+add_executable(bigrasp_scenario_check scenario_check.cc)
+target_link_libraries(bigrasp_scenario_check PRIVATE bigrasp::plugin bigrasp_warnings)
+
+file(GLOB _bigrasp_scenarios CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/configs/*.yaml)
+foreach(_file IN LISTS _bigrasp_scenarios)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_file})
+  file(STRINGS ${_file} _expect REGEX "^expect:")
+  if(NOT _expect)
+    continue()
+  endif()
+  # The test is named after the scenario's `name:` (as the scenario loader names it), or the
+  # file's stem when it has none.
+  get_filename_component(_name ${_file} NAME_WE)
+  file(STRINGS ${_file} _name_line REGEX "^name:[ \t]*[A-Za-z0-9_.-]+")
+  if(_name_line)
+    string(REGEX REPLACE "^name:[ \t]*([A-Za-z0-9_.-]+).*$" "\\1" _name "${_name_line}")
+  endif()
+  add_test(NAME scenario.${_name} COMMAND bigrasp_scenario_check ${_file})
+  set_tests_properties(scenario.${_name} PROPERTIES LABELS "scenario" TIMEOUT 300)
+endforeach()
