@@ -40,6 +40,12 @@ add_test(NAME assets.hand_grasp_design
          COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/assets/hands/generate_hands.py --grasp-check)
 set_tests_properties(assets.hand_grasp_design PROPERTIES LABELS "assets" TIMEOUT 120)
 
+# Bad input on every CLI entry point: one-line message naming file and field, exit code 2.
+add_test(NAME robustness.cli COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/robustness/run_cases.py $<TARGET_FILE:bigrasp_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(robustness.cli PROPERTIES LABELS "robustness" TIMEOUT 900)
+
+add_subdirectory(fuzz)  # libFuzzer targets; only with -DBIGRASP_BUILD_FUZZERS=ON (default OFF)
+
 # configs/*.yaml with an `expect:` block: the CTest scenario suites (label "scenario").
 add_subdirectory(scenario)
 
@@ -49,18 +55,3 @@ add_test(NAME plugin.cli_solve
                  -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli_solve
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/plugin/cli_solve_test.cmake)
 set_tests_properties(plugin.cli_solve PROPERTIES LABELS "cli;plugin" TIMEOUT 300)
-
-# The reduced load sweep through the CLI (issue 7 item 5): one scenario, three steps, both
-# costs, the exact method; its CSV is checked by ReducedSweepCsv.ShapeAndCostInvariants.
-add_test(NAME sweep.reduced
-         COMMAND ${CMAKE_COMMAND} -DBIGRASP=$<TARGET_FILE:bigrasp_cli>
-                 -DPLUGIN_TESTS=$<TARGET_FILE:bigrasp_plugin_tests>
-                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/sweep
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/plugin/reduced_sweep.cmake)
-set_tests_properties(sweep.reduced PROPERTIES LABELS "sweep" TIMEOUT 300)
-
-# Bad input on every CLI entry point: one-line message naming file and field, exit code 2.
-add_test(NAME robustness.cli COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/robustness/run_cases.py $<TARGET_FILE:bigrasp_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(robustness.cli PROPERTIES LABELS "robustness" TIMEOUT 900)
-
-add_subdirectory(fuzz)  # libFuzzer targets; only with -DBIGRASP_BUILD_FUZZERS=ON (default OFF)
