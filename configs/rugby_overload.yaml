@@ -1,0 +1,40 @@
+# Rugby ball, symmetric bimanual grasp (after Fig. 3a of the paper).
+# The ball's long axis is world x; the hands hold it from the -y (right) and
+# +y (left) sides with their palms facing it, fingers pointing along -x and the
+# thumbs underneath. The left hand's contacts mirror the right hand's through
+# the x-z plane, and within each hand the index and ring contacts mirror each
+# other through the equator.
+name: rugby_overload
+description: Overload - rugby_symmetric grasp with a 40 N (4.08 kg) ball, above its 14.9 x 2.14 N = 31.9 N capacity
+mu: 0.4
+object:
+  shape: ellipsoid
+  semi_axes: [0.14, 0.09, 0.09]   # m: 280 mm long, 180 mm across
+  weight_n: 40.0                  # N: above the grasp capacity (14.9 x the paper weight)
+hands:
+  - name: right
+    urdf: ../assets/hands/right_hand.urdf
+    # Palm frame: x (towards the fingers) = world -x, z (palm normal) = world +y.
+    base_pose: {xyz: [0.10, -0.125, 0.0], quat_wxyz: [0, 0, 0.70710678118654752, 0.70710678118654752]}
+    grasp:
+      mode: contact_targets
+      targets:
+        index:  {angles_deg: [-110, -30]}   # azimuth from +x about z, elevation
+        middle: {angles_deg: [-115, 0]}
+        ring:   {angles_deg: [-110, 30]}
+        thumb:  {angles_deg: [-60, -45]}
+  - name: left
+    urdf: ../assets/hands/left_hand.urdf
+    # The mirror of the right hand through the x-z plane.
+    base_pose: {xyz: [0.10, 0.125, 0.0], quat_wxyz: [0, 0, 0.70710678118654752, -0.70710678118654752]}
+    grasp:
+      mode: contact_targets
+      targets:
+        index:  {angles_deg: [110, -30]}
+        middle: {angles_deg: [115, 0]}
+        ring:   {angles_deg: [110, 30]}
+        thumb:  {angles_deg: [60, -45]}
+solve: {method: exact, cost: linf}
+# The suite must be able to fail: the torque limits cannot hold this load, so there is no
+# answer to apply and the validation fails.
+expect: {verdict: fail, solver_status: infeasible}
