@@ -55,3 +55,12 @@ add_test(NAME plugin.cli_solve
                  -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli_solve
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/plugin/cli_solve_test.cmake)
 set_tests_properties(plugin.cli_solve PROPERTIES LABELS "cli;plugin" TIMEOUT 300)
+
+# The reduced load sweep through the CLI (issue 7 item 5): one scenario, three steps, both
+# costs, the exact method; its CSV is checked by ReducedSweepCsv.ShapeAndCostInvariants.
+add_test(NAME sweep.reduced
+         COMMAND ${CMAKE_COMMAND} -DBIGRASP=$<TARGET_FILE:bigrasp_cli>
+                 -DPLUGIN_TESTS=$<TARGET_FILE:bigrasp_plugin_tests>
+                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/sweep
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/plugin/reduced_sweep.cmake)
+set_tests_properties(sweep.reduced PROPERTIES LABELS "sweep" TIMEOUT 300)
