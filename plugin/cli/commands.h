@@ -25,6 +25,7 @@ class Registry {
 void RegisterExportProblem(CLI::App& app, Registry& registry);
 void RegisterSolve(CLI::App& app, Registry& registry);
 void RegisterSweep(CLI::App& app, Registry& registry);
+void RegisterValidate(CLI::App& app, Registry& registry);
 
 
 }  // namespace bigrasp::cli

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   bigrasp::cli::RegisterSolve(app, registry);
   bigrasp::cli::RegisterExportProblem(app, registry);
   bigrasp::cli::RegisterSweep(app, registry);
+  bigrasp::cli::RegisterValidate(app, registry);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

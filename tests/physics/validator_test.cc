@@ -327,6 +327,62 @@ TEST(ValidatorTest, PlanOnTheConeBoundaryIsMeasuredOnTheBoundary) {
   EXPECT_EQ(r.friction.violation_steps, 0);
 }
 
+TEST(ValidatorTest, ExactSolverAnswerMatchesTheClosedFormAndHolds) {
+  // Min-max torque (linf) for the Cartesian pinch: x balance gives N1 = N2 = N, friction
+  // f_iz <= mu N with f_1z + f_2z = W, so N >= W / (2 mu) = W for mu = 0.5, and the optimum is
+  // f = (-+W, 0, W/2) with Phi_0 = W / tau_max: both contacts on the cone boundary.
+  const double mass = 0.1, mu = 0.5, effort = 5.0, W = mass * kG;
+  auto pinch = MakePinch(mass, mu, effort);
+  ValidatorOptions o = ShortHold(ControlMode::kImpedance);
+  o.hold_s = 0.2;
+  o.directions = 6;
+  o.check_determinism = true;
+  const ValidationReport r = Validate(pinch->hold, o);
+  std::printf("%s", Summary(r).c_str());
+  ASSERT_EQ(r.solver.status, gfo::SolveStatus::kOptimal) << r.solver.message;
+  // The interior-point solver stops at a 1e-9 relative gap; 1e-6 N on forces of ~1 N leaves
+  // room for the conditioning of the boundary-touching optimum.
+  EXPECT_NEAR(r.solver.objective, W / effort, 1e-6);
+  EXPECT_TRUE(r.solver.contacts[0].f_W.isApprox(Eigen::Vector3d(-W, 0, W / 2), 1e-6));
+  EXPECT_TRUE(r.solver.contacts[1].f_W.isApprox(Eigen::Vector3d(W, 0, W / 2), 1e-6));
+  // Measured forces match the exact plan within the 10%, and the hold meets the
+  // issue's exact-torque targets (<= 2 mm, <= 1 deg).
+  EXPECT_LT(r.hold.force_error.max_rel, 0.10);
+  EXPECT_LE(r.hold.translation_mm.max, 2.0);
+  EXPECT_LE(r.hold.rotation_deg.max, 1.0);
+  EXPECT_TRUE(r.determinism_checked);
+  EXPECT_TRUE(r.deterministic);
+  ASSERT_EQ(r.directions.size(), 6u);
+  // Each direction has its own solve and, when the solver gives torques, its own hold. (With
+  // a pure +-x load one finger's optimal force is zero, at the cone apex; the exact solver
+  // reported numerical_error there at the time of writing: a finding for the solver, recorded
+  // here rather than asserted away.)
+  for (const LoadCaseReport& c : r.directions) {
+    std::printf("direction %s: solver %s, hold %s\n", c.hold.load.c_str(),
+                gfo::ToString(c.solution.status), ToString(c.hold.verdict));
+    EXPECT_EQ(c.hold.simulated, c.solution.contacts.size() == 2u) << c.hold.load;
+    if (!c.hold.simulated) EXPECT_EQ(c.hold.verdict, Verdict::kFail) << c.hold.load;
+  }
+}
+
+TEST(ValidatorTest, LoadRampFailsAboveCapacity) {
+  // tau_max = 1 N: the capacity is W = 2 mu tau_max = 1 N, i.e. 0.102 kg. From 0.06 kg, the
+  // +0.1 kg ramp step (0.16 kg) is beyond it: the optimiser reports torque limits and the
+  // validation fails; the 0.06 kg start holds.
+  auto pinch = MakePinch(0.06, 0.5, 1.0);
+  ValidatorOptions o = ShortHold(ControlMode::kImpedance);
+  o.hold_s = 0.2;
+  o.ramp_steps = 1;
+  o.ramp_increment_kg = 0.1;
+  const ValidationReport r = Validate(pinch->hold, o);
+  std::printf("%s", Summary(r).c_str());
+  EXPECT_EQ(r.hold.verdict, Verdict::kPass);
+  ASSERT_EQ(r.ramp.size(), 1u);
+  EXPECT_EQ(r.ramp[0].solution.status, gfo::SolveStatus::kInfeasible);
+  EXPECT_EQ(r.ramp[0].hold.verdict, Verdict::kFail);
+  EXPECT_EQ(r.verdict, Verdict::kFail);
+}
+
 TEST(ValidatorTest, RejectsInvalidInput) {
   auto pinch = MakePinch(0.1, 0.5, 5.0);
   std::string why;

@@ -55,12 +55,12 @@ struct ValidatorOptions {
   /// torque: no stiffness, and only enough damping to remove solver chatter; 2e-4 N m s/rad
   /// damps a 0.1 m finger link at ~2e-2 N s/m at the tip, negligible against the grasp.
   JointGains torque_gains{0.0, 2e-4};
-  /// impedance: 10 N m/rad at a joint 0.05-0.1 m from the tip is 1000-4000 N/m at the
-  /// fingertip, the range in which a two-fingertip prototype held to < 0.01-1.35 mm (issue 5).
-  /// Kd gives light damping of the finger's own links and keeps the explicit PD stable at 1 ms.
-  JointGains impedance_gains{10.0, 5e-3};
+  /// impedance: 1 N m/rad, 1e-3 N m s/rad. Measured on rugby_symmetric (0.7 N m limits,
+  /// Allegro-sized links): 10 N m/rad saturated the joints (692 steps) and lost 6 contacts,
+  /// 1 N m/rad held to 0.31 mm / 0.30 deg without saturation, 0.3 N m/rad to 0.67 mm.
+  JointGains impedance_gains{1.0, 1e-3};
   /// pd_only: the impedance gains, so that pd_only differs from impedance only by tau_gfo.
-  JointGains pd_only_gains{10.0, 5e-3};
+  JointGains pd_only_gains{1.0, 1e-3};
 
   // Simulation (WorldOptions of simulation_world.h).
   double time_step_s = 1e-3;    ///< fixed step (s)

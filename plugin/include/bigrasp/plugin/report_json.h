@@ -1,0 +1,28 @@
+#pragma once
+// The validation report as JSON (issue 5 item 6), written by `bigrasp validate --json`.
+
+#include <string>
+
+#include "bigrasp/physics/validator.h"
+
+namespace bigrasp::plugin {
+
+/// Writes `report` as a JSON object (2-space indent):
+///   verdict ("pass" | "fail"), reasons [..], method, cost, mode, gains {kp, kd}, mass_kg,
+///   solver (the GFO answer of the gravity load, design.md 3.2, by WriteAnswerJson),
+///   hold {load, w_e, mass_kg, simulated, verdict, reasons, translation_mm {max, final},
+///         rotation_deg {max, final}, friction {max_utilization, violation_steps,
+///         boundary_steps}, contacts_lost, saturation_steps, slip_mm {max},
+///         force_error {max_rel, max_mean_rel}, unplanned_contact_steps, steps, simulated_s,
+///         wall_time_s, contacts [{hand, finger, max_utilization, violation_steps,
+///         boundary_steps, lost, absent_steps, slip_mm, planned_force, measured_force,
+///         force_error_max_rel, force_error_mean_rel}]},
+///   directions [{load, solver, hold}] (empty unless the six-direction test ran),
+///   ramp [{load, mass_kg, solver, hold}], time_step_s, solver_iterations,
+///   deterministic (true | false, null when not checked), wall_time_s.
+/// `scene` supplies the GFO problem of each load case (its w_e is the case's load), so the
+/// answers carry capacity_kg and joint names. NaN and infinity are written as null.
+std::string WriteReportJson(const physics::HoldScene& scene,
+                            const physics::ValidationReport& report);
+
+}  // namespace bigrasp::plugin

@@ -1,0 +1,104 @@
+#include "bigrasp/plugin/report_json.h"
+
+#include <nlohmann/json.hpp>
+
+#include "bigrasp/plugin/problem_json.h"
+
+namespace bigrasp::plugin {
+namespace {
+
+using nlohmann::json;
+
+json Vec(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+json HoldJson(const physics::HoldReport& h) {
+  json contacts = json::array();
+  for (const physics::ContactHoldMetrics& c : h.contacts) {
+    contacts.push_back({{"hand", c.hand},
+                        {"finger", c.finger},
+                        {"max_utilization", c.max_utilization},
+                        {"violation_steps", c.violation_steps},
+                        {"boundary_steps", c.boundary_steps},
+                        {"lost", c.lost},
+                        {"absent_steps", c.absent_steps},
+                        {"slip_mm", c.slip_mm},
+                        {"planned_force", Vec(c.planned_force_W)},
+                        {"measured_force", Vec(c.mean_measured_force_W)},
+                        {"force_error_max_rel", c.force_error_max_rel},
+                        {"force_error_mean_rel", c.force_error_mean_rel}});
+  }
+  return {{"load", h.load},
+          {"w_e", Vec(h.w_e)},
+          {"mass_kg", h.mass_kg},
+          {"simulated", h.simulated},
+          {"verdict", physics::ToString(h.verdict)},
+          {"reasons", h.reasons},
+          {"translation_mm", {{"max", h.translation_mm.max}, {"final", h.translation_mm.final}}},
+          {"rotation_deg", {{"max", h.rotation_deg.max}, {"final", h.rotation_deg.final}}},
+          {"friction",
+           {{"max_utilization", h.friction.max_utilization},
+            {"violation_steps", h.friction.violation_steps},
+            {"boundary_steps", h.friction.boundary_steps}}},
+          {"contacts_lost", h.contacts_lost},
+          {"saturation_steps", h.saturation_steps},
+          {"slip_mm", {{"max", h.max_slip_mm}}},
+          {"force_error",
+           {{"max_rel", h.force_error.max_rel}, {"max_mean_rel", h.force_error.max_mean_rel}}},
+          {"unplanned_contact_steps", h.unplanned_contact_steps},
+          {"steps", h.steps},
+          {"simulated_s", h.simulated_s},
+          {"wall_time_s", h.wall_time_s},
+          {"contacts", contacts}};
+}
+
+/// The answer JSON of one case, for the problem under that case's load.
+json AnswerJson(const physics::HoldScene& scene, const physics::HoldReport& hold,
+                const gfo::GraspSolution& solution) {
+  gfo::GraspProblem problem = scene.problem;
+  problem.mu = scene.mu;
+  problem.p_WRef = scene.X_WO * scene.object->p_OCom();
+  problem.w_e = hold.w_e;
+  return json::parse(WriteAnswerJson(problem, solution));
+}
+
+}  // namespace
+
+std::string WriteReportJson(const physics::HoldScene& scene,
+                            const physics::ValidationReport& report) {
+  json directions = json::array();
+  for (const physics::LoadCaseReport& c : report.directions) {
+    directions.push_back({{"load", c.hold.load},
+                          {"solver", AnswerJson(scene, c.hold, c.solution)},
+                          {"hold", HoldJson(c.hold)}});
+  }
+  json ramp = json::array();
+  for (const physics::LoadCaseReport& c : report.ramp) {
+    ramp.push_back({{"load", c.hold.load},
+                    {"mass_kg", c.hold.mass_kg},
+                    {"solver", AnswerJson(scene, c.hold, c.solution)},
+                    {"hold", HoldJson(c.hold)}});
+  }
+  json out = {
+      {"verdict", physics::ToString(report.verdict)},
+      {"reasons", report.reasons},
+      {"method", gfo::ToString(report.method)},
+      {"cost", gfo::ToString(report.cost)},
+      {"mode", physics::ToString(report.mode)},
+      {"gains", {{"kp", report.gains.kp}, {"kd", report.gains.kd}}},
+      {"mass_kg", report.mass_kg},
+      {"solver", AnswerJson(scene, report.hold, report.solver)},
+      {"hold", HoldJson(report.hold)},
+      {"directions", directions},
+      {"ramp", ramp},
+      {"time_step_s", report.time_step_s},
+      {"solver_iterations", report.solver_iterations},
+      {"deterministic", report.determinism_checked ? json(report.deterministic) : json(nullptr)},
+      {"wall_time_s", report.wall_time_s}};
+  return out.dump(2);
+}
+
+}  // namespace bigrasp::plugin
