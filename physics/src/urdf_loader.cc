@@ -20,6 +20,7 @@
 #include <set>
 #include <sstream>
 #include <utility>
+#include <vector>
 
 #include "bigrasp/physics/triangle_mesh.h"
 #include "bullet_eigen_conversions.h"
@@ -33,8 +34,10 @@ using internal::ToBulletQuaternion;
 
 // --- urdfdom diagnostics ---------------------------------------------------------------------
 
-// Collects what urdfdom reports through console_bridge while parsing, so that a null model can
-// be turned into an error that says why. The messages are still printed (forwarded).
+// Collects what urdfdom reports through console_bridge while parsing. Warnings and errors are
+// held back: when the model is null they become the one-line UrdfError (printing them too would
+// give a multi-line message on stderr); when it parses, Replay() prints them as usual. Lower
+// levels are forwarded at once.
 class CapturingOutputHandler : public console_bridge::OutputHandler {
  public:
   explicit CapturingOutputHandler(console_bridge::OutputHandler* forward) : forward_(forward) {}
@@ -43,14 +46,27 @@ class CapturingOutputHandler : public console_bridge::OutputHandler {
     if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
       if (!messages_.empty()) messages_ += "; ";
       messages_ += text;
+      held_.push_back({text, level, filename ? filename : "", line});
+    } else if (forward_) {
+      forward_->log(text, level, filename, line);
     }
-    if (forward_) forward_->log(text, level, filename, line);
   }
   const std::string& messages() const { return messages_; }
+  void Replay() const {
+    if (!forward_) return;
+    for (const Held& h : held_) forward_->log(h.text, h.level, h.filename.c_str(), h.line);
+  }
 
  private:
+  struct Held {
+    std::string text;
+    console_bridge::LogLevel level;
+    std::string filename;
+    int line;
+  };
   console_bridge::OutputHandler* forward_;
   std::string messages_;
+  std::vector<Held> held_;
 };
 
 std::mutex& ConsoleMutex() {
@@ -76,6 +92,7 @@ urdf::ModelInterfaceSharedPtr ParseUrdfOrThrow(const std::string& path) {
     throw UrdfError(path + ": malformed URDF (urdfdom could not parse it)" +
                     (capture.messages().empty() ? std::string() : ": " + capture.messages()));
   }
+  capture.Replay();
   return model;
 }
 

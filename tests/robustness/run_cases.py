@@ -79,7 +79,7 @@ def generate_inputs(src: Path, gen: Path) -> None:
 
 
 def main() -> int:
-    bigrasp, src = sys.argv[1], Path(sys.argv[2])
+    bigrasp, src = sys.argv[1], Path(sys.argv[2]).resolve()
     only = sys.argv[3] if len(sys.argv) > 3 else None
     here = src / "tests" / "robustness"
     scratch = tempfile.TemporaryDirectory(prefix="bigrasp-robustness-")
