@@ -22,12 +22,24 @@ int main(int argc, char** argv) {
   bigrasp::cli::RegisterExportProblem(app, registry);
   bigrasp::cli::RegisterSweep(app, registry);
   bigrasp::cli::RegisterValidate(app, registry);
+  // A first argument that is neither an option nor a subcommand is an unknown command;
+  // CLI11 would only say that a subcommand is required.
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->check_name(argv[1]);
+    if (!known) {
+      std::cerr << "bigrasp: unknown command '" << argv[1] << "' (see bigrasp --help)\n";
+      return bigrasp::cli::kBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // CLI11 uses exit code 0 for --help/--version; any real parse error is bad input (2).
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    // --help and --version are "errors" with exit code 0; print them as CLI11 does. Any
+    // real parse error is bad input: one line, exit code 2.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "bigrasp: " << e.what() << "\n";
+    return bigrasp::cli::kBadInput;
   }
   return registry.Run();
 }

@@ -9,6 +9,10 @@ In the arguments, {in} is tests/robustness/inputs, {src} the source tree and
 For exit code 2 the error must be exactly one line (design: one-line reason that
 names the file and the field). Every case must finish within its time limit: a
 hang is a failure, not a pass.
+
+known_defects.tsv lists rows that fail today because of a known defect (name <TAB>
+what is wrong and where). Such a row is reported as a known defect; it is an error
+for it to pass, so the list can only shrink when the defect is fixed.
 """
 import re
 import shlex
@@ -85,8 +89,15 @@ def main() -> int:
     scratch = tempfile.TemporaryDirectory(prefix="bigrasp-robustness-")
     gen = Path(scratch.name)
     generate_inputs(src, gen)
+    known = {}
+    for line in (here / "known_defects.tsv").read_text().splitlines():
+        if line.strip() and not line.startswith("#"):
+            row, reason = line.split("\t", 1)
+            known[row] = reason
     failures = 0
+    defects = 0
     count = 0
+    seen = set()
     for lineno, line in enumerate((here / "cases.tsv").read_text().splitlines(), 1):
         if not line.strip() or line.startswith("#"):
             continue
@@ -94,30 +105,52 @@ def main() -> int:
         if only and not name.startswith(only):
             continue
         count += 1
+        seen.add(name)
         argv = [bigrasp] + [a.format(**{"in": here / "inputs", "src": src, "gen": gen}) for a in shlex.split(args)]
         try:
             run = subprocess.run(argv, capture_output=True, text=True, timeout=TIME_LIMIT_S,
                                  stdin=subprocess.DEVNULL)
         except subprocess.TimeoutExpired:
-            print(f"FAIL {name}: no answer within {TIME_LIMIT_S} s")
-            failures += 1
-            continue
-        err = run.stderr.strip()
+            run = None
         problems = []
-        if run.returncode != int(code):
-            problems.append(f"exit {run.returncode}, expected {code}")
-        for part in needle.split("&&"):
-            if part.strip() not in err:
-                problems.append(f"stderr lacks '{part.strip()}'")
-        if int(code) == 2 and len(err.splitlines()) != 1:
-            problems.append(f"stderr has {len(err.splitlines())} lines, expected 1")
+        err = ""
+        if run is None:
+            problems.append(f"no answer within {TIME_LIMIT_S} s")
+        else:
+            err = run.stderr.strip()
+            problems = check(run, code, needle, err)
+        if name in known:
+            if problems:
+                defects += 1
+                print(f"known defect {name}: {known[name]}\n  got: {'; '.join(problems)}")
+            else:
+                failures += 1
+                print(f"FAIL {name}: passes now; remove it from known_defects.tsv")
+            continue
         if problems:
             failures += 1
             print(f"FAIL {name} (cases.tsv:{lineno}): {'; '.join(problems)}\n  stderr: {err!r}")
         else:
             print(f"ok   {name}: {err.splitlines()[0] if err else '(no stderr)'}")
-    print(f"{count - failures} passed, {failures} failed")
+    for name in sorted(set(known) - seen):
+        if not only:
+            failures += 1
+            print(f"FAIL known_defects.tsv names {name}, which is not a row of cases.tsv")
+    print(f"{count - failures - defects} passed, {failures} failed")
+    print(f"({defects} known defects, listed in tests/robustness/known_defects.tsv)")
     return 1 if failures or count == 0 else 0
+
+
+def check(run, code, needle, err):
+    problems = []
+    if run.returncode != int(code):
+        problems.append(f"exit {run.returncode}, expected {code}")
+    for part in needle.split("&&"):
+        if part.strip() not in err:
+            problems.append(f"stderr lacks '{part.strip()}'")
+    if int(code) == 2 and len(err.splitlines()) != 1:
+        problems.append(f"stderr has {len(err.splitlines())} lines, expected 1")
+    return problems
 
 
 if __name__ == "__main__":
