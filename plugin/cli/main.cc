@@ -2,6 +2,7 @@
 // own *_command.cc and registers itself here.
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <string>
 
 #include "cli/commands.h"
 
@@ -24,7 +25,13 @@ int main(int argc, char** argv) {
   bigrasp::cli::RegisterValidate(app, registry);
   // A first argument that is neither an option nor a subcommand is an unknown command;
   // CLI11 would only say that a subcommand is required.
-  if (argc > 1 && argv[1][0] != '-') {
+  if (argc > 1 && argv[1][0] == '-') {
+    const std::string flag = argv[1];
+    if (flag != "-h" && flag != "--help" && flag != "--version") {
+      std::cerr << "bigrasp: unknown option '" << flag << "' (see bigrasp --help)\n";
+      return bigrasp::cli::kBadInput;
+    }
+  } else if (argc > 1) {
     bool known = false;
     for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->check_name(argv[1]);
     if (!known) {

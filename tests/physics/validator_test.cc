@@ -361,7 +361,9 @@ TEST(ValidatorTest, ExactSolverAnswerMatchesTheClosedFormAndHolds) {
     std::printf("direction %s: solver %s, hold %s\n", c.hold.load.c_str(),
                 gfo::ToString(c.solution.status), ToString(c.hold.verdict));
     EXPECT_EQ(c.hold.simulated, c.solution.contacts.size() == 2u) << c.hold.load;
-    if (!c.hold.simulated) EXPECT_EQ(c.hold.verdict, Verdict::kFail) << c.hold.load;
+    if (!c.hold.simulated) {
+      EXPECT_EQ(c.hold.verdict, Verdict::kFail) << c.hold.load;
+    }
   }
 }
 
