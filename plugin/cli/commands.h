@@ -27,5 +27,4 @@ void RegisterSolve(CLI::App& app, Registry& registry);
 void RegisterSweep(CLI::App& app, Registry& registry);
 void RegisterValidate(CLI::App& app, Registry& registry);
 
-
 }  // namespace bigrasp::cli

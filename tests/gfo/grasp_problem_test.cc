@@ -79,14 +79,14 @@ TEST(GraspProblem, EveryBadFieldIsNamed) {
        "contacts[0].point"},
       {"no columns", [](GraspProblem& p) { p.contacts[0].J_WC.resize(3, 0); },
        "contacts[0].jacobian"},
-      {"tau size", [](GraspProblem& p) { p.contacts[1].tau_max.resize(2); },
-       "contacts[1].tau_max"},
+      {"tau size", [](GraspProblem& p) { p.contacts[1].tau_max.resize(2); }, "contacts[1].tau_max"},
       {"tau zero", [](GraspProblem& p) { p.contacts[1].tau_max(0) = 0; }, "contacts[1].tau_max"},
-      {"joint names", [](GraspProblem& p) { p.contacts[0].joints = {"a"}; },
-       "contacts[0].joints"},
-      {"soft gamma", [](GraspProblem& p) {
+      {"joint names", [](GraspProblem& p) { p.contacts[0].joints = {"a"}; }, "contacts[0].joints"},
+      {"soft gamma",
+       [](GraspProblem& p) {
          p.contacts[0].soft = SoftFinger{-1.0, Eigen::Matrix3Xd::Zero(3, 3)};
-       }, "contacts[0].soft.gamma"},
+       },
+       "contacts[0].soft.gamma"},
   };
   for (const BadCase& c : cases) {
     GraspProblem p = TwoFingerProblem();

@@ -13,19 +13,20 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 /// Soft-finger (torsional) contact data: the fingertip may also apply a moment
 /// m_n about the contact normal with |m_n| <= gamma * f_n.
 struct SoftFinger {
-  double gamma_m = 0.0;     ///< torsional friction radius gamma (m)
-  Eigen::Matrix3Xd Jr_W;    ///< rotational Jacobian of the fingertip link (rad/s per joint rate), 3 x m
+  double gamma_m = 0.0;  ///< torsional friction radius gamma (m)
+  Eigen::Matrix3Xd
+      Jr_W;  ///< rotational Jacobian of the fingertip link (rad/s per joint rate), 3 x m
 };
 
 /// One fingertip contact on the object, everything expressed in the world frame W.
 struct Contact {
-  std::string hand;                 ///< e.g. "left", "right"
-  std::string finger;               ///< e.g. "index", "thumb"
-  Eigen::Vector3d p_WC = Eigen::Vector3d::Zero();    ///< contact point C on the object (m)
-  Eigen::Vector3d nhat_W = Eigen::Vector3d::UnitZ(); ///< unit normal pointing INTO the object
-  Eigen::Matrix3Xd J_WC;            ///< Jacobian of C w.r.t. this finger's joints, 3 x m (m/rad or m/m)
-  Eigen::VectorXd tau_max;          ///< per-joint torque limit, m entries (N m or N)
-  std::optional<SoftFinger> soft;   ///< set for a soft-finger contact
+  std::string hand;                                   ///< e.g. "left", "right"
+  std::string finger;                                 ///< e.g. "index", "thumb"
+  Eigen::Vector3d p_WC = Eigen::Vector3d::Zero();     ///< contact point C on the object (m)
+  Eigen::Vector3d nhat_W = Eigen::Vector3d::UnitZ();  ///< unit normal pointing INTO the object
+  Eigen::Matrix3Xd J_WC;    ///< Jacobian of C w.r.t. this finger's joints, 3 x m (m/rad or m/m)
+  Eigen::VectorXd tau_max;  ///< per-joint torque limit, m entries (N m or N)
+  std::optional<SoftFinger> soft;  ///< set for a soft-finger contact
 
   // Provenance only; solvers ignore these (design.md 3.1).
   std::vector<std::string> joints;  ///< URDF joint names of the Jacobian's columns, or empty
@@ -39,9 +40,9 @@ struct Contact {
 /// A grasp force optimisation problem: n contacts holding one object against
 /// the external wrench w_e = [force (N); moment about p_WRef (N m)].
 struct GraspProblem {
-  double mu = 0.4;                                  ///< Coulomb friction coefficient (>= 0)
+  double mu = 0.4;                                   ///< Coulomb friction coefficient (>= 0)
   Eigen::Vector3d p_WRef = Eigen::Vector3d::Zero();  ///< reference point c, the object's CoM (m)
-  Vector6d w_e = Vector6d::Zero();                  ///< external wrench on the object
+  Vector6d w_e = Vector6d::Zero();                   ///< external wrench on the object
   std::vector<Contact> contacts;
   std::string scene_json;  ///< opaque "scene" object of the problem file, echoed by exporters
 
