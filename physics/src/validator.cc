@@ -196,14 +196,21 @@ bool ValidatorOptions::IsValid(std::string* why) const {
       return Fail(why, std::string(name) + ".kd: must be finite and >= 0");
   }
   if (torque_gains.kp != 0.0) return Fail(why, "torque_gains.kp: torque mode has no stiffness");
-  if (!(time_step_s > 0.0 && std::isfinite(time_step_s)))
-    return Fail(why, "time_step_s: must be > 0");
-  if (solver_iterations < 1) return Fail(why, "solver_iterations: must be >= 1");
-  if (!(settle_s >= 0.0 && std::isfinite(settle_s))) return Fail(why, "settle_s: must be >= 0");
-  if (!(hold_s > 0.0 && std::isfinite(hold_s))) return Fail(why, "hold_s: must be > 0");
+  if (!(time_step_s > 0.0 && time_step_s <= kMaxTimeStepSeconds))
+    return Fail(why, "time_step_s: must be in (0, 0.01] s");
+  if (solver_iterations < 1 || solver_iterations > kMaxSolverIterations)
+    return Fail(why,
+                "solver_iterations: must be in [1, " + std::to_string(kMaxSolverIterations) + "]");
+  if (!(settle_s >= 0.0 && settle_s <= kMaxPhaseSeconds))
+    return Fail(why, "settle_s: must be in [0, 3600] s");
+  if (!(hold_s >= time_step_s && hold_s <= kMaxPhaseSeconds))
+    return Fail(why, "hold_s: must be in [time_step_s, 3600] s");
+  if ((settle_s + hold_s) / time_step_s > kMaxStepsPerRun)
+    return Fail(why, "hold_s: (settle_s + hold_s) / time_step_s exceeds 1e7 steps per run");
   if (directions != 1 && directions != 6) return Fail(why, "directions: must be 1 or 6");
   if (!extra_wrench_W.allFinite()) return Fail(why, "extra_wrench: not finite");
-  if (ramp_steps < 0) return Fail(why, "ramp_steps: must be >= 0");
+  if (ramp_steps < 0 || ramp_steps > kMaxRampSteps)
+    return Fail(why, "ramp_steps: must be in [0, " + std::to_string(kMaxRampSteps) + "]");
   if (!(ramp_increment_kg > 0.0 && std::isfinite(ramp_increment_kg)))
     return Fail(why, "ramp_increment_kg: must be > 0");
   if (!(contact_distance_tolerance_m >= 0.0 && std::isfinite(contact_distance_tolerance_m)))
@@ -413,6 +420,7 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
 
   const Eigen::Vector3d p_W0 = ToEigen(object->getWorldTransform().getOrigin());
   const Eigen::Matrix3d R_W0 = ToEigen(object->getWorldTransform().getBasis());
+  // IsValid bounds both phases to kMaxStepsPerRun steps, so the counts fit an int.
   const int settle_steps = static_cast<int>(std::llround(options.settle_s / dt));
   const int hold_steps = std::max(1, static_cast<int>(std::llround(options.hold_s / dt)));
   const int total_steps = settle_steps + hold_steps;

@@ -68,6 +68,15 @@ struct ValidatorOptions {
   double settle_s = 0.2;  ///< settle phase (s): the controller runs, metrics other than motion
                           ///< and saturation are not judged yet
   double hold_s = 2.0;    ///< hold phase after settling (s)
+  /// Upper bounds that IsValid enforces, so that a typo cannot start a run that never ends:
+  /// each phase at most an hour of simulated time, a step at most 10 ms (Bullet's multibody
+  /// contacts are unusable beyond), and at most 1e7 steps per run (about 40 min of CPU at the
+  /// measured ~4x real time on one core of the development machine).
+  static constexpr double kMaxPhaseSeconds = 3600.0;
+  static constexpr double kMaxTimeStepSeconds = 0.01;
+  static constexpr double kMaxStepsPerRun = 1e7;
+  static constexpr int kMaxSolverIterations = 10000;
+  static constexpr int kMaxRampSteps = 1000;
 
   // Disturbances (issue 5 item 3).
   /// 1: the gravity load only. 6: additionally the six-direction test: the load m g acts along
