@@ -5,8 +5,8 @@ target_link_libraries(embed_in_bullet PRIVATE bigrasp::plugin bigrasp_warnings)
 if(BIGRASP_BUILD_TESTS)
   add_test(NAME example.embed_in_bullet
            COMMAND embed_in_bullet ${PROJECT_SOURCE_DIR}/assets/hands)
-  # Disabled while the embedding controller drops the ball (issue 6: 8 of 8 contacts lost,
-  # 1945 saturated steps; the validator's own hold of the same grasp passes). It stays built;
-  # run build/bin/embed_in_bullet assets/hands to see the numbers. Re-enable when it holds.
-  set_tests_properties(example.embed_in_bullet PROPERTIES LABELS "example" TIMEOUT 120 DISABLED TRUE)
+  # The program exits 1 when the ball is not held (the validator's HoldThresholds), so the test
+  # fails then. It steps in 1/60 s frames of 1 ms sub-steps, the case that once dropped the
+  # ball (joint torques piling up over the sub-steps of one stepSimulation call).
+  set_tests_properties(example.embed_in_bullet PROPERTIES LABELS "example" TIMEOUT 120)
 endif()

@@ -107,9 +107,13 @@ int main(int argc, char** argv) {
                 c.finger.c_str(), c.utilization, c.planned_force_W.norm(),
                 c.measured_force_W.norm());
   }
-  // Held: the validator's verdict thresholds (5 mm, 3 degrees, no contact lost).
-  const bool held = m.state == bg::ControllerState::kRunning && m.max_translation_mm <= 5.0 &&
-                    m.max_rotation_deg <= 3.0 && m.contacts_lost == 0;
+  // Held: the validator's verdict thresholds (physics::HoldThresholds: 5 mm, 3 degrees, no
+  //  contact lost, no step outside the friction cone).
+  const bp::HoldThresholds limits;
+  const bool held = m.state == bg::ControllerState::kRunning &&
+                    m.max_translation_mm <= limits.max_translation_mm &&
+                    m.max_rotation_deg <= limits.max_rotation_deg && m.contacts_lost == 0 &&
+                    m.friction_violation_steps == 0;
   std::printf("%s\n", held ? "held" : "NOT held");
 
   // 6. Leave the world as it was: bigrasp's callbacks and hands out, the user's ball stays.

@@ -46,7 +46,11 @@ class UrdfHand final : public AttachedHand {
   void SetFeedforward(const Eigen::VectorXd& tau_ff) override {
     Controller().set_feedforward(tau_ff);
   }
-  int ApplyTorques() override { return Controller().ApplyTorques(); }
+  int ApplyTorques() override {
+    const int clamped = Controller().ApplyTorques();
+    RecordApplied(controller_->last_command());
+    return clamped;
+  }
   void StopControl() override { controller_.reset(); }
   void RemoveFromWorld() override { owned_->RemoveFromWorld(); }
 
@@ -67,12 +71,7 @@ class UrdfHand final : public AttachedHand {
 class UserHand final : public AttachedHand {
  public:
   UserHand(btMultiBody& body, HandDescription description)
-      : AttachedHand(body, std::move(description)) {
-    dof_link_.assign(body.getNumDofs(), -1);
-    for (int i = 0; i < body.getNumLinks(); ++i) {
-      if (body.getLink(i).m_dofCount == 1) dof_link_[body.getLink(i).m_dofOffset] = i;
-    }
-  }
+      : AttachedHand(body, std::move(description)) {}
 
   Eigen::Vector3d TipCenter_W(int t) const override {
     const FingertipDescription& tip = description().fingertips.at(t);
@@ -111,8 +110,9 @@ class UserHand final : public AttachedHand {
     const Eigen::VectorXd tau_g = BulletGravityTorques(mb, g_W_);
     const Eigen::VectorXd& tau_max = description().tau_max;
     int clamped = 0;
+    Eigen::VectorXd applied(num_dofs());
     for (int k = 0; k < num_dofs(); ++k) {
-      const int link = dof_link_[k];
+      const int link = dof_link(k);
       const double raw = tau_ff_[k] + tau_g[k] + gains_.kp * (q0_[k] - mb.getJointPos(link)) -
                          gains_.kd * mb.getJointVel(link);
       double tau = raw;
@@ -120,13 +120,14 @@ class UserHand final : public AttachedHand {
       if (tau < -tau_max[k]) tau = -tau_max[k];
       if (tau != raw) ++clamped;
       mb.addJointTorque(link, tau);
+      applied[k] = tau;
     }
+    RecordApplied(applied);
     return clamped;
   }
   void StopControl() override { started_ = false; }
 
  private:
-  std::vector<int> dof_link_;  // dof -> Bullet link
   bool started_ = false;
   Eigen::VectorXd q0_;
   physics::JointGains gains_;
@@ -135,6 +136,24 @@ class UserHand final : public AttachedHand {
 };
 
 }  // namespace
+
+AttachedHand::AttachedHand(btMultiBody& body, HandDescription description)
+    : body_(&body), description_(std::move(description)) {
+  dof_link_.assign(body.getNumDofs(), -1);
+  for (int i = 0; i < body.getNumLinks(); ++i) {
+    if (body.getLink(i).m_dofCount == 1) dof_link_[body.getLink(i).m_dofOffset] = i;
+  }
+}
+
+void AttachedHand::RemoveAppliedTorques() {
+  if (!have_applied_) return;
+  have_applied_ = false;
+  // t + (-t) is exactly 0, so an accumulator that held only our command is exactly clear again,
+  // and a user's own torque added in the same step is kept up to one rounding of the sum.
+  for (Eigen::Index k = 0; k < applied_.size(); ++k) {
+    if (applied_[k] != 0.0) body_->addJointTorque(dof_link_[k], -applied_[k]);
+  }
+}
 
 const btCollisionObject* AttachedHand::Collider(int link) const {
   if (link == -1) return body_->getBaseCollider();

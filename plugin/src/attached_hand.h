@@ -39,9 +39,18 @@ class AttachedHand {
   virtual void StartControl(const Eigen::VectorXd& q0, const physics::JointGains& gains,
                             const Eigen::Vector3d& g_W) = 0;
   virtual void SetFeedforward(const Eigen::VectorXd& tau_ff) = 0;
-  /// Adds this step's command with addJointTorque; returns the number of clamped joints.
+  /// Adds this step's command with addJointTorque and records it; returns the number of
+  /// clamped joints.
   virtual int ApplyTorques() = 0;
   virtual void StopControl() = 0;
+
+  /// Takes the torques recorded by the last ApplyTorques() back out of Bullet's joint-torque
+  /// accumulator (addJointTorque of their negatives), so that the next internal step does not
+  /// apply them again. Bullet 3.24 (BT_USE_VIRTUAL_CLEARFORCES_AND_GRAVITY) clears multibody
+  /// forces and torques once per stepSimulation() call, after ALL its internal sub-steps: a
+  /// command added every sub-step would otherwise be summed, k commands in sub-step k.
+  /// Idempotent: a second call removes nothing.
+  void RemoveAppliedTorques();
 
   /// Takes out of the world what the attachment added for this hand (URDF hands only).
   virtual void RemoveFromWorld() {}
@@ -50,12 +59,27 @@ class AttachedHand {
   const btCollisionObject* Collider(int link) const;
 
  protected:
-  AttachedHand(btMultiBody& body, HandDescription description)
-      : body_(&body), description_(std::move(description)) {}
+  AttachedHand(btMultiBody& body, HandDescription description);
+
+  /// Bullet link of each dof (the body's dof order, m_dofOffset).
+  int dof_link(int dof) const { return dof_link_[dof]; }
+  /// Records the torques (dof order, N m) that ApplyTorques() added; they add up until
+  /// RemoveAppliedTorques() takes them out.
+  void RecordApplied(const Eigen::VectorXd& tau) {
+    if (have_applied_) {
+      applied_ += tau;
+    } else {
+      applied_ = tau;
+    }
+    have_applied_ = true;
+  }
 
  private:
   btMultiBody* body_;
   HandDescription description_;
+  std::vector<int> dof_link_;
+  Eigen::VectorXd applied_;
+  bool have_applied_ = false;
 };
 
 /// A hand loaded by AddUrdfHand: owns the ArticulatedBody, added to the world.

@@ -272,6 +272,7 @@ void GraspController::Disable() {
     std::lock_guard<std::mutex> lock(RegistryMutex());
     Registry().erase(&world);
   }
+  RemoveAppliedTorques();  // only non-empty when disabled between a pre- and a post-tick
   for (int h = 0; h < attachment_->num_hands(); ++h) attachment_->hand(h).StopControl();
   attachment_->set_controller_active(false);
   metrics_.state = ControllerState::kDisabled;
@@ -281,9 +282,23 @@ void GraspController::Disable() {
   }
 }
 
-void GraspController::Fault(const std::string& message) {
+void GraspController::Fault(const char* stage, const char* what) noexcept {
   metrics_.state = ControllerState::kFaulted;
-  metrics_.message = "controller stopped: " + message;
+  try {
+    metrics_.message = std::string("controller stopped in ") + stage + ": " + what;
+  } catch (...) {
+    metrics_.message.clear();  // out of memory: the state still says faulted
+  }
+}
+
+void GraspController::RemoveAppliedTorques() noexcept {
+  for (int h = 0; h < attachment_->num_hands(); ++h) {
+    try {
+      attachment_->hand(h).RemoveAppliedTorques();
+    } catch (...) {
+      // hand(h) is in range by the loop; RemoveAppliedTorques does not allocate.
+    }
+  }
 }
 
 bool GraspController::Replan(const WorldProblem& now, const std::string& reason) {
@@ -468,31 +483,48 @@ void GraspController::Measure(double dt) {
   metrics_.contacts_lost = lost;
 }
 
-void GraspController::PreTick(btDynamicsWorld* world, btScalar dt) {
-  Registration reg;
-  if (!Lookup(world, &reg)) return;
-  // The user's callback first: it may change the load this step must balance.
-  if (reg.previous_pre != nullptr) reg.previous_pre(world, dt);
+// Bullet calls these from inside stepSimulation(); nothing may propagate through it. Everything,
+// the registry lookup and the user's chained callback included, is inside the try, and Fault()
+// itself cannot throw.
+void GraspController::PreTick(btDynamicsWorld* world, btScalar dt) noexcept {
+  GraspController* controller = nullptr;
+  const char* stage = "pre-tick";
   try {
-    reg.controller->Control();
+    Registration reg;
+    if (!Lookup(world, &reg)) return;
+    controller = reg.controller;
+    // The user's callback first: it may change the load this step must balance.
+    stage = "the chained user pre-tick callback";
+    if (reg.previous_pre != nullptr) reg.previous_pre(world, dt);
+    stage = "pre-tick";
+    controller->Control();
   } catch (const std::exception& e) {
-    reg.controller->Fault(e.what());
+    if (controller != nullptr) controller->Fault(stage, e.what());
   } catch (...) {
-    reg.controller->Fault("unknown exception");
+    if (controller != nullptr) controller->Fault(stage, "unknown exception");
   }
 }
 
-void GraspController::PostTick(btDynamicsWorld* world, btScalar dt) {
-  Registration reg;
-  if (!Lookup(world, &reg)) return;
-  if (reg.previous_post != nullptr) reg.previous_post(world, dt);
+void GraspController::PostTick(btDynamicsWorld* world, btScalar dt) noexcept {
+  GraspController* controller = nullptr;
+  const char* stage = "post-tick";
   try {
-    reg.controller->Measure(dt);
+    Registration reg;
+    if (!Lookup(world, &reg)) return;
+    controller = reg.controller;
+    stage = "the chained user post-tick callback";
+    if (reg.previous_post != nullptr) reg.previous_post(world, dt);
+    stage = "post-tick";
+    // This step's commands out of Bullet's accumulator before anything else (also when faulted:
+    // a fault in Control() may follow commands already added for some hands).
+    controller->RemoveAppliedTorques();
+    controller->Measure(dt);
   } catch (const std::exception& e) {
-    reg.controller->Fault(e.what());
+    if (controller != nullptr) controller->Fault(stage, e.what());
   } catch (...) {
-    reg.controller->Fault("unknown exception");
+    if (controller != nullptr) controller->Fault(stage, "unknown exception");
   }
+  if (controller != nullptr) controller->RemoveAppliedTorques();
 }
 
 }  // namespace bigrasp::plugin

@@ -9,10 +9,12 @@
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -107,22 +109,16 @@ physics::SceneSpec RugbySpec() {
   return LoadScenario(kSource + "/configs/rugby_symmetric.yaml").scene;
 }
 
-/// The validator's own verdict on rugby_symmetric (physics::Validate, default options). The hold
-/// tests below compare the embedding controller with it: while the validator itself does not
-/// hold the scene, they are skipped with its reasons (visible in the test output), not passed.
-std::string ValidatorFailure() {
-  static const std::string failure = [] {
+/// The validator's own hold of rugby_symmetric (physics::Validate, default options): the
+/// reference the embedding controller is compared with.
+const physics::ValidationReport& ValidatorReport() {
+  static const physics::ValidationReport report = [] {
     const Scenario scenario = LoadScenario(kSource + "/configs/rugby_symmetric.yaml");
     const std::unique_ptr<physics::GraspScene> scene = physics::BuildGraspScene(scenario.scene);
     const physics::HoldScene hold = physics::MakeHoldScene(*scene);
-    const physics::ValidationReport report = physics::Validate(hold, physics::ValidatorOptions());
-    std::string reasons;
-    for (const std::string& r : report.reasons) reasons += r + "; ";
-    for (const std::string& r : report.hold.reasons) reasons += r + "; ";
-    return report.verdict == physics::Verdict::kPass ? std::string()
-                                                     : "validator fails too: " + reasons;
+    return physics::Validate(hold, physics::ValidatorOptions());
   }();
-  return failure;
+  return report;
 }
 
 /// The rugby ball as a user's body, with friction mu (the hands carry 1, Bullet multiplies).
@@ -342,20 +338,21 @@ TEST(GraspAttachmentTest, UserBuiltMultibodyGivesTheUrdfPathsProblem) {
     // sphere centre (Bullet's localPosToWorld vs X_WL p_LS) likewise. 1e-12 m is far above.
     ExpectSameProblem(from_world.problem, expected, 1e-12);
 
-    // The controller drives the user's bodies too, and holds (thresholds: see the test below).
+    // The controller drives the user's bodies too, and holds by the validator's thresholds, in
+    // a game loop of 1/60 s frames (1 ms sub-steps).
     GraspController controller(attachment);
     ASSERT_TRUE(controller.Enable().ok());
-    w.Step(1200);
+    int steps = 0;
+    while (steps < 1200) steps += w.world.stepSimulation(1.0 / 60.0, 20, 1e-3);
     const GraspMetrics& m = controller.metrics();
+    const physics::HoldThresholds limits;
     EXPECT_EQ(m.state, ControllerState::kRunning) << m.message;
-    EXPECT_EQ(m.steps, 1200);
-    if (ValidatorFailure().empty()) {
-      EXPECT_LE(m.max_translation_mm, 2.0);
-      EXPECT_LE(m.max_rotation_deg, 1.0);
-      EXPECT_EQ(m.contacts_lost, 0);
-    } else {
-      std::printf("hold thresholds not checked: %s\n", ValidatorFailure().c_str());
-    }
+    EXPECT_EQ(m.steps, steps);
+    EXPECT_LE(m.max_translation_mm, limits.max_translation_mm);
+    EXPECT_LE(m.max_rotation_deg, limits.max_rotation_deg);
+    EXPECT_EQ(m.contacts_lost, 0);
+    EXPECT_EQ(m.friction_violation_steps, 0);
+    EXPECT_EQ(m.saturation_steps, 0);
   }
   // The user's bodies are still in the world, untouched in number; nothing of bigrasp's is.
   ExpectSameWorld(before, WorldCounts(w.world));
@@ -454,9 +451,18 @@ struct HoldOutcome {
   EnableResult enable;
 };
 
-/// Holds the rugby ball for `seconds` with the given controller options in a user world.
-HoldOutcome HoldRugby(const ControllerOptions& options, double seconds,
-                      const gfo::Vector6d& extra_after_1s = gfo::Vector6d::Zero()) {
+/// How the user's loop steps the world; every internal step is 1 ms either way.
+enum class Stepping {
+  kSingle,  ///< stepSimulation(1e-3, 0, 1e-3): one internal step per call
+  kFrames,  ///< stepSimulation(1/60, 20, 1e-3): 16-17 internal sub-steps per call (a game loop)
+};
+
+/// Holds the rugby ball in a user world with the given controller options for `steps` internal
+/// steps (kFrames: the frames until at least that many have run). From internal step 1000 on
+/// (a frame boundary with kFrames), `extra_after_1s` pushes the ball and is declared to bigrasp.
+HoldOutcome HoldRugby(const ControllerOptions& options, int steps,
+                      const gfo::Vector6d& extra_after_1s = gfo::Vector6d::Zero(),
+                      Stepping stepping = Stepping::kSingle) {
   UserWorld w;
   const physics::SceneSpec spec = RugbySpec();
   UserObject object(spec.object, spec.mu);
@@ -468,19 +474,16 @@ HoldOutcome HoldRugby(const ControllerOptions& options, double seconds,
     AttachRugbyHands(spec, &attachment);
     GraspController controller(attachment, options);
     out.enable = controller.Enable();
-    if (out.enable.ok()) {
-      const int steps = static_cast<int>(std::lround(seconds / 1e-3));
-      for (int i = 0; i < steps; ++i) {
-        if (i == 1000 && !extra_after_1s.isZero()) {
-          // The user pushes the ball and tells bigrasp so.
-          attachment.SetExternalWrench(extra_after_1s);
-        }
-        if (i >= 1000 && !extra_after_1s.isZero()) {
-          object.body->applyCentralForce(
-              btVector3(extra_after_1s[0], extra_after_1s[1], extra_after_1s[2]));
-        }
-        w.Step();
+    int done = 0;
+    while (out.enable.ok() && done < steps) {
+      if (done >= 1000 && !extra_after_1s.isZero()) {
+        // The user pushes the ball and tells bigrasp so.
+        attachment.SetExternalWrench(extra_after_1s);
+        object.body->applyCentralForce(
+            btVector3(extra_after_1s[0], extra_after_1s[1], extra_after_1s[2]));
       }
+      done += stepping == Stepping::kSingle ? w.world.stepSimulation(1e-3, 0, 1e-3)
+                                            : w.world.stepSimulation(1.0 / 60.0, 20, 1e-3);
     }
     out.metrics = controller.metrics();
   }
@@ -488,26 +491,75 @@ HoldOutcome HoldRugby(const ControllerOptions& options, double seconds,
   return out;
 }
 
-TEST(GraspControllerTest, ImpedanceHoldsTheRugbyBall) {
-  if (!ValidatorFailure().empty()) GTEST_SKIP() << ValidatorFailure();
-  const HoldOutcome r = HoldRugby(ControllerOptions(), 2.2);
-  ASSERT_TRUE(r.enable.ok()) << r.enable.message;
-  const GraspMetrics& m = r.metrics;
+/// The validator's pass criteria (physics::HoldThresholds, the defaults `bigrasp validate`
+/// judges with) applied to the controller's running metrics.
+void ExpectHeld(const GraspMetrics& m) {
+  const physics::HoldThresholds limits;
   EXPECT_EQ(m.state, ControllerState::kRunning) << m.message;
-  EXPECT_EQ(m.steps, 2200);
-  // Issue 5's targets for exact-method torques in impedance mode: <= 2 mm, <= 1 degree.
-  EXPECT_LE(m.max_translation_mm, 2.0);
-  EXPECT_LE(m.max_rotation_deg, 1.0);
+  EXPECT_LE(m.max_translation_mm, limits.max_translation_mm);
+  EXPECT_LE(m.max_rotation_deg, limits.max_rotation_deg);
   EXPECT_EQ(m.contacts_lost, 0);
   EXPECT_EQ(m.friction_violation_steps, 0);
+}
+
+class ImpedanceHoldTest : public ::testing::TestWithParam<Stepping> {};
+
+TEST_P(ImpedanceHoldTest, HoldsTheRugbyBallAsTheValidatorDoes) {
+  const physics::ValidationReport& reference = ValidatorReport();
+  ASSERT_EQ(reference.verdict, physics::Verdict::kPass) << physics::Summary(reference);
+  // 2.2 s: the validator's 0.2 s settle + 2 s hold.
+  const HoldOutcome r = HoldRugby(ControllerOptions(), 2200, gfo::Vector6d::Zero(), GetParam());
+  ASSERT_TRUE(r.enable.ok()) << r.enable.message;
+  const GraspMetrics& m = r.metrics;
+  ExpectHeld(m);
+  EXPECT_GE(m.steps, 2200);
+  // The validator's own hold of this grasp has no saturated step; neither may the controller's.
+  EXPECT_EQ(reference.hold.saturation_steps, 0);
+  EXPECT_EQ(m.saturation_steps, 0);
   EXPECT_EQ(m.planned_contacts, 8);
   EXPECT_GT(m.max_friction_utilization, 0.0);  // the fingers do carry friction
-  EXPECT_LE(m.max_friction_utilization, 1.0 + 1e-6);
+  EXPECT_LE(m.max_friction_utilization, 1.0 + ControllerOptions().friction_violation_tolerance);
   ASSERT_TRUE(m.plan.has_value());
   EXPECT_EQ(m.plan->status, gfo::SolveStatus::kOptimal);
+  EXPECT_EQ(m.failed_solves, 0);
   int present = 0;
   for (const ContactMetrics& c : m.contacts) present += c.present ? 1 : 0;
   EXPECT_EQ(present, 8);
+  std::printf(
+      "controller: %.3f mm / %.3f deg max, %d saturated steps; validator: %.3f mm / %.3f "
+      "deg\n",
+      m.max_translation_mm, m.max_rotation_deg, m.saturation_steps,
+      reference.hold.translation_mm.max, reference.hold.rotation_deg.max);
+}
+
+INSTANTIATE_TEST_SUITE_P(Stepping, ImpedanceHoldTest,
+                         ::testing::Values(Stepping::kSingle, Stepping::kFrames),
+                         [](const ::testing::TestParamInfo<Stepping>& info) {
+                           return info.param == Stepping::kSingle ? "OneStepPerCall"
+                                                                  : "SixtyHertzFrames";
+                         });
+
+TEST(GraspControllerTest, FramesOfSubStepsGiveTheSameHoldAsSingleSteps) {
+  // Bullet 3.24 clears multibody joint torques once per stepSimulation() call. The controller
+  // takes its torques back out after every internal step, so 1 ms sub-steps inside 1/60 s
+  // frames see exactly the forces of 1 ms single steps: gravity and the user's forces persist
+  // over a call's sub-steps either way, and 0 + tau - tau is exactly 0. Same arithmetic, same
+  // order: the two trajectories agree bit for bit.
+  const HoldOutcome frames =
+      HoldRugby(ControllerOptions(), 500, gfo::Vector6d::Zero(), Stepping::kFrames);
+  ASSERT_TRUE(frames.enable.ok()) << frames.enable.message;
+  const HoldOutcome single = HoldRugby(ControllerOptions(), static_cast<int>(frames.metrics.steps));
+  ASSERT_EQ(single.metrics.steps, frames.metrics.steps);
+  EXPECT_EQ(single.metrics.translation_mm, frames.metrics.translation_mm);
+  EXPECT_EQ(single.metrics.rotation_deg, frames.metrics.rotation_deg);
+  EXPECT_EQ(single.metrics.max_friction_utilization, frames.metrics.max_friction_utilization);
+  EXPECT_EQ(single.metrics.saturation_steps, frames.metrics.saturation_steps);
+  EXPECT_EQ(single.metrics.solves, frames.metrics.solves);
+  for (size_t i = 0; i < frames.metrics.contacts.size(); ++i) {
+    EXPECT_EQ(single.metrics.contacts[i].measured_force_W,
+              frames.metrics.contacts[i].measured_force_W)
+        << i;
+  }
 }
 
 TEST(GraspControllerTest, PdOnlyDropsTheRugbyBall) {
@@ -515,29 +567,109 @@ TEST(GraspControllerTest, PdOnlyDropsTheRugbyBall) {
   // above can fail.
   ControllerOptions options;
   options.mode = physics::ControlMode::kPdOnly;
-  const HoldOutcome r = HoldRugby(options, 1.0);
+  const HoldOutcome r = HoldRugby(options, 1000);
   ASSERT_TRUE(r.enable.ok()) << r.enable.message;
-  EXPECT_GT(r.metrics.max_translation_mm, 5.0);
+  EXPECT_GT(r.metrics.max_translation_mm, physics::HoldThresholds().max_translation_mm);
 }
 
 TEST(GraspControllerTest, ReSolvesWhenTheLoadChanges) {
-  if (!ValidatorFailure().empty()) GTEST_SKIP() << ValidatorFailure();
   // 0.5 N sideways (about a quarter of the weight) from t = 1 s, declared to bigrasp.
   gfo::Vector6d push = gfo::Vector6d::Zero();
   push[0] = 0.5;
-  const HoldOutcome r = HoldRugby(ControllerOptions(), 1.5, push);
+  const HoldOutcome r = HoldRugby(ControllerOptions(), 1500, push);
   ASSERT_TRUE(r.enable.ok()) << r.enable.message;
   const GraspMetrics& m = r.metrics;
-  EXPECT_EQ(m.state, ControllerState::kRunning) << m.message;
+  ExpectHeld(m);
   EXPECT_GE(m.solves, 2);
   EXPECT_EQ(m.failed_solves, 0);
   ASSERT_TRUE(m.plan.has_value());
-  // The plan now balances the weight plus the push.
+  // The plan now balances the weight plus the push: sum f_i = -(w_e force) to the solver's
+  // equality residual (SolveOptions tolerances ~1e-9 N on a ~2 N load; 1e-6 N is loose by 1e3).
   Eigen::Vector3d total = Eigen::Vector3d::Zero();
   for (const gfo::ContactSolution& c : m.plan->contacts) total += c.f_W;
   EXPECT_NEAR(total.x(), -0.5, 1e-6);
-  EXPECT_LE(m.max_translation_mm, 5.0);
-  EXPECT_EQ(m.contacts_lost, 0);
+}
+
+/// What a user pre-tick callback sees of the hands' joint torques at the start of each internal
+/// step: Bullet's accumulator before the controller adds this step's command.
+const GraspAttachment* g_watched = nullptr;
+double g_max_leftover_torque = 0.0;
+int g_watched_ticks = 0;
+void WatchTorquesPreTick(btDynamicsWorld*, btScalar) {
+  ++g_watched_ticks;
+  for (int h = 0; h < g_watched->num_hands(); ++h) {
+    const btMultiBody& body = g_watched->hand_body(h);
+    for (int link = 0; link < body.getNumLinks(); ++link) {
+      if (body.getLink(link).m_dofCount != 1) continue;
+      g_max_leftover_torque = std::max(g_max_leftover_torque, std::abs(body.getJointTorque(link)));
+    }
+  }
+}
+
+TEST(GraspControllerTest, NoTorqueIsLeftForTheNextSubStep) {
+  // Bullet 3.24 clears joint torques once per stepSimulation() call, after all sub-steps. In
+  // 1/60 s frames the sub-steps after the first would start with the previous command still
+  // added unless the controller takes it out: they must start with exactly nothing.
+  UserWorld w;
+  const physics::SceneSpec spec = RugbySpec();
+  UserObject object(spec.object, spec.mu);
+  w.world.addRigidBody(object.body.get());
+  {
+    GraspAttachment attachment(w.world);
+    ASSERT_TRUE(attachment.SetObject(*object.body, object.model).ok());
+    AttachRugbyHands(spec, &attachment);
+    g_watched = &attachment;
+    g_max_leftover_torque = 0.0;
+    g_watched_ticks = 0;
+    w.world.setInternalTickCallback(&WatchTorquesPreTick, nullptr, true);
+    GraspController controller(attachment);
+    ASSERT_TRUE(controller.Enable().ok());
+    int steps = 0;
+    for (int f = 0; f < 6; ++f) steps += w.world.stepSimulation(1.0 / 60.0, 20, 1e-3);
+    EXPECT_GT(steps, 6);  // several sub-steps per call
+    EXPECT_EQ(g_watched_ticks, steps);
+    EXPECT_EQ(controller.metrics().steps, steps);
+    // t + (-t) == 0 exactly in IEEE arithmetic: no tolerance.
+    EXPECT_EQ(g_max_leftover_torque, 0.0);
+    // ... while the commands themselves are not zero (the finger joints do squeeze).
+    EXPECT_GT(controller.metrics().plan->objective, 0.0);
+  }
+  w.world.setInternalTickCallback(nullptr, nullptr, true);
+  g_watched = nullptr;
+  w.world.removeRigidBody(object.body.get());
+}
+
+/// A user pre-tick callback that throws on its third call.
+int g_throwing_calls = 0;
+void ThrowingUserPreTick(btDynamicsWorld*, btScalar) {
+  if (++g_throwing_calls == 3) throw std::runtime_error("user callback failed");
+}
+
+TEST(GraspControllerTest, AChainedUserCallbackThatThrowsFaultsInsteadOfThrowing) {
+  // Bullet's callbacks are C function pointers called from stepSimulation(): an exception may
+  // not pass through them. The chained user callback runs inside the controller's try.
+  UserWorld w;
+  const physics::SceneSpec spec = RugbySpec();
+  UserObject object(spec.object, spec.mu);
+  w.world.addRigidBody(object.body.get());
+  g_throwing_calls = 0;
+  w.world.setInternalTickCallback(&ThrowingUserPreTick, nullptr, true);
+  {
+    GraspAttachment attachment(w.world);
+    ASSERT_TRUE(attachment.SetObject(*object.body, object.model).ok());
+    AttachRugbyHands(spec, &attachment);
+    GraspController controller(attachment);
+    ASSERT_TRUE(controller.Enable().ok());
+    EXPECT_NO_THROW(w.Step(5));
+    EXPECT_EQ(controller.metrics().state, ControllerState::kFaulted);
+    EXPECT_NE(controller.metrics().message.find("user pre-tick callback: user callback failed"),
+              std::string::npos)
+        << controller.metrics().message;
+    EXPECT_EQ(controller.metrics().steps, 2);  // measured before the fault, not after
+  }
+  EXPECT_EQ(InternalPreTickCallback(w.world), &ThrowingUserPreTick);  // the user's is back
+  w.world.setInternalTickCallback(nullptr, nullptr, true);
+  w.world.removeRigidBody(object.body.get());
 }
 
 TEST(GraspControllerTest, AnErrorInsideTheCallbackFaultsInsteadOfThrowing) {

@@ -142,17 +142,21 @@ struct GraspMetrics {
 ///
 /// Enable() installs the controller as the world's internal PRE-tick callback (control: the
 /// user's previous pre-tick callback runs first, then the torques are computed and added with
-/// btMultiBody::addJointTorque, which Bullet applies in that internal step and then clears)
-/// and as the internal POST-tick callback (measurement: the user's previous post-tick callback
-/// runs first, then the step's manifolds and object pose are read). Both previous callbacks are
-/// chained, and the world user info is never changed: the controller finds itself through a
-/// process-wide table keyed by the world (Bullet's single world user info is shared by the two
-/// callbacks, so replacing it would break a user post-tick callback that reads it). Disable()
-/// puts the previous callbacks back. While enabled, do not replace the world's tick callbacks
-/// (Disable() then leaves the replacement in place and says so in metrics().message).
+/// btMultiBody::addJointTorque) and as the internal POST-tick callback (the user's previous
+/// post-tick callback runs first, then the controller takes its torques back out of Bullet's
+/// joint-torque accumulator and reads the step's manifolds and object pose). Taking them back
+/// out matters: Bullet 3.24 clears multibody joint torques once per stepSimulation() call, after
+/// all of its internal sub-steps, so with stepSimulation(1/60, 20, 1e-3) the commands of 16
+/// sub-steps would otherwise pile up (sub-step k applying the sum of k commands). Both previous
+/// callbacks are chained, and the world user info is never changed: the controller finds itself
+/// through a process-wide table keyed by the world (Bullet's single world user info is shared
+/// by the two callbacks, so replacing it would break a user post-tick callback that reads it).
+/// Disable() puts the previous callbacks back. While enabled, do not replace the world's tick
+/// callbacks (Disable() then leaves the replacement in place and says so in metrics().message).
 ///
-/// No exception leaves a Bullet callback: an error inside the controller is caught, recorded in
-/// metrics() (state kFaulted, message), and from then on no torques are applied.
+/// No exception leaves a Bullet callback (both are noexcept): an error inside the controller, or
+/// thrown by a chained user callback, is caught, recorded in metrics() (state kFaulted, message
+/// naming the stage), and from then on no torques are applied and nothing is measured.
 ///
 /// One enabled controller per world. Borrows the attachment, which must outlive it.
 class GraspController {
@@ -178,13 +182,14 @@ class GraspController {
 
  private:
   struct Impl;
-  static void PreTick(btDynamicsWorld* world, btScalar dt);
-  static void PostTick(btDynamicsWorld* world, btScalar dt);
+  static void PreTick(btDynamicsWorld* world, btScalar dt) noexcept;
+  static void PostTick(btDynamicsWorld* world, btScalar dt) noexcept;
   void Control();
   void Measure(double dt);
   bool Replan(const WorldProblem& now, const std::string& reason);
   std::string ResolveReason(const WorldProblem& now) const;
-  void Fault(const std::string& message);
+  void Fault(const char* stage, const char* what) noexcept;
+  void RemoveAppliedTorques() noexcept;
 
   GraspAttachment* attachment_;
   ControllerOptions options_;
