@@ -1,12 +1,19 @@
 #include "bigrasp/physics/object_model.h"
 
+#include <BulletCollision/BroadphaseCollision/btDispatcher.h>
+#include <BulletCollision/CollisionDispatch/btActivatingCollisionAlgorithm.h>
+#include <BulletCollision/CollisionDispatch/btCollisionObjectWrapper.h>
+#include <BulletCollision/CollisionDispatch/btManifoldResult.h>
 #include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <BulletCollision/CollisionShapes/btSphereShape.h>
 #include <BulletDynamics/Dynamics/btRigidBody.h>
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
+
+#include "bigrasp/physics/contact_query.h"
 
 namespace bigrasp::physics {
 namespace {
@@ -104,6 +111,97 @@ void EllipsoidShape::setMargin(btScalar margin) {
   }
   m_collisionMargin = margin;
   m_implicitShapeDimensions = full - btVector3(margin, margin, margin);
+}
+
+// ---------------------------------------------------------------- SphereEllipsoidCreateFunc
+
+namespace {
+
+Eigen::Vector3d ToEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+
+/// One persistent manifold between a sphere and an EllipsoidShape, refreshed every step with
+/// the exact closest point.
+class SphereEllipsoidAlgorithm : public btActivatingCollisionAlgorithm {
+ public:
+  SphereEllipsoidAlgorithm(const btCollisionAlgorithmConstructionInfo& info,
+                           const btCollisionObjectWrapper* body0,
+                           const btCollisionObjectWrapper* body1)
+      : btActivatingCollisionAlgorithm(info, body0, body1) {
+    manifold_ =
+        m_dispatcher->getNewManifold(body0->getCollisionObject(), body1->getCollisionObject());
+  }
+  ~SphereEllipsoidAlgorithm() override {
+    if (manifold_ != nullptr) m_dispatcher->releaseManifold(manifold_);
+  }
+
+  void processCollision(const btCollisionObjectWrapper* body0,
+                        const btCollisionObjectWrapper* body1, const btDispatcherInfo&,
+                        btManifoldResult* result) override {
+    if (manifold_ == nullptr) return;
+    result->setPersistentManifold(manifold_);
+    // The compound algorithm may hand over child wrappers; the types decide the roles.
+    const bool sphere_is_0 = body0->getCollisionShape()->getShapeType() == SPHERE_SHAPE_PROXYTYPE;
+    const btCollisionObjectWrapper* sphere_wrap = sphere_is_0 ? body0 : body1;
+    const btCollisionObjectWrapper* ellipsoid_wrap = sphere_is_0 ? body1 : body0;
+    const auto* sphere = static_cast<const btSphereShape*>(sphere_wrap->getCollisionShape());
+    const auto* ellipsoid = static_cast<const EllipsoidShape*>(ellipsoid_wrap->getCollisionShape());
+    const btTransform& X_WE = ellipsoid_wrap->getWorldTransform();
+    const Eigen::Vector3d semi_axes = ellipsoid->semi_axes_m();
+    const Eigen::Vector3d p_EC =
+        ToEigen(X_WE.invXform(sphere_wrap->getWorldTransform().getOrigin()));
+    const Eigen::Vector3d p_ES = ClosestPointOnEllipsoid(semi_axes, p_EC);
+    const Eigen::Vector3d nout_E = EllipsoidOutwardNormal(semi_axes, p_ES);
+    // Signed distance of the centre from the surface (< 0 inside), then of the sphere.
+    const double centre_distance =
+        (p_EC - p_ES).dot(nout_E) >= 0.0 ? (p_EC - p_ES).norm() : -(p_EC - p_ES).norm();
+    const double distance = centre_distance - sphere->getRadius();
+    if (distance > manifold_->getContactBreakingThreshold()) {
+      result->refreshContactPoints();
+      return;
+    }
+    const btVector3 nout_W = X_WE.getBasis() * btVector3(nout_E.x(), nout_E.y(), nout_E.z());
+    const btVector3 p_WS = X_WE * btVector3(p_ES.x(), p_ES.y(), p_ES.z());
+    // addContactPoint takes the normal on B (from B towards A) and the point on B.
+    if (sphere_is_0) {
+      result->addContactPoint(nout_W, p_WS, distance);
+    } else {
+      result->addContactPoint(-nout_W, p_WS + nout_W * distance, distance);
+    }
+    result->refreshContactPoints();
+  }
+
+  btScalar calculateTimeOfImpact(btCollisionObject*, btCollisionObject*, const btDispatcherInfo&,
+                                 btManifoldResult*) override {
+    return btScalar(1);  // no continuous collision detection
+  }
+
+  void getAllContactManifolds(btManifoldArray& manifolds) override {
+    if (manifold_ != nullptr) manifolds.push_back(manifold_);
+  }
+
+ private:
+  btPersistentManifold* manifold_ = nullptr;
+};
+
+}  // namespace
+
+SphereEllipsoidCreateFunc::SphereEllipsoidCreateFunc(btCollisionAlgorithmCreateFunc* fallback)
+    : fallback_(fallback) {
+  if (fallback_ == nullptr) throw std::invalid_argument("SphereEllipsoidCreateFunc: no fallback");
+}
+
+btCollisionAlgorithm* SphereEllipsoidCreateFunc::CreateCollisionAlgorithm(
+    btCollisionAlgorithmConstructionInfo& info, const btCollisionObjectWrapper* body0,
+    const btCollisionObjectWrapper* body1) {
+  const btCollisionShape* a = body0->getCollisionShape();
+  const btCollisionShape* b = body1->getCollisionShape();
+  const bool pair = (a->getShapeType() == SPHERE_SHAPE_PROXYTYPE &&
+                     dynamic_cast<const EllipsoidShape*>(b) != nullptr) ||
+                    (b->getShapeType() == SPHERE_SHAPE_PROXYTYPE &&
+                     dynamic_cast<const EllipsoidShape*>(a) != nullptr);
+  if (!pair) return fallback_->CreateCollisionAlgorithm(info, body0, body1);
+  void* memory = info.m_dispatcher1->allocateCollisionAlgorithm(sizeof(SphereEllipsoidAlgorithm));
+  return new (memory) SphereEllipsoidAlgorithm(info, body0, body1);
 }
 
 // ---------------------------------------------------------------- ObjectModel

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "bigrasp/physics/object_model.h"
 #include "bullet_eigen_conversions.h"
 
 namespace bigrasp::physics {
@@ -35,6 +36,16 @@ SimulationWorld::SimulationWorld(const WorldOptions& options) : options_(options
   if (!options_.IsValid(&why)) throw std::invalid_argument("WorldOptions: " + why);
   collision_configuration_ = std::make_unique<btDefaultCollisionConfiguration>();
   dispatcher_ = std::make_unique<btCollisionDispatcher>(collision_configuration_.get());
+  // Fingertip spheres against the analytic ellipsoid: the exact closest point instead of GJK
+  // (object_model.h, SphereEllipsoidCreateFunc); every other custom convex pair keeps Bullet's
+  // convex-convex algorithm.
+  sphere_ellipsoid_ = std::make_unique<SphereEllipsoidCreateFunc>(
+      collision_configuration_->getCollisionAlgorithmCreateFunc(SPHERE_SHAPE_PROXYTYPE,
+                                                                CUSTOM_CONVEX_SHAPE_TYPE));
+  dispatcher_->registerCollisionCreateFunc(SPHERE_SHAPE_PROXYTYPE, CUSTOM_CONVEX_SHAPE_TYPE,
+                                           sphere_ellipsoid_.get());
+  dispatcher_->registerCollisionCreateFunc(CUSTOM_CONVEX_SHAPE_TYPE, SPHERE_SHAPE_PROXYTYPE,
+                                           sphere_ellipsoid_.get());
   broadphase_ = std::make_unique<btDbvtBroadphase>();
   solver_ = std::make_unique<btMultiBodyConstraintSolver>();
   world_ = std::make_unique<btMultiBodyDynamicsWorld>(
@@ -84,6 +95,7 @@ SimulationWorld::~SimulationWorld() {
   solver_.reset();
   broadphase_.reset();
   dispatcher_.reset();
+  sphere_ellipsoid_.reset();
   collision_configuration_.reset();
 }
 

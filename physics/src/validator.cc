@@ -222,6 +222,8 @@ bool ValidatorOptions::IsValid(std::string* why) const {
     return Fail(why, "friction_boundary_tolerance: must be in [0, 1)");
   if (!(force_error_floor_fraction >= 0.0 && force_error_floor_fraction <= 1.0))
     return Fail(why, "force_error_floor_fraction: must be in [0, 1]");
+  if (!(friction_margin >= 0.0 && friction_margin < 1.0))
+    return Fail(why, "friction_margin: must be in [0, 1)");
   std::string sub;
   if (!thresholds.IsValid(&sub)) return Fail(why, "thresholds." + sub);
   if (!solve.IsValid(&sub)) return Fail(why, "solve." + sub);
@@ -306,9 +308,13 @@ gfo::Vector6d HoldLoad::Wrench() const {
   return w;
 }
 
-gfo::GraspProblem ProblemForLoad(const HoldScene& scene, const HoldLoad& load) {
+gfo::GraspProblem ProblemForLoad(const HoldScene& scene, const HoldLoad& load,
+                                 double friction_margin) {
+  if (!(friction_margin >= 0.0 && friction_margin < 1.0)) {
+    throw std::invalid_argument("ProblemForLoad: friction_margin must be in [0, 1)");
+  }
   gfo::GraspProblem p = scene.problem;
-  p.mu = scene.mu;
+  p.mu = scene.mu * (1.0 - friction_margin);
   p.p_WRef = scene.X_WO * scene.object->p_OCom();
   p.w_e = load.Wrench();
   return p;
@@ -615,6 +621,8 @@ ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& option
   report.mode = options.mode;
   report.gains = options.gains();
   report.mass_kg = scene.object->mass_kg();
+  const double margin = options.friction_margin;
+  report.planning_mu = scene.mu * (1.0 - margin);
   report.time_step_s = options.time_step_s;
   report.solver_iterations = options.solver_iterations;
   // In pd_only mode the optimiser's answer is not applied, so its status does not judge the hold.
@@ -625,7 +633,7 @@ ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& option
   gravity.mass_kg = report.mass_kg;
   gravity.object_gravity_W = scene.gravity_W;
   gravity.extra_wrench_W = options.extra_wrench_W;
-  report.solver = gfo::Solve(ProblemForLoad(scene, gravity), options.solve);
+  report.solver = gfo::Solve(ProblemForLoad(scene, gravity, margin), options.solve);
   report.hold = RunHold(scene, report.solver, gravity, options, progress);
   if (options.check_determinism) {
     const HoldReport again = RunHold(scene, report.solver, gravity, options, progress);
@@ -645,7 +653,7 @@ ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& option
       load.object_gravity_W = Eigen::Vector3d::Zero();
       load.object_gravity_W[d / 2] = (d % 2 == 0 ? g : -g);
       LoadCaseReport c;
-      c.solution = gfo::Solve(ProblemForLoad(scene, load), options.solve);
+      c.solution = gfo::Solve(ProblemForLoad(scene, load, margin), options.solve);
       c.hold = RunHold(scene, c.solution, load, options, progress);
       AddCase(load.name, c.solution, judge_solver, &c.hold, &report);
       report.directions.push_back(std::move(c));
@@ -663,7 +671,7 @@ ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& option
                         previous.contacts.size() == scene.contacts.size();
       solve.warm_start = warm ? &previous : nullptr;
       LoadCaseReport c;
-      c.solution = gfo::Solve(ProblemForLoad(scene, load), solve);
+      c.solution = gfo::Solve(ProblemForLoad(scene, load, margin), solve);
       c.hold = RunHold(scene, c.solution, load, options, progress);
       AddCase(load.name, c.solution, judge_solver, &c.hold, &report);
       previous = c.solution;
@@ -737,7 +745,9 @@ std::string Summary(const ValidationReport& report) {
                 ToString(report.verdict), gfo::ToString(report.method), gfo::ToString(report.cost),
                 ToString(report.mode), report.gains.kp, report.gains.kd, report.mass_kg);
   out << line;
-  out << "  GFO: " << report.solver.BriefReport() << "\n";
+  out << "  GFO: " << report.solver.BriefReport();
+  std::snprintf(line, sizeof(line), " planning_mu=%.6g\n", report.planning_mu);
+  out << line;
   SummariseHold(report.hold, out);
   for (const LoadCaseReport& c : report.directions) SummariseHold(c.hold, out);
   for (const LoadCaseReport& c : report.ramp) SummariseHold(c.hold, out);

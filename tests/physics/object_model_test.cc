@@ -18,6 +18,7 @@
 #include <random>
 
 #include "bigrasp/physics/contact_query.h"
+#include "bigrasp/physics/simulation_world.h"
 #include "tessellated_ellipsoid.h"
 
 namespace bigrasp::physics {
@@ -214,6 +215,73 @@ TEST(EllipsoidShapeTest, BulletGjkSeesTheExactEllipsoid) {
   // independent of the margin); what the validator needs is that Bullet and
   // the contact query agree within the contact tolerance, 0.5 mm.
   EXPECT_LT(worst, ContactQueryOptions().contact_tolerance_m);
+}
+
+TEST(EllipsoidShapeTest, SimulationWorldContactIsTheExactClosestPoint) {
+  // SimulationWorld dispatches sphere-vs-EllipsoidShape to SphereEllipsoidCreateFunc: its
+  // manifold point must be the exact closest point, not GJK's (above: ~1e-4 m off). Seeded
+  // random poses and gaps in [-0.5, 0.2] mm (inside Bullet's 0.24 mm breaking threshold for a
+  // 12 mm sphere); both insertion orders, so that the sphere is body A in some pairs and body B
+  // in others. Tolerance 1e-12 m / 1e-12: the root find is accurate to a few ulps of the
+  // semi-axes (~1e-17 m) and the pose algebra adds ~10 ulps of 0.2 m (~3e-16 m); 1e-12 is far
+  // below the 1e-4 m it replaces.
+  const ObjectModel ball = ObjectModel::Ellipsoid(kRugby, kRugbyMass);
+  const double radius = 0.012;
+  btSphereShape sphere(radius);
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> gap_m(-0.5e-3, 0.2e-3);
+  double worst_point = 0.0, worst_normal = 0.0, worst_distance = 0.0;
+  int checked = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    SimulationWorld sim;
+    Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+    X_WO.linear() = Eigen::AngleAxisd(0.7 * trial, RandomUnit(&rng)).toRotationMatrix();
+    X_WO.translation() = Eigen::Vector3d(0.01, -0.02, 0.03);
+    std::unique_ptr<btRigidBody> object = ball.MakeRigidBody(X_WO, 1.0);
+    // Exact closest point and normal for a sphere centre `gap` outside the surface along the
+    // outward normal at a random surface point.
+    const Eigen::Vector3d p_OS = ClosestPointOnEllipsoid(kRugby, 0.2 * RandomUnit(&rng));
+    const Eigen::Vector3d nout_O = EllipsoidOutwardNormal(kRugby, p_OS);
+    const double gap = gap_m(rng);
+    const Eigen::Vector3d p_WC = X_WO * (p_OS + (radius + gap) * nout_O);
+    btCollisionObject tip;
+    tip.setCollisionShape(&sphere);
+    btTransform X_WTip;
+    X_WTip.setIdentity();
+    X_WTip.setOrigin(ToBt(p_WC));
+    tip.setWorldTransform(X_WTip);
+    if (trial % 2 == 0) {
+      sim.world().addRigidBody(object.get());
+      sim.world().addCollisionObject(&tip);
+    } else {
+      sim.world().addCollisionObject(&tip);
+      sim.world().addRigidBody(object.get());
+    }
+    sim.world().performDiscreteCollisionDetection();
+    btDispatcher* dispatcher = sim.world().getDispatcher();
+    ASSERT_EQ(dispatcher->getNumManifolds(), 1);
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(0);
+    ASSERT_EQ(manifold->getNumContacts(), 1);
+    const btManifoldPoint& pt = manifold->getContactPoint(0);
+    const bool object_is_a = manifold->getBody0() == object.get();
+    const Eigen::Vector3d p_W_on_object =
+        ToEigen(object_is_a ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
+    // Outward normal of the object: n_B points from B to A.
+    const Eigen::Vector3d nout_W = (object_is_a ? -1.0 : 1.0) * ToEigen(pt.m_normalWorldOnB);
+    worst_point = std::max(worst_point, (p_W_on_object - X_WO * p_OS).norm());
+    worst_normal = std::max(worst_normal, (nout_W - X_WO.linear() * nout_O).norm());
+    worst_distance = std::max(worst_distance, std::abs(pt.getDistance() - gap));
+    ++checked;
+    sim.world().removeCollisionObject(&tip);
+    sim.world().removeRigidBody(object.get());
+  }
+  std::printf(
+      "[ measured ] exact sphere-ellipsoid contact: point %.3g m, normal %.3g, "
+      "distance %.3g m over %d poses\n",
+      worst_point, worst_normal, worst_distance, checked);
+  EXPECT_LT(worst_point, 1e-12);
+  EXPECT_LT(worst_normal, 1e-12);
+  EXPECT_LT(worst_distance, 1e-12);
 }
 
 TEST(EllipsoidShapeTest, RestsOnAPlaneAtItsSemiAxis) {

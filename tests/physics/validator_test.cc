@@ -367,6 +367,46 @@ TEST(ValidatorTest, ExactSolverAnswerMatchesTheClosedFormAndHolds) {
   }
 }
 
+TEST(ValidatorTest, FrictionMarginPlansInsideTheConeAndBulletMeasuresIt) {
+  // friction_margin m: the optimiser plans with mu (1 - m), Bullet keeps mu. For the Cartesian
+  // pinch the linf optimum then has N = W / (2 mu (1 - m)) and |f_t| = W / 2, so Bullet must
+  // measure utilisation |f_t| / (mu N) = 1 - m at both contacts (closed form) and no contact on
+  // the boundary. Tolerance: the measured forces match the plan within the run's force error
+  // (asserted < 2 % here), so the utilisation, a ratio of
+  // two such forces, is within 2 * 2 % of 1 - m.
+  const double mass = 0.1, mu = 0.5, effort = 5.0, margin = 0.2, W = mass * kG;
+  auto pinch = MakePinch(mass, mu, effort);
+  HoldLoad load;
+  load.mass_kg = mass;
+  load.object_gravity_W = pinch->hold.gravity_W;
+  const gfo::GraspProblem p = ProblemForLoad(pinch->hold, load, margin);
+  EXPECT_DOUBLE_EQ(p.mu, mu * (1.0 - margin));
+  EXPECT_DOUBLE_EQ(ProblemForLoad(pinch->hold, load).mu, mu);
+  EXPECT_THROW(ProblemForLoad(pinch->hold, load, 1.0), std::invalid_argument);
+
+  ValidatorOptions o = ShortHold(ControlMode::kImpedance);
+  o.hold_s = 0.2;
+  o.friction_margin = margin;
+  const ValidationReport r = Validate(pinch->hold, o);
+  std::printf("%s", Summary(r).c_str());
+  ASSERT_EQ(r.solver.status, gfo::SolveStatus::kOptimal) << r.solver.message;
+  EXPECT_DOUBLE_EQ(r.planning_mu, mu * (1.0 - margin));
+  const double n_plan = W / (2.0 * mu * (1.0 - margin));
+  // Solver tolerance as in ExactSolverAnswerMatchesTheClosedFormAndHolds.
+  EXPECT_NEAR(r.solver.contacts[0].f_W.norm(), std::hypot(n_plan, W / 2), 1e-6);
+  EXPECT_LT(r.hold.force_error.max_rel, 0.02);
+  EXPECT_NEAR(r.hold.friction.max_utilization, 1.0 - margin, 2 * 0.02);
+  EXPECT_EQ(r.hold.friction.boundary_steps, 0);
+  EXPECT_EQ(r.verdict, Verdict::kPass);
+
+  o.friction_margin = 1.0;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("friction_margin"), std::string::npos);
+  o.friction_margin = -0.1;
+  EXPECT_FALSE(o.IsValid(&why));
+}
+
 TEST(ValidatorTest, LoadRampFailsAboveCapacity) {
   // tau_max = 1 N: the capacity is W = 2 mu tau_max = 1 N, i.e. 0.102 kg. From 0.06 kg, the
   // +0.1 kg ramp step (0.16 kg) is beyond it: the optimiser reports torque limits and the

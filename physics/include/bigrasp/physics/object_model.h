@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include <BulletCollision/CollisionDispatch/btCollisionCreateFunc.h>
 #include <BulletCollision/CollisionShapes/btConvexInternalShape.h>
 
 #include "bigrasp/physics/triangle_mesh.h"
@@ -53,6 +54,27 @@ class EllipsoidShape : public btConvexInternalShape {
 
  private:
   btVector3 full_semi_axes_;  // unscaled full semi-axes, m
+};
+
+/// Bullet collision-algorithm factory for a btSphereShape (a fingertip) against an
+/// EllipsoidShape, in either order: one contact point from the exact closest point of the
+/// ellipsoid surface to the sphere centre (ClosestPointOnEllipsoid, contact_query.h) and the
+/// analytic normal there. Why: Bullet's GJK on the smooth ellipsoid stops early; measured on
+/// rugby_symmetric's index fingertip, it put the contact 0.25 mm and its normal 1.3 deg away
+/// from the exact ones and reported a 55 um gap for a sphere 1e-7 m from the surface, enough
+/// to push a friction-bound contact out of its cone. Pairs that are not a sphere and an
+/// EllipsoidShape go to `fallback` (Bullet's own convex-convex algorithm), which must outlive
+/// this object. Register it for (SPHERE_SHAPE_PROXYTYPE, CUSTOM_CONVEX_SHAPE_TYPE) and the
+/// reverse with btCollisionDispatcher::registerCollisionCreateFunc (SimulationWorld does).
+class SphereEllipsoidCreateFunc : public btCollisionAlgorithmCreateFunc {
+ public:
+  explicit SphereEllipsoidCreateFunc(btCollisionAlgorithmCreateFunc* fallback);
+  btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& info,
+                                                 const btCollisionObjectWrapper* body0,
+                                                 const btCollisionObjectWrapper* body1) override;
+
+ private:
+  btCollisionAlgorithmCreateFunc* fallback_;
 };
 
 /// The grasped object: its shape (an ellipsoid or a closed triangle mesh), mass

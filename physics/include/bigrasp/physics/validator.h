@@ -120,6 +120,17 @@ struct ValidatorOptions {
   /// error into a huge relative one (force_error.max_rel).
   double force_error_floor_fraction = 0.05;
 
+  /// Friction safety margin of the plan, in [0, 1): each run's GFO problem is solved with
+  /// mu (1 - friction_margin) while Bullet keeps the scenario's mu exactly, so the plan leaves
+  /// that fraction of every cone unused. 0 (the default) validates the optimiser's answer for
+  /// the scenario's mu as `bigrasp solve` gives it. Why it matters: a Phi_0- or Phi_1-optimal
+  /// answer lowers the squeeze until friction binds, so its loaded contacts sit exactly on the
+  /// cone boundary (utilisation 1.000000 on rugby_symmetric and detergent_a), and Bullet's
+  /// velocity-level Coulomb friction has no static anchor: a boundary contact creeps under any
+  /// perturbation. Measured (impedance, 2 s): detergent_a drops with 0 and holds to 0.012 mm
+  /// with 0.05 (configs/README.md).
+  double friction_margin = 0.0;
+
   HoldThresholds thresholds;
   /// Runs the gravity hold twice in fresh worlds and compares the two HoldReports bit for bit
   /// (ValidationReport::deterministic).
@@ -218,6 +229,7 @@ struct ValidationReport {
   ControlMode mode = ControlMode::kImpedance;
   JointGains gains;  ///< the gains used
   double mass_kg = 0.0;
+  double planning_mu = 0.0;  ///< mu of the GFO problems: scene mu (1 - friction_margin)
 
   gfo::GraspSolution solver;               ///< the GFO answer for the gravity load (+ extra wrench)
   HoldReport hold;                         ///< its hold
@@ -291,8 +303,10 @@ using ProgressCallback = std::function<void(const std::string& load, double frac
 HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, const HoldLoad& load,
                    const ValidatorOptions& options, const ProgressCallback& progress = {});
 
-/// The GFO problem of `load`: scene.problem with w_e = load.Wrench() about the object's CoM.
-gfo::GraspProblem ProblemForLoad(const HoldScene& scene, const HoldLoad& load);
+/// The GFO problem of `load`: scene.problem with w_e = load.Wrench() about the object's CoM,
+/// and friction coefficient scene.mu (1 - friction_margin) (ValidatorOptions::friction_margin).
+gfo::GraspProblem ProblemForLoad(const HoldScene& scene, const HoldLoad& load,
+                                 double friction_margin = 0.0);
 
 /// The whole protocol: solve and hold the gravity load (+ extra wrench), then the six
 /// directions and the load ramp when asked, and give the verdict. A grasp that cannot be held
