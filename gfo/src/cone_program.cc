@@ -293,6 +293,7 @@ bool ConeSolverOptions::IsValid(std::string* why) const {
   if (max_iterations < 1) return Fail(why, "max_iterations: must be >= 1");
   if (!(step_fraction > 0 && step_fraction < 1)) return Fail(why, "step_fraction: in (0, 1)");
   if (!(static_regularization >= 0)) return Fail(why, "static_regularization: must be >= 0");
+  if (!(fallback_regularization >= 0)) return Fail(why, "fallback_regularization: must be >= 0");
   if (max_refinement_steps < 0) return Fail(why, "max_refinement_steps: must be >= 0");
   if (!(min_step > 0)) return Fail(why, "min_step: must be > 0");
   return true;
@@ -345,7 +346,12 @@ struct ConeProgramSolver::Workspace {
   Eigen::VectorXd rx, ry, rz, bx, by, bz, hs, vm, vm2, ws_s, ws_z, dsa, dza, e_m;
   Eigen::VectorXd kr, ksol, kres, kcorr, ublk, s2, re1, re2, re3, c1, c2, c3, tn;
   double tau = 1, kappa = 1;
-  bool extra_regularization = false;  // set after a failed solve (singular Schur complement)
+  // Regularisation level of the current factorisation: 0 uses
+  // static_regularization; 1 adds a regularised Schur complement; 2 uses
+  // fallback_regularization (and the Schur regularisation).
+  int reg_level = 0;
+  double last_refinement_error = 0.0;  // residual / (1 + |rhs|) of the last SolveKkt
+  double direction_error = 0.0;        // max of it over the systems of one direction
 
   void Setup(const ConeProgram& program, const ConeSolverOptions& options);
   void IdentityScaling();
@@ -522,7 +528,7 @@ void ConeProgramSolver::Workspace::ScaleRows() {
 // Factors the regularised reduced KKT matrix [H + dI, A'; A, -dI], H = P + Gt'Gt.
 bool ConeProgramSolver::Workspace::Factor() {
   const ConeProgram& P = *pr;
-  const double delta = opt.static_regularization;
+  const double delta = reg_level < 2 ? opt.static_regularization : opt.fallback_regularization;
   ScaleRows();
   if (opt.use_dense_kkt) {
     // Reference path: assemble the whole reduced matrix densely.
@@ -612,7 +618,7 @@ bool ConeProgramSolver::Workspace::Factor() {
     lu.compute(S);
     // A (numerically) singular Schur complement, e.g. identical contacts: regularise
     // it more (quasi-definite signs) and let the refinement remove the perturbation.
-    if (extra_regularization) {
+    if (reg_level > 0) {
       const double d2 = 1e-10 * std::max(1.0, S.cwiseAbs().maxCoeff());
       for (int g = 0; g < ng; ++g) S(g, g) += d2;
       for (int e = 0; e < p; ++e) S(ng + e, ng + e) -= d2;
@@ -791,7 +797,7 @@ bool ConeProgramSolver::Workspace::SolveKkt(const Eigen::VectorXd& bxv, const Ei
   dxo->setZero();
   dyo->setZero();
   dzt->setZero();
-  double best = kInf;
+  double best = kInf, err = bnorm;
   for (int it = 0; it <= opt.max_refinement_steps; ++it) {
     InnerSolve();
     *dxo += c1;
@@ -811,14 +817,19 @@ bool ConeProgramSolver::Workspace::SolveKkt(const Eigen::VectorXd& bxv, const Ei
     }
     GtMul(*dxo, &re3);
     re3 = bzt - re3 + *dzt;
-    const double err =
-        std::max({re1.lpNorm<Eigen::Infinity>(), p > 0 ? re2.lpNorm<Eigen::Infinity>() : 0.0,
-                  re3.lpNorm<Eigen::Infinity>()});
+    err = std::max({re1.lpNorm<Eigen::Infinity>(), p > 0 ? re2.lpNorm<Eigen::Infinity>() : 0.0,
+                    re3.lpNorm<Eigen::Infinity>()});
     if (opt.verbose) std::fprintf(stderr, "    refine %d: |res| %.3e |rhs| %.3e\n", it, err, bnorm);
     if (err <= 1e-15 * (1.0 + bnorm) || err > 0.5 * best) break;
     best = err;
   }
-  return dxo->allFinite() && dyo->allFinite() && dzt->allFinite();
+  last_refinement_error = err / (1.0 + bnorm);
+  direction_error = std::max(direction_error, last_refinement_error);
+  // Failure: a non-finite solution, or a residual no smaller than that of the
+  // zero solution (the factorisation has broken down: residuals of 1e19 were
+  // seen with a nearly singular Schur complement).
+  return dxo->allFinite() && dyo->allFinite() && dzt->allFinite() &&
+         (err < bnorm || err <= 1e-15 * (1.0 + bnorm));
 }
 
 // ---------------------------------------------------------------------------
@@ -870,7 +881,18 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
   // ---- Initial point (CVXOPT coneqp / conelp), or the warm start. ----
   w.IdentityScaling();
   for (int i = 0; i < m; ++i) w.lambda[i] = 0;  // unused for the identity factorisation
+  w.reg_level = 0;
   if (!w.Factor()) return finish(ConeStatus::kNumericalError, "initial KKT factorisation failed");
+  // An initial system the tiny regularisation cannot solve (rank-deficient G):
+  // refactor at the fallback level and solve again.
+  auto initial_solve = [&](Eigen::VectorXd* xo, Eigen::VectorXd* yo, Eigen::VectorXd* zo) {
+    if (w.SolveKkt(w.bx, w.by, w.hs, xo, yo, zo)) return true;
+    for (int level = w.reg_level + 1; level <= 2; ++level) {
+      w.reg_level = level;
+      if (w.Factor() && w.SolveKkt(w.bx, w.by, w.hs, xo, yo, zo)) return true;
+    }
+    return false;
+  };
   if (!warm_start.empty()) {
     if (warm_start.x.size() != n) throw std::invalid_argument("ConeWarmStart.x: wrong size");
     w.x = warm_start.x;
@@ -896,15 +918,16 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
     w.bx.setZero();
     if (qp) w.bx = -P.c;
     w.hs = P.h;  // W = I: bzt = h
-    if (!w.SolveKkt(w.bx, P.b, w.hs, &w.x, &w.y, &w.z))
+    w.by = P.b;
+    if (!initial_solve(&w.x, &w.y, &w.z))
       return finish(ConeStatus::kNumericalError, "initial KKT solve failed");
     w.s = -w.z;  // s = h - G x
     if (!qp) {
       // Dual: minimise |z|^2/2 subject to A'y + G'z + c = 0.
       w.bx = -P.c;
       w.by.setZero();
-      w.bz.setZero();
-      if (!w.SolveKkt(w.bx, w.by, w.bz, &w.x1, &w.y, &w.z))
+      w.hs.setZero();
+      if (!initial_solve(&w.x1, &w.y, &w.z))
         return finish(ConeStatus::kNumericalError, "initial KKT solve failed");
     }
     const double ap = -MinEigen(w.s, K), ad = -MinEigen(w.z, K);
@@ -1039,72 +1062,105 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
     // ---- Scaling and factorisation. ----
     if (!w.ComputeScaling())
       return finish(ConeStatus::kNumericalError, "iterate left the cone interior");
-    w.extra_regularization = false;
-    if (!w.Factor()) return finish(ConeStatus::kNumericalError, "KKT factorisation failed");
     const double mu = qp ? sz / nu : (sz + tau * kappa) / (nu + 1);
-
-    // HSD: the dtau-direction (x1, y1, zt1) solving K [x1; y1; z1] = [-c; b; h].
-    double z1norm2 = 0;
-    if (!qp) {
-      w.bx = -P.c;
-      w.ApplyWinv(P.h, &w.hs);  // W^-1 h
-      if (!w.SolveKkt(w.bx, P.b, w.hs, &w.x1, &w.y1, &w.z1)) {
-        // Singular Schur complement (e.g. identical contacts): regularise it, retry once.
-        w.extra_regularization = true;
-        if (!w.Factor() || !w.SolveKkt(w.bx, P.b, w.hs, &w.x1, &w.y1, &w.z1))
-          return finish(ConeStatus::kNumericalError, "KKT solve failed");
-      }
-      z1norm2 = w.z1.squaredNorm();
-    }
-    w.ApplyWinv(w.rz, &w.vm2);  // W^-1 rz
-
     double dtau = 0, dkappa = 0, sigma = 0, alpha = 0;
-    for (int pass = 0; pass < 2; ++pass) {
-      // d_s: right-hand side of the linearised complementarity lambda o (dst + dzt) = d_s.
-      ConeProduct(w.lambda, w.lambda, K, &w.ws_s);
-      w.ws_s = -w.ws_s;
-      double dtk = -tau * kappa;
-      double f = 1.0;  // factor on the linear residuals: 1 - sigma for the HSD corrector
-      if (pass == 1) {
-        ConeProduct(w.dsa, w.dza, K, &w.ws_z);
-        w.ws_s -= w.ws_z;
-        w.ws_s += (sigma * mu) * w.e_m;
-        dtk += -dtau * dkappa + sigma * mu;
-        if (!qp) f = 1.0 - sigma;
-      }
-      ConeDivide(w.lambda, w.ws_s, K, &w.ws_z);  // lambda \ d_s
-      w.bx = -f * w.rx;
-      w.by = -f * w.ry;
-      w.bz = -f * w.vm2 - w.ws_z;
-      if (!w.SolveKkt(w.bx, w.by, w.bz, &w.x2, &w.y2, &w.z2))
-        return finish(ConeStatus::kNumericalError, "KKT solve failed");
+    // The search direction at regularisation level `level`; false when a Newton
+    // system could not be solved to the accuracy SolveKkt demands.
+    auto direction = [&](int level) -> bool {
+      w.reg_level = level;
+      w.direction_error = 0.0;
+      if (!w.Factor()) return false;
+      // HSD: the dtau-direction (x1, y1, zt1) solving K [x1; y1; z1] = [-c; b; h].
+      double z1norm2 = 0;
       if (!qp) {
-        dtau = (f * rt + P.c.dot(w.x2) + P.b.dot(w.y2) + w.hs.dot(w.z2) + dtk / tau) /
-               (z1norm2 + kappa / tau);
-        w.dx = w.x2 + dtau * w.x1;
-        w.dy = w.y2 + dtau * w.y1;
-        w.dz = w.z2 + dtau * w.z1;  // scaled: W dz
-        dkappa = (dtk - kappa * dtau) / tau;
-      } else {
-        w.dx = w.x2;
-        w.dy = w.y2;
-        w.dz = w.z2;
+        w.bx = -P.c;
+        w.ApplyWinv(P.h, &w.hs);  // W^-1 h
+        if (!w.SolveKkt(w.bx, P.b, w.hs, &w.x1, &w.y1, &w.z1)) return false;
+        z1norm2 = w.z1.squaredNorm();
       }
-      w.ds = w.ws_z - w.dz;  // scaled: W^-1 ds
-      double amax = std::min(MaxStep(w.lambda, w.ds, K), MaxStep(w.lambda, w.dz, K));
-      if (!qp) {
-        if (dtau < 0) amax = std::min(amax, -tau / dtau);
-        if (dkappa < 0) amax = std::min(amax, -kappa / dkappa);
+      w.ApplyWinv(w.rz, &w.vm2);  // W^-1 rz
+      for (int pass = 0; pass < 2; ++pass) {
+        // d_s: right-hand side of the linearised complementarity lambda o (dst + dzt) = d_s.
+        ConeProduct(w.lambda, w.lambda, K, &w.ws_s);
+        w.ws_s = -w.ws_s;
+        double dtk = -tau * kappa;
+        double f = 1.0;  // factor on the linear residuals: 1 - sigma for the HSD corrector
+        if (pass == 1) {
+          ConeProduct(w.dsa, w.dza, K, &w.ws_z);
+          w.ws_s -= w.ws_z;
+          w.ws_s += (sigma * mu) * w.e_m;
+          dtk += -dtau * dkappa + sigma * mu;
+          if (!qp) f = 1.0 - sigma;
+        }
+        ConeDivide(w.lambda, w.ws_s, K, &w.ws_z);  // lambda \ d_s
+        w.bx = -f * w.rx;
+        w.by = -f * w.ry;
+        w.bz = -f * w.vm2 - w.ws_z;
+        if (!w.SolveKkt(w.bx, w.by, w.bz, &w.x2, &w.y2, &w.z2)) return false;
+        if (!qp) {
+          dtau = (f * rt + P.c.dot(w.x2) + P.b.dot(w.y2) + w.hs.dot(w.z2) + dtk / tau) /
+                 (z1norm2 + kappa / tau);
+          w.dx = w.x2 + dtau * w.x1;
+          w.dy = w.y2 + dtau * w.y1;
+          w.dz = w.z2 + dtau * w.z1;  // scaled: W dz
+          dkappa = (dtk - kappa * dtau) / tau;
+        } else {
+          w.dx = w.x2;
+          w.dy = w.y2;
+          w.dz = w.z2;
+        }
+        w.ds = w.ws_z - w.dz;  // scaled: W^-1 ds
+        double amax = std::min(MaxStep(w.lambda, w.ds, K), MaxStep(w.lambda, w.dz, K));
+        if (!qp) {
+          if (dtau < 0) amax = std::min(amax, -tau / dtau);
+          if (dkappa < 0) amax = std::min(amax, -kappa / dkappa);
+        }
+        if (pass == 0) {
+          const double aa = std::min(1.0, amax);
+          sigma = std::pow(1.0 - aa, 3);
+          w.dsa = w.ds;
+          w.dza = w.dz;
+        } else {
+          alpha = std::min(1.0, options.step_fraction * amax);
+        }
       }
-      if (pass == 0) {
-        const double aa = std::min(1.0, amax);
-        sigma = std::pow(1.0 - aa, 3);
-        w.dsa = w.ds;
-        w.dza = w.dz;
-      } else {
-        alpha = std::min(1.0, options.step_fraction * amax);
+      return std::isfinite(dtau) && std::isfinite(dkappa);
+    };
+    // The tiny static regularisation first (accurate directions); when its
+    // Newton systems cannot be refined (a nearly singular block or Schur
+    // complement: coincident contacts, a zero Jacobian row, a block whose
+    // variables only the equalities fix) or its direction stalls, the larger
+    // fallback regularisation, whose error the refinement removes.
+    // Levels: 0 static delta; 1 the same plus a regularised Schur complement;
+    // 2 the fallback delta (and the Schur regularisation). The first level whose
+    // Newton systems all solve (SolveKkt) to 1e-6 and whose step does not stall
+    // is used; otherwise the most accurate moving one (a stall is reported below).
+    constexpr int kLevels = 3;
+    int best = -1, last = -1;
+    double best_err = kInf;
+    bool best_moves = false;
+    for (int level = 0; level < kLevels; ++level) {
+      last = level;
+      if (!direction(level)) continue;
+      const double e = w.direction_error;
+      const bool moves = alpha >= options.min_step;
+      if (options.verbose)
+        std::fprintf(stderr, "  level %d: direction error %.2e, step %.3e\n", level, e, alpha);
+      // 1e-6: far above the errors of a healthy factorisation (<= 1e-9 seen),
+      // far below those of a broken one (>= 1e-2 seen).
+      if (moves && e <= 1e-6) {
+        best = level;
+        break;
+      }
+      if ((moves && !best_moves) || (moves == best_moves && e < best_err)) {
+        best = level;
+        best_err = e;
+        best_moves = moves;
       }
     }
+    if (best < 0) return finish(ConeStatus::kNumericalError, "KKT solve failed");
+    if (best != last && !direction(best))
+      return finish(ConeStatus::kNumericalError, "KKT solve failed");
     if (!(alpha >= options.min_step)) {
       sum.x = w.x / (qp ? 1.0 : tau);
       sum.s = w.s / (qp ? 1.0 : tau);

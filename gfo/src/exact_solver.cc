@@ -174,13 +174,20 @@ ConeProgram BuildProgram(const GraspProblem& pb, const std::vector<ContactMap>& 
     pr.G_global(r, 0) = -1.0;  // sigma >= 0
     ++r;
   }
-  // Cones: s = (mu n'f, t1'f, t2'f) = -G x.
+  // Cones: s = c (mu n'f, t1'f, t2'f) = -G x with c = max(1, 0.1 / mu). The
+  // solver bounds the residual of these rows by r ~ 1e-9 (absolute, normalised),
+  // which bounds the pull f_n >= -r / (c mu) and ||f_t|| - mu f_n <= r / c. With
+  // c = 1 a thin cone (mu = 1e-4) would admit a pulling finger f_n = -1e-5 |w_e|;
+  // c = 0.1 / mu keeps f_n >= -10 r (the 1e-8 of the tests) for every mu < 0.1.
+  // (A scaling of a whole cone leaves the scaled Newton systems W^-1 G unchanged;
+  // for mu >= 0.1, c = 1 and the program is the plain one.)
+  const double cone_scale = pb.mu < 0.1 ? 0.1 / pb.mu : 1.0;
   for (int i = 0; i < nc; ++i) {
     const ContactMap& mp = maps[i];
     if (!mp.ray) {
-      pr.G_block.row(r).head<3>() = -pb.mu * mp.n.transpose();
-      pr.G_block.row(r + 1).head<3>() = -mp.t1.transpose();
-      pr.G_block.row(r + 2).head<3>() = -mp.t2.transpose();
+      pr.G_block.row(r).head<3>() = -(pb.mu * cone_scale) * mp.n.transpose();
+      pr.G_block.row(r + 1).head<3>() = -cone_scale * mp.t1.transpose();
+      pr.G_block.row(r + 2).head<3>() = -cone_scale * mp.t2.transpose();
       for (int j = 0; j < 3; ++j) pr.row_block[r + j] = i;
       r += 3;
     }

@@ -272,11 +272,10 @@ TEST(ExactSolver, FrictionlessContacts) {
   }
 }
 
-// KNOWN FAILURES (disabled, see the solver report): with two identical contacts,
-// and with a finger whose Jacobian has a zero row, the linf program ends in
-// numerical_error ("KKT solve failed") near gap ~1e-8, short of the tolerance. Run with
-// --gtest_also_run_disabled_tests.
-TEST(ExactSolver, DISABLED_CoincidentContacts) {
+// Nearly singular Newton systems: two identical contacts, and a finger whose
+// Jacobian has a zero row (both once ended in numerical_error near gap ~1e-8; the
+// solver now retries such iterations with a regularised Schur complement).
+TEST(ExactSolver, CoincidentContacts) {
   // Coincident contacts: the right finger doubled. The pair shares the load.
   GraspProblem pb = Antipodal(0.5, 2.0, 3.0);
   pb.contacts.push_back(pb.contacts[1]);

@@ -72,12 +72,8 @@ GraspProblem MakeStressProblem(int index, std::mt19937_64* rng, Variant* variant
   return pb;
 }
 
-// KNOWN FAILURES (disabled until fixed, see the solver report; run with
-// --gtest_also_run_disabled_tests): at mu ~1e-4 some optimal answers leave the
-// friction cone by up to ~2e-6 |f| (above the 1e-8 check), ~0.3% of the problems
-// end in numerical_error (last iterations of the HSD lose accuracy), and the run
-// takes ~40-120 s on the loaded 2-core machine.
-TEST(SolverStress, DISABLED_TenThousandSeededProblems) {
+// Runs in ~16 s (Release, loaded 2-core machine).
+TEST(SolverStress, TenThousandSeededProblems) {
   constexpr int kProblems = 10000;
   std::mt19937_64 rng(20261213);
   std::map<std::string, int> counts;
@@ -151,7 +147,11 @@ TEST(SolverStress, DISABLED_TenThousandSeededProblems) {
   std::printf("  worst no_equilibrium certificate violation %.2e; worst torque_limits KKT %.2e\n",
               worst_cert, worst_kkt);
   // numerical_error is an honest answer, never a false claim; it must stay rare.
-  EXPECT_LE(counts["numerical_error"], kProblems / 100);
+  // Measured: 16 of 10,000 (7 barely_enough: l2 with the limits at 1 +- 1e-7 of the
+  // need, a feasible set with almost no interior; 7 low_mu: mu ~1e-5 cones, mostly
+  // infeasible grasps whose certificate needs f_n ~ |w_e| / mu; 1 bad_jacobian with
+  // columns dependent to 1e-9; 1 weak_joints). 20 bounds a regression.
+  EXPECT_LE(counts["numerical_error"], 20);
 }
 
 }  // namespace

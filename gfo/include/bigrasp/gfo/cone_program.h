@@ -77,10 +77,13 @@ struct ConeSolverOptions {
   int max_iterations = 200;
   double step_fraction = 0.99;           ///< fraction of the maximum step to the cone boundary
   double static_regularization = 1e-13;  ///< delta added to the KKT diagonal (ECOS)
-  int max_refinement_steps = 4;          ///< iterative refinement against the exact KKT
-  double min_step = 1e-10;               ///< a shorter step counts as a stall
-  bool use_dense_kkt = false;            ///< reference path: dense LU of the reduced KKT
-  bool verbose = false;                  ///< one line per iteration on stderr
+  /// delta of an iteration whose Newton systems the static delta cannot solve
+  /// (nearly singular blocks); iterative refinement removes most of its error.
+  double fallback_regularization = 1e-8;
+  int max_refinement_steps = 4;  ///< iterative refinement against the exact KKT
+  double min_step = 1e-10;       ///< a shorter step counts as a stall
+  bool use_dense_kkt = false;    ///< reference path: dense LU of the reduced KKT
+  bool verbose = false;          ///< one line per iteration on stderr
 
   bool IsValid(std::string* why) const;
 };

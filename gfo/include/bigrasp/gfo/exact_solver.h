@@ -8,9 +8,9 @@ namespace bigrasp::gfo {
 
 /// Conventions of the exact formulation (socp-notes.md):
 /// - Hard finger: f_i in the Coulomb cone ||f_i - (n_i'f_i) n_i|| <= mu n_i'f_i,
-///   written as (mu n_i'f, t1_i'f, t2_i'f) in Q^3 with tangents t1 = unit(n x e_k)
-///   (e_k the axis of n's smallest |component|) and t2 = n x t1. mu = 0: f_i = f_n n_i
-///   with f_n >= 0 (a linear row, not a degenerate cone).
+///   written as c (mu n_i'f, t1_i'f, t2_i'f) in Q^3 (c = max(1, 0.1/mu)) with tangents t1 = unit(n
+///   x e_k) (e_k the axis of n's smallest |component|) and t2 = n x t1. mu = 0: f_i = f_n n_i with
+///   f_n >= 0 (a linear row, not a degenerate cone).
 /// - Soft finger: a moment m_i about n_i (N m) acts on the object besides f_i; it
 ///   adds n_i m_i to the moment rows of the grasp matrix and |m_i| <= gamma_i n_i'f_i.
 ///   The finger's torques are tau_i = J_i' f_i + Jr_i' (n_i m_i): Jr_i (3 x m_i,
