@@ -183,7 +183,91 @@ class SphereEllipsoidAlgorithm : public btActivatingCollisionAlgorithm {
   btPersistentManifold* manifold_ = nullptr;
 };
 
+/// One persistent manifold between a sphere and a MeshHullShape: the exact closest point of
+/// the mesh to the sphere centre, refreshed every step.
+class SphereMeshAlgorithm : public btActivatingCollisionAlgorithm {
+ public:
+  SphereMeshAlgorithm(const btCollisionAlgorithmConstructionInfo& info,
+                      const btCollisionObjectWrapper* body0, const btCollisionObjectWrapper* body1)
+      : btActivatingCollisionAlgorithm(info, body0, body1) {
+    manifold_ =
+        m_dispatcher->getNewManifold(body0->getCollisionObject(), body1->getCollisionObject());
+  }
+  ~SphereMeshAlgorithm() override {
+    if (manifold_ != nullptr) m_dispatcher->releaseManifold(manifold_);
+  }
+
+  void processCollision(const btCollisionObjectWrapper* body0,
+                        const btCollisionObjectWrapper* body1, const btDispatcherInfo&,
+                        btManifoldResult* result) override {
+    if (manifold_ == nullptr) return;
+    result->setPersistentManifold(manifold_);
+    const bool sphere_is_0 = body0->getCollisionShape()->getShapeType() == SPHERE_SHAPE_PROXYTYPE;
+    const btCollisionObjectWrapper* sphere_wrap = sphere_is_0 ? body0 : body1;
+    const btCollisionObjectWrapper* mesh_wrap = sphere_is_0 ? body1 : body0;
+    const auto* sphere = static_cast<const btSphereShape*>(sphere_wrap->getCollisionShape());
+    const auto* mesh = static_cast<const MeshHullShape*>(mesh_wrap->getCollisionShape());
+    const btTransform& X_WB = mesh_wrap->getWorldTransform();
+    const Eigen::Vector3d p_BC =
+        ToEigen(X_WB.invXform(sphere_wrap->getWorldTransform().getOrigin()));
+    const SurfaceProjection proj = mesh->query().ProjectToSurface(mesh->X_OB() * p_BC);
+    const double distance = proj.signed_distance_m - sphere->getRadius();
+    if (distance > manifold_->getContactBreakingThreshold()) {
+      result->refreshContactPoints();
+      return;
+    }
+    const Eigen::Matrix3d R_BO = mesh->X_OB().linear().transpose();
+    const Eigen::Vector3d nout_B = R_BO * proj.nhat_O_out;
+    const Eigen::Vector3d p_BS = mesh->X_OB().inverse() * proj.p_OS;
+    const btVector3 nout_W = X_WB.getBasis() * btVector3(nout_B.x(), nout_B.y(), nout_B.z());
+    const btVector3 p_WS = X_WB * btVector3(p_BS.x(), p_BS.y(), p_BS.z());
+    if (sphere_is_0) {
+      result->addContactPoint(nout_W, p_WS, distance);
+    } else {
+      result->addContactPoint(-nout_W, p_WS + nout_W * distance, distance);
+    }
+    result->refreshContactPoints();
+  }
+
+  btScalar calculateTimeOfImpact(btCollisionObject*, btCollisionObject*, const btDispatcherInfo&,
+                                 btManifoldResult*) override {
+    return btScalar(1);
+  }
+
+  void getAllContactManifolds(btManifoldArray& manifolds) override {
+    if (manifold_ != nullptr) manifolds.push_back(manifold_);
+  }
+
+ private:
+  btPersistentManifold* manifold_ = nullptr;
+};
+
 }  // namespace
+
+MeshHullShape::MeshHullShape(std::shared_ptr<const ContactQuery> query,
+                             const Eigen::Isometry3d& X_OB)
+    : query_(std::move(query)), X_OB_(X_OB) {
+  if (query_ == nullptr) throw std::invalid_argument("MeshHullShape: no query");
+}
+
+SphereMeshCreateFunc::SphereMeshCreateFunc(btCollisionAlgorithmCreateFunc* fallback)
+    : fallback_(fallback) {
+  if (fallback_ == nullptr) throw std::invalid_argument("SphereMeshCreateFunc: no fallback");
+}
+
+btCollisionAlgorithm* SphereMeshCreateFunc::CreateCollisionAlgorithm(
+    btCollisionAlgorithmConstructionInfo& info, const btCollisionObjectWrapper* body0,
+    const btCollisionObjectWrapper* body1) {
+  const btCollisionShape* a = body0->getCollisionShape();
+  const btCollisionShape* b = body1->getCollisionShape();
+  const bool pair = (a->getShapeType() == SPHERE_SHAPE_PROXYTYPE &&
+                     dynamic_cast<const MeshHullShape*>(b) != nullptr) ||
+                    (b->getShapeType() == SPHERE_SHAPE_PROXYTYPE &&
+                     dynamic_cast<const MeshHullShape*>(a) != nullptr);
+  if (!pair) return fallback_->CreateCollisionAlgorithm(info, body0, body1);
+  void* memory = info.m_dispatcher1->allocateCollisionAlgorithm(sizeof(SphereMeshAlgorithm));
+  return new (memory) SphereMeshAlgorithm(info, body0, body1);
+}
 
 SphereEllipsoidCreateFunc::SphereEllipsoidCreateFunc(btCollisionAlgorithmCreateFunc* fallback)
     : fallback_(fallback) {
@@ -268,16 +352,19 @@ ObjectModel ObjectModel::FromMesh(TriangleMesh mesh, double mass_kg, const std::
   model.X_OB_.linear() = R_OB;
   model.X_OB_.translation() = model.p_OCom_;
 
+  model.mesh_ = std::make_unique<TriangleMesh>(std::move(mesh));
   try {
-    model.hull_ = std::make_unique<TriangleMesh>(ConvexHull(mesh));
+    model.hull_ = std::make_unique<TriangleMesh>(ConvexHull(*model.mesh_));
     // Bullet's face shrinking and polyhedral feature extraction grow
     // super-linearly with the hull (measured: 20 s and 2.5 min for a
     // 29k-vertex hull); above kMaxShrunkHullVertices the exact hull is the core
     // and Bullet's surface lies kBulletMarginM outside it.
     const bool shrink = model.hull_->num_vertices() <= kMaxShrunkHullVertices;
-    const TriangleMesh core = shrink ? ConvexHull(mesh, kBulletMarginM) : *model.hull_;
+    const TriangleMesh core = shrink ? ConvexHull(*model.mesh_, kBulletMarginM) : *model.hull_;
     model.bullet_surface_offset_m_ = shrink ? 0.0 : kBulletMarginM;
-    auto shape = std::make_unique<btConvexHullShape>();
+    // The query reads the shape, the centre of mass and the mesh, all set by now.
+    auto shape =
+        std::make_unique<MeshHullShape>(std::make_shared<const ContactQuery>(model), model.X_OB_);
     const Eigen::Isometry3d X_BO = model.X_OB_.inverse();
     for (const Eigen::Vector3d& p_O : core.vertices) shape->addPoint(ToBt(X_BO * p_O), false);
     shape->recalcLocalAabb();
@@ -287,7 +374,6 @@ ObjectModel ObjectModel::FromMesh(TriangleMesh mesh, double mass_kg, const std::
   } catch (const MeshError& e) {
     throw MeshError(source, e.what());
   }
-  model.mesh_ = std::make_unique<TriangleMesh>(std::move(mesh));
   return model;
 }
 

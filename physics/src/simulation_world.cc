@@ -46,6 +46,15 @@ SimulationWorld::SimulationWorld(const WorldOptions& options) : options_(options
                                            sphere_ellipsoid_.get());
   dispatcher_->registerCollisionCreateFunc(CUSTOM_CONVEX_SHAPE_TYPE, SPHERE_SHAPE_PROXYTYPE,
                                            sphere_ellipsoid_.get());
+  // Fingertip spheres against a mesh object: the exact closest point of the mesh (MeshHullShape,
+  // SphereMeshCreateFunc); other convex hulls keep Bullet's algorithm.
+  sphere_mesh_ = std::make_unique<SphereMeshCreateFunc>(
+      collision_configuration_->getCollisionAlgorithmCreateFunc(SPHERE_SHAPE_PROXYTYPE,
+                                                                CONVEX_HULL_SHAPE_PROXYTYPE));
+  dispatcher_->registerCollisionCreateFunc(SPHERE_SHAPE_PROXYTYPE, CONVEX_HULL_SHAPE_PROXYTYPE,
+                                           sphere_mesh_.get());
+  dispatcher_->registerCollisionCreateFunc(CONVEX_HULL_SHAPE_PROXYTYPE, SPHERE_SHAPE_PROXYTYPE,
+                                           sphere_mesh_.get());
   broadphase_ = std::make_unique<btDbvtBroadphase>();
   solver_ = std::make_unique<btMultiBodyConstraintSolver>();
   world_ = std::make_unique<btMultiBodyDynamicsWorld>(
@@ -96,6 +105,7 @@ SimulationWorld::~SimulationWorld() {
   broadphase_.reset();
   dispatcher_.reset();
   sphere_ellipsoid_.reset();
+  sphere_mesh_.reset();
   collision_configuration_.reset();
 }
 

@@ -395,6 +395,76 @@ TEST(ObjectModelTest, MeshObjectFramesAndInertia) {
 }
 
 // The real bottle from the assets engineer (skipped until it is checked in).
+TEST(ObjectModelTest, SimulationWorldMeshContactIsTheContactQueryAnswer) {
+  // SimulationWorld dispatches sphere-vs-MeshHullShape to SphereMeshCreateFunc: the manifold
+  // point and normal must be what the grasp planner's ContactQuery gives for the same sphere
+  // (an independent call on an independently built query), not GJK on the hull. Seeded
+  // random surface points of the bottle, gaps in [-0.5, 0.2] mm, both insertion orders.
+  // Tolerance 1e-12 m / 1e-12: the same projection on the same mesh; only the pose algebra
+  // (a few ulps of 0.25 m, ~1e-16 m) differs.
+  const std::string path = std::string(BIGRASP_SOURCE_DIR) + "/assets/objects/detergent_bottle.obj";
+  if (!std::ifstream(path)) GTEST_SKIP() << path << " not checked in yet";
+  const ObjectModel bottle = ObjectModel::FromMeshFile(path, 2.923 / 9.81);
+  const ContactQuery query(bottle);
+  ASSERT_NE(dynamic_cast<const MeshHullShape*>(&bottle.bullet_shape()), nullptr);
+  const double radius = 0.012;
+  btSphereShape sphere(radius);
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> gap_m(-0.5e-3, 0.2e-3);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  double worst_point = 0.0, worst_normal = 0.0, worst_distance = 0.0;
+  for (int trial = 0; trial < 30; ++trial) {
+    SimulationWorld sim;
+    Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+    X_WO.linear() = Eigen::AngleAxisd(0.5 * trial, RandomUnit(&rng)).toRotationMatrix();
+    X_WO.translation() = Eigen::Vector3d(-0.02, 0.01, 0.05);
+    std::unique_ptr<btRigidBody> object = bottle.MakeRigidBody(X_WO, 1.0);
+    // A body-side surface point (elevation within +-30 deg of the CoM: the barrel), the sphere
+    // centre off it along the planner's outward normal.
+    const Eigen::Vector3d p_OS = query.SurfacePoint(angle(rng), angle(rng) / 6.0);
+    const SurfaceProjection at = query.ProjectToSurface(p_OS);
+    const Eigen::Vector3d p_WCentre = X_WO * (p_OS + (radius + gap_m(rng)) * at.nhat_O_out);
+    const SphereContact expected = query.Query(X_WO, p_WCentre, radius);
+    btCollisionObject tip;
+    tip.setCollisionShape(&sphere);
+    btTransform X_WTip;
+    X_WTip.setIdentity();
+    X_WTip.setOrigin(ToBt(p_WCentre));
+    tip.setWorldTransform(X_WTip);
+    if (trial % 2 == 0) {
+      sim.world().addRigidBody(object.get());
+      sim.world().addCollisionObject(&tip);
+    } else {
+      sim.world().addCollisionObject(&tip);
+      sim.world().addRigidBody(object.get());
+    }
+    sim.world().performDiscreteCollisionDetection();
+    btDispatcher* dispatcher = sim.world().getDispatcher();
+    ASSERT_EQ(dispatcher->getNumManifolds(), 1);
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(0);
+    ASSERT_EQ(manifold->getNumContacts(), 1) << "trial " << trial;
+    const btManifoldPoint& pt = manifold->getContactPoint(0);
+    const bool object_is_a = manifold->getBody0() == object.get();
+    const Eigen::Vector3d p_W_on_object =
+        ToEigen(object_is_a ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
+    // Inward normal (the planner's nhat_W): n_B points from B to A.
+    const Eigen::Vector3d nin_W = (object_is_a ? 1.0 : -1.0) * ToEigen(pt.m_normalWorldOnB);
+    worst_point = std::max(worst_point, (p_W_on_object - expected.p_WC).norm());
+    worst_normal = std::max(worst_normal, (nin_W - expected.nhat_W).norm());
+    worst_distance =
+        std::max(worst_distance, std::abs(pt.getDistance() - expected.signed_distance_m));
+    sim.world().removeCollisionObject(&tip);
+    sim.world().removeRigidBody(object.get());
+  }
+  std::printf(
+      "[ measured ] exact sphere-mesh contact vs ContactQuery: point %.3g m, normal %.3g, "
+      "distance %.3g m\n",
+      worst_point, worst_normal, worst_distance);
+  EXPECT_LT(worst_point, 1e-12);
+  EXPECT_LT(worst_normal, 1e-12);
+  EXPECT_LT(worst_distance, 1e-12);
+}
+
 TEST(ObjectModelTest, DetergentBottleLoadsWithPlausibleMassProperties) {
   const std::string path = std::string(BIGRASP_SOURCE_DIR) + "/assets/objects/detergent_bottle.obj";
   if (!std::ifstream(path)) GTEST_SKIP() << path << " not checked in yet";

@@ -6,6 +6,7 @@
 #include <string>
 
 #include <BulletCollision/CollisionDispatch/btCollisionCreateFunc.h>
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
 #include <BulletCollision/CollisionShapes/btConvexInternalShape.h>
 
 #include "bigrasp/physics/triangle_mesh.h"
@@ -69,6 +70,43 @@ class EllipsoidShape : public btConvexInternalShape {
 class SphereEllipsoidCreateFunc : public btCollisionAlgorithmCreateFunc {
  public:
   explicit SphereEllipsoidCreateFunc(btCollisionAlgorithmCreateFunc* fallback);
+  btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& info,
+                                                 const btCollisionObjectWrapper* body0,
+                                                 const btCollisionObjectWrapper* body1) override;
+
+ private:
+  btCollisionAlgorithmCreateFunc* fallback_;
+};
+
+class ContactQuery;
+
+/// The Bullet shape of a mesh object: the btConvexHullShape of its hull (for every collider that
+/// is not a fingertip sphere) that also carries the exact query of the mesh itself (FCL BVH,
+/// contact_query.h), which SphereMeshCreateFunc uses for fingertip spheres. The hull's points
+/// are in the body frame B; X_OB maps B to the mesh frame O of the query.
+class MeshHullShape : public btConvexHullShape {
+ public:
+  BT_DECLARE_ALIGNED_ALLOCATOR();
+  MeshHullShape(std::shared_ptr<const ContactQuery> query, const Eigen::Isometry3d& X_OB);
+  const ContactQuery& query() const { return *query_; }
+  const Eigen::Isometry3d& X_OB() const { return X_OB_; }
+
+ private:
+  std::shared_ptr<const ContactQuery> query_;
+  Eigen::Isometry3d X_OB_;
+};
+
+/// Bullet collision-algorithm factory for a btSphereShape against a MeshHullShape, in either
+/// order: one contact point from the exact closest point of the MESH (not its hull) to the
+/// sphere centre, with the normal the grasp planner uses (ContactQuery::ProjectToSurface), so
+/// that Bullet pushes where and along what the GFO problem assumed. Why: GJK on the 1567-vertex
+/// hull shrunk by the margin put the detergent bottle's contacts up to 0.2 deg (0.004 rad) off
+/// the planned normals, about 1 % of friction utilisation, and the Phi_0-optimal plans have none
+/// to spare. Other pairs go to `fallback` (Bullet's convex-convex algorithm), which must outlive
+/// this object. Register for (SPHERE_SHAPE_PROXYTYPE, CONVEX_HULL_SHAPE_PROXYTYPE) and reverse.
+class SphereMeshCreateFunc : public btCollisionAlgorithmCreateFunc {
+ public:
+  explicit SphereMeshCreateFunc(btCollisionAlgorithmCreateFunc* fallback);
   btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& info,
                                                  const btCollisionObjectWrapper* body0,
                                                  const btCollisionObjectWrapper* body1) override;

@@ -87,6 +87,7 @@ class SimulationWorld {
   WorldOptions options_;
   std::unique_ptr<btDefaultCollisionConfiguration> collision_configuration_;
   std::unique_ptr<btCollisionAlgorithmCreateFunc> sphere_ellipsoid_;  // outlives dispatcher_
+  std::unique_ptr<btCollisionAlgorithmCreateFunc> sphere_mesh_;       // outlives dispatcher_
   std::unique_ptr<btCollisionDispatcher> dispatcher_;
   std::unique_ptr<btBroadphaseInterface> broadphase_;
   std::unique_ptr<btMultiBodyConstraintSolver> solver_;
