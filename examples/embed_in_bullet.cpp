@@ -27,7 +27,15 @@ int main(int argc, char** argv) {
   // 1. The user's world. Two friction directions with the implicit cone: the friction cone the
   //    optimiser plans with (the controller warns otherwise).
   btDefaultCollisionConfiguration configuration;
+  //    Optional: fingertip spheres meet the ellipsoid at its exact closest point instead of
+  //    Bullet's GJK estimate (the contact model of bigrasp's validator, object_model.h).
+  bp::SphereEllipsoidCreateFunc exact_tips(configuration.getCollisionAlgorithmCreateFunc(
+      SPHERE_SHAPE_PROXYTYPE, CUSTOM_CONVEX_SHAPE_TYPE));
   btCollisionDispatcher dispatcher(&configuration);
+  dispatcher.registerCollisionCreateFunc(SPHERE_SHAPE_PROXYTYPE, CUSTOM_CONVEX_SHAPE_TYPE,
+                                         &exact_tips);
+  dispatcher.registerCollisionCreateFunc(CUSTOM_CONVEX_SHAPE_TYPE, SPHERE_SHAPE_PROXYTYPE,
+                                         &exact_tips);
   btDbvtBroadphase broadphase;
   btMultiBodyConstraintSolver solver;
   btMultiBodyDynamicsWorld world(&dispatcher, &broadphase, &solver, &configuration);

@@ -1,10 +1,7 @@
 #include "bigrasp/plugin/grasp_controller.h"
 
-#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
-
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -131,8 +128,10 @@ struct GraspController::Impl {
   // Metrics bookkeeping.
   Eigen::Vector3d p_WCom0 = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R_WO0 = Eigen::Matrix3d::Identity();
-  double elapsed_s = 0.0;                                             // since Enable / ResetMetrics
-  std::map<std::pair<const btMultiBody*, int>, int> contact_of_link;  // -> metrics_.contacts
+  double elapsed_s = 0.0;  // since Enable / ResetMetrics
+  // Reads each step's manifolds for metrics_.contacts (one tracked link each, same order); null
+  // when the object has no collision object.
+  std::unique_ptr<physics::ContactMeasurement> meter;
   std::vector<std::vector<int>> contact_index;  // [hand][fingertip] -> metrics_.contacts
   std::vector<int> consecutive_absent;
 };
@@ -196,6 +195,7 @@ EnableResult GraspController::Enable() {
   impl.gains = options_.gains ? *options_.gains : defaults.gains();
   impl.g_hands_W = ToEigen(world.getGravity());
   metrics_ = GraspMetrics();
+  std::vector<std::pair<const btMultiBody*, int>> tracked_links;
   for (int h = 0; h < attachment_->num_hands(); ++h) {
     AttachedHand& hand = attachment_->hand(h);
     impl.q0.push_back(JointPositions(hand.body()));
@@ -207,10 +207,15 @@ EnableResult GraspController::Enable() {
       c.hand = d.name;
       c.finger = d.fingertips[t].finger;
       impl.contact_index.back().push_back(static_cast<int>(metrics_.contacts.size()));
-      impl.contact_of_link[{&hand.body(), d.fingertips[t].link}] =
-          static_cast<int>(metrics_.contacts.size());
+      tracked_links.emplace_back(&hand.body(), d.fingertips[t].link);
       metrics_.contacts.push_back(c);
     }
+  }
+  if (const btCollisionObject* object = attachment_->object_collision_object()) {
+    physics::ContactMeasurementOptions meter_options;
+    meter_options.contact_distance_tolerance_m = options_.contact_distance_tolerance_m;
+    impl.meter =
+        std::make_unique<physics::ContactMeasurement>(*object, tracked_links, meter_options);
   }
   impl.consecutive_absent.assign(metrics_.contacts.size(), 0);
   for (const Eigen::VectorXd& q0 : impl.q0) impl.tau_ff.push_back(Eigen::VectorXd::Zero(q0.size()));
@@ -427,41 +432,20 @@ void GraspController::Measure(double dt) {
   metrics_.max_translation_mm = std::max(metrics_.max_translation_mm, metrics_.translation_mm);
   metrics_.max_rotation_deg = std::max(metrics_.max_rotation_deg, metrics_.rotation_deg);
 
-  // Contacts, from Bullet's manifolds of this step (as the validator measures them).
-  const double mu = impl.planned.problem.mu;
+  // Contacts, from Bullet's manifolds of this step (physics::ContactMeasurement).
   for (ContactMetrics& c : metrics_.contacts) {
     c.present = false;
     c.utilization = 0.0;
     c.measured_force_W.setZero();
   }
-  const btCollisionObject* object = a.object_collision_object();
-  btDispatcher* dispatcher = impl.world->getDispatcher();
-  for (int m = 0; object != nullptr && m < dispatcher->getNumManifolds(); ++m) {
-    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
-    const bool object_is_a = manifold->getBody0() == object;
-    if (!object_is_a && manifold->getBody1() != object) continue;
-    const btMultiBodyLinkCollider* collider =
-        btMultiBodyLinkCollider::upcast(object_is_a ? manifold->getBody1() : manifold->getBody0());
-    if (collider == nullptr) continue;
-    const auto it = impl.contact_of_link.find({collider->m_multiBody, collider->m_link});
-    if (it == impl.contact_of_link.end()) continue;
-    ContactMetrics& c = metrics_.contacts[it->second];
-    // Impulses act on body A along +normal on B (and +d1, +d2); the object gets the opposite if
-    // it is B.
-    const double sign = object_is_a ? 1.0 : -1.0;
-    for (int p = 0; p < manifold->getNumContacts(); ++p) {
-      const btManifoldPoint& pt = manifold->getContactPoint(p);
-      const btVector3 impulse = pt.m_appliedImpulse * pt.m_normalWorldOnB +
-                                pt.m_appliedImpulseLateral1 * pt.m_lateralFrictionDir1 +
-                                pt.m_appliedImpulseLateral2 * pt.m_lateralFrictionDir2;
-      c.measured_force_W += (sign / dt) * ToEigen(impulse);
-      if (pt.getDistance() <= options_.contact_distance_tolerance_m) c.present = true;
-      if (pt.m_appliedImpulse > 0.0) {
-        const double lateral = std::hypot(pt.m_appliedImpulseLateral1, pt.m_appliedImpulseLateral2);
-        const double u = mu > 0.0 ? lateral / (mu * pt.m_appliedImpulse)
-                                  : (lateral > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
-        c.utilization = std::max(c.utilization, u);
-      }
+  if (impl.meter) {
+    const physics::StepContacts step =
+        impl.meter->Measure(*impl.world->getDispatcher(), impl.planned.problem.mu, dt);
+    for (size_t i = 0; i < metrics_.contacts.size(); ++i) {
+      ContactMetrics& c = metrics_.contacts[i];
+      c.present = step.contacts[i].present;
+      c.utilization = step.contacts[i].utilization;
+      c.measured_force_W = step.contacts[i].force_W;
     }
   }
   if (impl.elapsed_s <= options_.settle_s) return;

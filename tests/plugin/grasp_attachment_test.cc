@@ -34,15 +34,25 @@ namespace {
 const std::string kSource = BIGRASP_SOURCE_DIR;
 
 /// A world built the way a Bullet user builds one, with the settings bigrasp's validator uses
-/// for friction (two directions, implicit cone) and 100 iterations.
+/// for friction (two directions, implicit cone) and 100 iterations. With `exact_tips` (the
+/// default) fingertip-ellipsoid pairs use bigrasp's exact contact algorithm, as the validator's
+/// SimulationWorld does (physics::SphereEllipsoidCreateFunc); without, Bullet's GJK.
 struct UserWorld {
   btDefaultCollisionConfiguration configuration;
+  physics::SphereEllipsoidCreateFunc exact_tips{configuration.getCollisionAlgorithmCreateFunc(
+      SPHERE_SHAPE_PROXYTYPE, CUSTOM_CONVEX_SHAPE_TYPE)};
   btCollisionDispatcher dispatcher{&configuration};
   btDbvtBroadphase broadphase;
   btMultiBodyConstraintSolver solver;
   btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &configuration};
 
-  UserWorld() {
+  explicit UserWorld(bool use_exact_tips = true) {
+    if (use_exact_tips) {
+      dispatcher.registerCollisionCreateFunc(SPHERE_SHAPE_PROXYTYPE, CUSTOM_CONVEX_SHAPE_TYPE,
+                                             &exact_tips);
+      dispatcher.registerCollisionCreateFunc(CUSTOM_CONVEX_SHAPE_TYPE, SPHERE_SHAPE_PROXYTYPE,
+                                             &exact_tips);
+    }
     world.setGravity(btVector3(0, 0, -9.81));
     btContactSolverInfo& info = world.getSolverInfo();
     info.m_numIterations = 100;
@@ -462,8 +472,8 @@ enum class Stepping {
 /// (a frame boundary with kFrames), `extra_after_1s` pushes the ball and is declared to bigrasp.
 HoldOutcome HoldRugby(const ControllerOptions& options, int steps,
                       const gfo::Vector6d& extra_after_1s = gfo::Vector6d::Zero(),
-                      Stepping stepping = Stepping::kSingle) {
-  UserWorld w;
+                      Stepping stepping = Stepping::kSingle, bool exact_tips = true) {
+  UserWorld w(exact_tips);
   const physics::SceneSpec spec = RugbySpec();
   UserObject object(spec.object, spec.mu);
   w.world.addRigidBody(object.body.get());
@@ -525,11 +535,43 @@ TEST_P(ImpedanceHoldTest, HoldsTheRugbyBallAsTheValidatorDoes) {
   int present = 0;
   for (const ContactMetrics& c : m.contacts) present += c.present ? 1 : 0;
   EXPECT_EQ(present, 8);
+  double worst_force_error = 0.0;
+  double largest_planned = 0.0;
+  for (const ContactMetrics& c : m.contacts) {
+    worst_force_error =
+        std::max(worst_force_error, (c.measured_force_W - c.planned_force_W).norm());
+    largest_planned = std::max(largest_planned, c.planned_force_W.norm());
+  }
+  // The same grasp in the same contact model and solver settings as the validator's RunHold
+  // (only the bodies' insertion order and the world's unused defaults differ): measured, the
+  // two drifts agree to 6 digits (0.001305 mm, 0.001286 deg). 1 % of the validator's value
+  // leaves room for a different solver order, and is 1e-3 of the thresholds above.
+  EXPECT_NEAR(m.max_translation_mm, reference.hold.translation_mm.max,
+              1e-2 * reference.hold.translation_mm.max);
+  EXPECT_NEAR(m.max_rotation_deg, reference.hold.rotation_deg.max,
+              1e-2 * reference.hold.rotation_deg.max);
+  // Bullet delivers the planned forces: measured 2e-4 N at the last step against a 0.69 N
+  // largest force (0.03 %); 1 % of the largest planned force is the check.
+  EXPECT_LE(worst_force_error, 1e-2 * largest_planned);
   std::printf(
-      "controller: %.3f mm / %.3f deg max, %d saturated steps; validator: %.3f mm / %.3f "
-      "deg\n",
-      m.max_translation_mm, m.max_rotation_deg, m.saturation_steps,
-      reference.hold.translation_mm.max, reference.hold.rotation_deg.max);
+      "controller: %.6f mm / %.6f deg max, %d saturated steps, worst |f_meas - f_plan| %.3g N; "
+      "validator: %.6f mm / %.6f deg, force error max_rel %.3g\n",
+      m.max_translation_mm, m.max_rotation_deg, m.saturation_steps, worst_force_error,
+      reference.hold.translation_mm.max, reference.hold.rotation_deg.max,
+      reference.hold.force_error.max_rel);
+}
+
+TEST(GraspControllerTest, HoldsWithBulletsOwnGjkContactsToo) {
+  // A plain user world, without bigrasp's exact fingertip-ellipsoid algorithm: Bullet's GJK
+  // puts the contacts up to 0.25 mm / 1.3 deg off (object_model.h), the plan is a little off
+  // for Bullet, and the grasp must still hold by the validator's thresholds.
+  const HoldOutcome r = HoldRugby(ControllerOptions(), 2200, gfo::Vector6d::Zero(),
+                                  Stepping::kFrames, /*exact_tips=*/false);
+  ASSERT_TRUE(r.enable.ok()) << r.enable.message;
+  ExpectHeld(r.metrics);
+  EXPECT_EQ(r.metrics.saturation_steps, 0);
+  std::printf("GJK contacts: %.6f mm / %.6f deg max\n", r.metrics.max_translation_mm,
+              r.metrics.max_rotation_deg);
 }
 
 INSTANTIATE_TEST_SUITE_P(Stepping, ImpedanceHoldTest,

@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 
 #include "bigrasp/gfo/grasp_solver.h"
+#include "bigrasp/physics/contact_measurement.h"
 #include "bigrasp/physics/validator.h"
 #include "bigrasp/plugin/grasp_attachment.h"
 
