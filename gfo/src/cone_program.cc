@@ -126,7 +126,9 @@ constexpr int kRc = kMaxConeBlockSize + kMaxConeGlobals;  // columns of a block'
 // Adds the row v (length nc) to the upper-triangular R (nc x nc, row-major,
 // stride kRc) by Givens rotations: afterwards R'R grows by v v'. Stable: the
 // normal matrix G'W^-2 G is never formed, so its squared condition is avoided.
-void GivensAddRow(double* R, double* v, int nc) {
+template <int NC>
+inline void GivensAddRowImpl(double* R, double* v, int nc_dynamic) {
+  const int nc = NC > 0 ? NC : nc_dynamic;  // a compile-time bound unrolls the loops
   for (int j = 0; j < nc; ++j) {
     const double vj = v[j];
     if (vj == 0.0) continue;
@@ -139,6 +141,19 @@ void GivensAddRow(double* R, double* v, int nc) {
       Rj[k] = c * a + sn * b;
       v[k] = -sn * a + c * b;
     }
+  }
+}
+
+void GivensAddRow(double* R, double* v, int nc) {
+  switch (nc) {
+    case 3:
+      return GivensAddRowImpl<3>(R, v, nc);
+    case 4:
+      return GivensAddRowImpl<4>(R, v, nc);
+    case 5:
+      return GivensAddRowImpl<5>(R, v, nc);
+    default:
+      return GivensAddRowImpl<0>(R, v, nc);
   }
 }
 
@@ -702,6 +717,20 @@ void ConeProgramSolver::Workspace::Pmul(const Eigen::VectorXd& xv, Eigen::Vector
   if (P.P_globals.size() > 0) out->tail(ng).noalias() = P.P_globals * xv.tail(ng);
 }
 
+// out[0..nk) += sum over the block's rows r of Gt_b(r, 0..nk) z[r].
+template <int NB, typename RowMatrix>
+inline void GtTAddBlock(const RowMatrix& Gt_b, const int* rows, int count, const double* z, int nk,
+                        double* out) {
+  double acc[NB] = {};
+  for (int t = 0; t < count; ++t) {
+    const int r = rows[t];
+    const double* gb = &Gt_b(r, 0);
+    const double a = z[r];
+    for (int i = 0; i < NB; ++i) acc[i] += gb[i] * a;
+  }
+  for (int i = 0; i < nk; ++i) out[i] += acc[i];  // nk <= NB
+}
+
 // Row loops grouped by block (brow), so that the block size is a loop constant.
 template <int NB>
 inline void GtMulBlock(const double* gb, const double* xb, double* out) {
@@ -714,10 +743,15 @@ void ConeProgramSolver::Workspace::GtMul(const Eigen::VectorXd& xv, Eigen::Vecto
   const ConeProgram& P = *pr;
   double* o = out->data();
   const double* xg = xv.data() + nbv;
-  for (int r = 0; r < m; ++r) {
-    double a = 0;
-    for (int g = 0; g < ng; ++g) a += Gt_g(r, g) * xg[g];
-    o[r] = a;
+  if (ng == 1) {
+    const double x0 = xg[0];
+    for (int r = 0; r < m; ++r) o[r] = Gt_g(r, 0) * x0;
+  } else {
+    for (int r = 0; r < m; ++r) {
+      double a = 0;
+      for (int g = 0; g < ng; ++g) a += Gt_g(r, g) * xg[g];
+      o[r] = a;
+    }
   }
   for (int k = 0; k < nb; ++k) {
     const int nk = P.block_sizes[k];
@@ -742,18 +776,24 @@ void ConeProgramSolver::Workspace::GtTAdd(const Eigen::VectorXd& zv, Eigen::Vect
   const ConeProgram& P = *pr;
   double* o = out->data();
   const double* z = zv.data();
-  for (int r = 0; r < m; ++r)
-    for (int g = 0; g < ng; ++g) o[nbv + g] += Gt_g(r, g) * z[r];
+  // The globals, accumulated in the order of the rows (as in every other
+  // product here): the iterates are reproducible to the last bit.
+  for (int g = 0; g < ng; ++g) {
+    double a = o[nbv + g];
+    for (int r = 0; r < m; ++r) a += Gt_g(r, g) * z[r];
+    o[nbv + g] = a;
+  }
   for (int k = 0; k < nb; ++k) {
     const int nk = P.block_sizes[k];
-    double acc[kB] = {0, 0, 0, 0, 0, 0};
-    for (int t = brow_ptr[k]; t < brow_ptr[k + 1]; ++t) {
-      const int r = brow[t];
-      const double* gb = &Gt_b(r, 0);
-      const double a = z[r];
-      for (int i = 0; i < kB; ++i) acc[i] += gb[i] * a;  // entries beyond nk are zero
+    double* ok = o + boff[k];
+    const int t0 = brow_ptr[k], t1 = brow_ptr[k + 1];
+    if (nk == 3) {
+      GtTAddBlock<3>(Gt_b, brow.data() + t0, t1 - t0, z, nk, ok);
+    } else if (nk == 4) {
+      GtTAddBlock<4>(Gt_b, brow.data() + t0, t1 - t0, z, nk, ok);
+    } else {
+      GtTAddBlock<kB>(Gt_b, brow.data() + t0, t1 - t0, z, nk, ok);  // entries beyond nk are zero
     }
-    for (int i = 0; i < nk; ++i) o[boff[k] + i] += acc[i];
   }
 }
 
