@@ -314,8 +314,12 @@ gfo::GraspProblem ToGraspProblem(const GraspScene& scene, const GraspProblemOpti
   for (const SceneContact& sc : scene.contacts()) {
     for (int j = 0; j < sc.tau_max.size(); ++j) {
       if (!(sc.tau_max[j] > 0)) {
-        throw std::invalid_argument(Prefix(scene.spec()) + "hand '" + sc.hand + "': joint '" +
-                                    sc.joints[j] + "' has no effort limit in its URDF (tau_max)");
+        // The fault is in the URDF, so the message leads with that file.
+        std::ostringstream msg;
+        msg << scene.spec().hands[sc.hand_index].urdf_path << ": joint '" << sc.joints[j]
+            << "': <limit effort> is " << sc.tau_max[j] << ", must be > 0 (tau_max of hand '"
+            << sc.hand << "' in scenario '" << scene.spec().name << "')";
+        throw GraspSceneError(msg.str());
       }
     }
     gfo::Contact c;

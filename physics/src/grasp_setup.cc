@@ -279,12 +279,20 @@ bool AutoCloseOptions::IsValid(std::string* why) const {
   if (!(std::isfinite(tolerance_m) && tolerance_m > 0)) {
     return Fail(why, "auto_close.tolerance_m: must be > 0");
   }
+  if (max_travel_rad / step_rad > kMaxCoarseSteps) {
+    std::ostringstream out;
+    out << "auto_close.step_rad: max_travel_rad / step_rad = " << max_travel_rad / step_rad
+        << " coarse steps, more than " << kMaxCoarseSteps;
+    return Fail(why, out.str());
+  }
   return true;
 }
 
 bool InverseKinematicsOptions::IsValid(std::string* why) const {
   if (!(std::isfinite(damping_m) && damping_m >= 0)) return Fail(why, "ik.damping_m: must be >= 0");
-  if (max_iterations < 1) return Fail(why, "ik.max_iterations: must be >= 1");
+  if (max_iterations < 1 || max_iterations > kMaxIterations) {
+    return Fail(why, "ik.max_iterations: must be in [1, " + std::to_string(kMaxIterations) + "]");
+  }
   if (!(std::isfinite(tolerance_m) && tolerance_m > 0))
     return Fail(why, "ik.tolerance_m: must be > 0");
   if (!(std::isfinite(max_step_rad) && max_step_rad > 0)) {
@@ -293,7 +301,9 @@ bool InverseKinematicsOptions::IsValid(std::string* why) const {
   if (!(std::isfinite(max_residual_m) && max_residual_m >= tolerance_m)) {
     return Fail(why, "ik.max_residual_m: must be >= ik.tolerance_m");
   }
-  if (num_seeds < 1) return Fail(why, "ik.num_seeds: must be >= 1");
+  if (num_seeds < 1 || num_seeds > kMaxSeeds) {
+    return Fail(why, "ik.num_seeds: must be in [1, " + std::to_string(kMaxSeeds) + "]");
+  }
   return true;
 }
 
@@ -441,7 +451,7 @@ FingerSetupResult AutoCloseFinger(ArticulatedBody& hand, const Fingertip& tip,
   // <= 0 at s_hi. Stop as soon as it lies in [-tolerance, 0].
   double s_best = s_hi;
   double d_best = distance_at(s_hi);
-  for (int i = 0; i < 200 && d_best < -options.tolerance_m; ++i) {
+  for (int i = 0; i < AutoCloseOptions::kMaxBisections && d_best < -options.tolerance_m; ++i) {
     const double s_mid = 0.5 * (s_lo + s_hi);
     if (s_mid <= s_lo || s_mid >= s_hi) break;  // bracket exhausted in double precision
     const double dist = distance_at(s_mid);

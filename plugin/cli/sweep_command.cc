@@ -29,8 +29,23 @@ struct SweepArgs {
   double hold_s = 0.0;  // 0: the scenario's (or the validator's default) hold
   int repeats = 1;
   int jobs = 1;
+  double max_wall_s = 0.0;  // 0: LoadSweepOptions' default
   bool quiet = false;
 };
+
+// LoadSweepOptions::IsValid names the field ("increment_kg: ..."); the user typed a flag.
+std::string WithFlagName(const std::string& why) {
+  static const std::pair<const char*, const char*> kFlags[] = {
+      {"steps", "--steps"},   {"increment_kg", "--increment-kg"},
+      {"costs", "--cost"},    {"methods", "--method"},
+      {"hold_s", "--hold-s"}, {"timing_repeats", "--repeat"},
+      {"jobs", "--jobs"},     {"max_wall_s", "--max-wall-s"}};
+  const std::string field = why.substr(0, why.find(':'));
+  for (const auto& [name, flag] : kFlags) {
+    if (field == name) return flag + why.substr(field.size());
+  }
+  return why;  // solve.*: not a flag of this command
+}
 
 bool WriteFile(const std::string& path, const std::string& text, const char* option) {
   std::ofstream out(path, std::ios::binary);
@@ -73,7 +88,8 @@ int RunSweep(const SweepArgs& args) {
     options.timing_repeats = args.repeats;
     options.jobs = args.jobs;
     std::string why;
-    if (!options.IsValid(&why)) throw std::invalid_argument("--" + why);
+    if (args.max_wall_s != 0.0) options.max_wall_s = args.max_wall_s;
+    if (!options.IsValid(&why)) throw std::invalid_argument(WithFlagName(why));
     for (const std::string& path : args.scenarios) scenarios.push_back(plugin::LoadScenario(path));
   } catch (const std::exception& e) {
     std::cerr << "bigrasp sweep: " << e.what() << "\n";
@@ -148,6 +164,9 @@ void RegisterSweep(CLI::App& app, Registry& registry) {
                   "Solves per row for the timing; solve_us is the median (default 1)");
   sub->add_option("--jobs,-j", args->jobs,
                   "Worker threads; rows do not depend on it, solve times do (default 1)");
+  sub->add_option("--max-wall-s", args->max_wall_s,
+                  "Stop with exit 2 if the sweep is still running after this many seconds "
+                  "(default 21600)");
   sub->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
   sub->footer(
       "Examples:\n"

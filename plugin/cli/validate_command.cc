@@ -1,12 +1,14 @@
 // bigrasp validate SCENARIO.yaml... : builds each scenario's scene, solves its GFO problem,
 // holds it in Bullet and prints the verdict (issue 5 item 6).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -66,7 +68,16 @@ int RunValidate(const ValidateArgs& args) {
                                     args.mode + "'");
       }
       if (args.directions != 0) options.directions = args.directions;
-      if (args.duration_s != 0) options.hold_s = args.duration_s;
+      if (args.duration_s != 0) {
+        // Checked here, before ValidatorOptions::IsValid, so that the message names the flag.
+        constexpr double kMax = physics::ValidatorOptions::kMaxPhaseSeconds;
+        if (!(std::isfinite(args.duration_s) && args.duration_s > 0 && args.duration_s <= kMax)) {
+          std::ostringstream out;
+          out << "--duration: must be in (0, " << kMax << "] s, got " << args.duration_s;
+          throw std::invalid_argument(out.str());
+        }
+        options.hold_s = args.duration_s;
+      }
       std::string why;
       if (!options.IsValid(&why)) throw std::invalid_argument(path + ": validate." + why);
 

@@ -24,7 +24,8 @@ bool LoadSweepOptions::IsValid(std::string* why) const {
     if (why != nullptr) *why = m;
     return false;
   };
-  if (steps < 1) return fail("steps: must be >= 1");
+  if (steps < 1 || steps > kMaxSteps)
+    return fail("steps: must be in [1, " + std::to_string(kMaxSteps) + "]");
   if (!std::isfinite(increment_kg) || increment_kg < 0)
     return fail("increment_kg: must be finite and >= 0");
   if (costs.empty()) return fail("costs: empty");
@@ -37,10 +38,19 @@ bool LoadSweepOptions::IsValid(std::string* why) const {
     if (std::count(methods.begin(), methods.end(), methods[i]) > 1)
       return fail(std::string("methods: ") + gfo::ToString(methods[i]) + " given twice");
   }
-  if (hold_s && !(std::isfinite(*hold_s) && *hold_s > 0))
-    return fail("hold_s: must be finite and > 0");
-  if (timing_repeats < 1) return fail("timing_repeats: must be >= 1");
-  if (jobs < 1) return fail("jobs: must be >= 1");
+  // The validator's own bound on a phase, checked here so that the message names hold_s.
+  constexpr double kMaxHold = physics::ValidatorOptions::kMaxPhaseSeconds;
+  if (hold_s && !(std::isfinite(*hold_s) && *hold_s > 0 && *hold_s <= kMaxHold)) {
+    std::ostringstream out;
+    out << "hold_s: must be in (0, " << kMaxHold << "] s";
+    return fail(out.str());
+  }
+  if (timing_repeats < 1 || timing_repeats > kMaxTimingRepeats)
+    return fail("timing_repeats: must be in [1, " + std::to_string(kMaxTimingRepeats) + "]");
+  if (jobs < 1 || jobs > kMaxJobs)
+    return fail("jobs: must be in [1, " + std::to_string(kMaxJobs) + "]");
+  if (!(std::isfinite(max_wall_s) && max_wall_s > 0))
+    return fail("max_wall_s: must be finite and > 0");
   std::string solve_why;
   if (!solve.IsValid(&solve_why)) return fail("solve." + solve_why);
   return true;
@@ -69,6 +79,7 @@ struct SweepUnit {
 
 std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
                                   const LoadSweepOptions& options,
+                                  std::chrono::steady_clock::time_point deadline,
                                   const std::function<void(const LoadSweepRow&)>& on_row) {
   const std::unique_ptr<physics::GraspScene> scene = physics::BuildGraspScene(scenario.scene);
   physics::GraspProblemOptions problem_options;
@@ -88,6 +99,12 @@ std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
     gfo::GraspSolution previous;
     bool have_previous = false;
     for (int k = 0; k < options.steps; ++k) {
+      if (std::chrono::steady_clock::now() > deadline) {
+        std::ostringstream out;
+        out << "load sweep: max_wall_s = " << options.max_wall_s << " s ran out before "
+            << scenario.name << " step " << k;
+        throw LoadSweepTimeout(out.str());
+      }
       physics::HoldLoad load;
       load.mass_kg = base_mass_kg + k * options.increment_kg;
       load.name = "step " + std::to_string(k);
@@ -183,12 +200,18 @@ LoadSweepResult RunLoadSweep(const std::vector<Scenario>& scenarios,
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("load sweep options: " + why);
   const auto wall_start = std::chrono::steady_clock::now();
+  const auto deadline =
+      wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                       std::chrono::duration<double>(options.max_wall_s));
 
   std::vector<SweepUnit> units;
   for (int s = 0; s < static_cast<int>(scenarios.size()); ++s) {
     for (int m = 0; m < static_cast<int>(options.methods.size()); ++m) units.push_back({s, m});
   }
-  const int total = static_cast<int>(units.size() * options.costs.size()) * options.steps;
+  // At most 2 methods x 2 costs x kMaxSteps rows per scenario: an int holds the total for
+  // any scenario count a command line can carry.
+  const int total =
+      static_cast<int>(units.size() * options.costs.size() * static_cast<size_t>(options.steps));
   std::vector<std::vector<LoadSweepRow>> unit_rows(units.size());
   std::vector<std::exception_ptr> unit_errors(units.size());
 
@@ -204,7 +227,7 @@ LoadSweepResult RunLoadSweep(const std::vector<Scenario>& scenarios,
     for (size_t u = next++; u < units.size(); u = next++) {
       try {
         unit_rows[u] = RunUnit(scenarios[units[u].scenario_index],
-                               options.methods[units[u].method_index], options, on_row);
+                               options.methods[units[u].method_index], options, deadline, on_row);
       } catch (...) {
         unit_errors[u] = std::current_exception();
       }

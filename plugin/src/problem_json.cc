@@ -1,11 +1,16 @@
 #include "bigrasp/plugin/problem_json.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <fstream>
 #include <initializer_list>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace bigrasp::plugin {
 namespace {
@@ -16,8 +21,34 @@ using nlohmann::ordered_json;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// Messages are one line (design: the CLI prints one line on stderr), but they quote input:
+// a scalar or key with a newline, or yaml-cpp's "unknown escape character: <newline>".
+// Control characters are written as \n, \t or \xNN.
+std::string OneLine(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (u < 0x20 || u == 0x7f) {
+      static const char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 0xf];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 std::string Join(const std::string& file, const std::string& field, const std::string& problem) {
-  return field.empty() ? file + ": " + problem : file + ": " + field + ": " + problem;
+  return OneLine(field.empty() ? file + ": " + problem : file + ": " + field + ": " + problem);
 }
 
 const char* TypeName(const json& j) {
@@ -48,6 +79,82 @@ std::string Member(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
 
+// Re-reads a document that json::parse rejected, to say where: the byte offset of the error
+// (as line and column) and the field being read there. json::parse's own message has a line
+// only for syntax errors; a number beyond the double range (out_of_range 406, "1e400") has
+// none. The SAX parser is iterative, so deep nesting costs heap, not stack.
+class ErrorLocator : public nlohmann::json_sax<json> {
+ public:
+  bool null() override { return Value(); }
+  bool boolean(bool) override { return Value(); }
+  bool number_integer(number_integer_t) override { return Value(); }
+  bool number_unsigned(number_unsigned_t) override { return Value(); }
+  bool number_float(number_float_t, const string_t&) override { return Value(); }
+  bool string(string_t&) override { return Value(); }
+  bool binary(binary_t&) override { return Value(); }
+  bool start_object(std::size_t) override {
+    Value();
+    path_.push_back({true, 0, ""});
+    return true;
+  }
+  bool key(string_t& k) override {
+    path_.back().key = k;
+    return true;
+  }
+  bool end_object() override {
+    path_.pop_back();
+    return true;
+  }
+  bool start_array(std::size_t) override {
+    Value();
+    path_.push_back({false, -1, ""});
+    return true;
+  }
+  bool end_array() override {
+    path_.pop_back();
+    return true;
+  }
+  bool parse_error(std::size_t position, const std::string&,
+                   const nlohmann::detail::exception&) override {
+    position_ = position;
+    failed_ = true;
+    return false;
+  }
+
+  bool failed() const { return failed_; }
+  std::size_t position() const { return position_; }
+  // The field being read when the error struck, e.g. "contacts[1].normal[2]". The value
+  // that failed never reached a callback, so in the innermost array it is the one after the
+  // last value seen (outer arrays counted the nested array when it started).
+  std::string Field() const {
+    std::string out;
+    for (size_t i = 0; i < path_.size(); ++i) {
+      const Level& l = path_[i];
+      if (l.is_object) {
+        if (!l.key.empty()) out = Member(out, l.key);
+      } else {
+        const long long index = i + 1 == path_.size() ? l.index + 1 : l.index;
+        if (index >= 0) out = Index(out, static_cast<size_t>(index));
+      }
+    }
+    return out;
+  }
+
+ private:
+  struct Level {
+    bool is_object = false;
+    long long index = -1;  // arrays: index of the current element
+    std::string key;       // objects: the current member
+  };
+  bool Value() {
+    if (!path_.empty() && !path_.back().is_object) ++path_.back().index;
+    return true;
+  }
+  std::vector<Level> path_;
+  std::size_t position_ = 0;
+  bool failed_ = false;
+};
+
 // Reads typed values out of a parsed document, naming the file and field on error.
 class FieldReader {
  public:
@@ -66,7 +173,26 @@ class FieldReader {
       std::string what = e.what();
       const size_t close = what.find("] ");
       if (close != std::string::npos) what = what.substr(close + 2);
-      Fail("", "not valid JSON (" + what + ")");
+      // Drop json's own "parse error at line L, column C: " prefix: the location follows.
+      const std::string prefix = "parse error at ";
+      if (what.rfind(prefix, 0) == 0) {
+        const size_t colon = what.find(": ");
+        if (colon != std::string::npos) what = what.substr(colon + 2);
+      }
+      ErrorLocator locator;
+      json::sax_parse(text, &locator, json::input_format_t::json, /*strict=*/true);
+      if (!locator.failed()) Fail("", "not valid JSON (" + what + ")");  // not expected
+      const std::size_t end = std::min(locator.position(), text.size());
+      std::size_t line = 1;
+      std::size_t line_start = 0;
+      for (std::size_t i = 0; i < end; ++i) {
+        if (text[i] == '\n') {
+          ++line;
+          line_start = i + 1;
+        }
+      }
+      Fail(locator.Field(), "not valid JSON at line " + std::to_string(line) + ", column " +
+                                std::to_string(end - line_start) + " (" + what + ")");
     }
   }
 
@@ -483,7 +609,15 @@ gfo::GraspSolution ParseAnswerJson(const std::string& text, const std::string& f
     const json& it = doc["iterations"];
     if (!it.is_number_integer() && !it.is_number_unsigned())
       in.Fail("iterations", std::string("expected an integer, got ") + TypeName(it));
-    s.iterations = it.get<int>();
+    // Range-checked as int64 first: get<int>() would wrap 2^32 to 0.
+    const bool fits = it.is_number_unsigned()
+                          ? it.get<std::uint64_t>() <= std::numeric_limits<int>::max()
+                          : it.get<std::int64_t>() >= 0 &&
+                                it.get<std::int64_t>() <= std::numeric_limits<int>::max();
+    if (!fits)
+      in.Fail("iterations",
+              "must be in [0, " + std::to_string(std::numeric_limits<int>::max()) + "]");
+    s.iterations = static_cast<int>(it.get<std::int64_t>());
   }
   const json& contacts = in.Array(in.Required(doc, "", "contacts"), "contacts");
   for (size_t i = 0; i < contacts.size(); ++i) {

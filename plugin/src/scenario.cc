@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -13,6 +14,32 @@ namespace bigrasp::plugin {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+// Messages are one line (design: the CLI prints one line on stderr), but they quote input:
+// a scalar or key with a newline, or yaml-cpp's "unknown escape character: <newline>".
+// Control characters are written as \n, \t or \xNN.
+std::string OneLine(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (u < 0x20 || u == 0x7f) {
+      static const char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 0xf];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
 
 std::string FormatMessage(const std::string& file, int line, const std::string& field,
                           const std::string& message) {
@@ -22,7 +49,7 @@ std::string FormatMessage(const std::string& file, int line, const std::string& 
   out << ": ";
   if (!field.empty()) out << field << ": ";
   out << message;
-  return out.str();
+  return OneLine(out.str());
 }
 
 // Reads YAML nodes with messages that name the file, the line and the field.
@@ -113,13 +140,29 @@ class Reader {
     if (!(value >= 0)) Fail(node, field, "must be >= 0 (got " + node.Scalar() + ")");
     return value;
   }
-  int Integer(const YAML::Node& node, const std::string& field, int min_value) const {
+  // A number in (0, max_value] (or [0, max_value] when zero_ok): durations and steps whose
+  // upper bound keeps a typo from starting a run that never ends.
+  double Bounded(const YAML::Node& node, const std::string& field, bool zero_ok, double max_value,
+                 const char* unit) const {
+    const double value = zero_ok ? NonNegative(node, field) : Positive(node, field);
+    if (value > max_value) {
+      std::ostringstream out;
+      out << "must be <= " << max_value << " " << unit << " (got " << node.Scalar() << ")";
+      Fail(node, field, out.str());
+    }
+    return value;
+  }
+  int Integer(const YAML::Node& node, const std::string& field, int min_value,
+              int max_value = std::numeric_limits<int>::max()) const {
     int value = 0;
     if (!node.IsScalar() || !YAML::convert<int>::decode(node, value)) {
       Fail(node, field, "expected an integer");
     }
     if (value < min_value) {
       Fail(node, field, "must be >= " + std::to_string(min_value) + " (got " + node.Scalar() + ")");
+    }
+    if (value > max_value) {
+      Fail(node, field, "must be <= " + std::to_string(max_value) + " (got " + node.Scalar() + ")");
     }
     return value;
   }
@@ -254,6 +297,14 @@ void ReadAutoClose(const Reader& r, const YAML::Node& node, const std::string& f
   if (node["tolerance_m"]) {
     o->tolerance_m = r.Positive(node["tolerance_m"], Reader::Join(field, "tolerance_m"));
   }
+  // AutoCloseOptions::IsValid's bound, here so that the message has the line.
+  const double coarse_steps = o->max_travel_rad / o->step_rad;
+  if (coarse_steps > physics::AutoCloseOptions::kMaxCoarseSteps) {
+    std::ostringstream out;
+    out << "max_travel_rad / step_rad = " << coarse_steps << " coarse steps, more than "
+        << physics::AutoCloseOptions::kMaxCoarseSteps;
+    r.Fail(node["step_rad"] ? node["step_rad"] : node, Reader::Join(field, "step_rad"), out.str());
+  }
 }
 
 void ReadIk(const Reader& r, const YAML::Node& node, const std::string& field,
@@ -264,7 +315,8 @@ void ReadIk(const Reader& r, const YAML::Node& node, const std::string& field,
   if (node["damping_m"])
     o->damping_m = r.NonNegative(node["damping_m"], Reader::Join(field, "damping_m"));
   if (node["max_iterations"]) {
-    o->max_iterations = r.Integer(node["max_iterations"], Reader::Join(field, "max_iterations"), 1);
+    o->max_iterations = r.Integer(node["max_iterations"], Reader::Join(field, "max_iterations"), 1,
+                                  physics::InverseKinematicsOptions::kMaxIterations);
   }
   if (node["tolerance_m"]) {
     o->tolerance_m = r.Positive(node["tolerance_m"], Reader::Join(field, "tolerance_m"));
@@ -276,7 +328,8 @@ void ReadIk(const Reader& r, const YAML::Node& node, const std::string& field,
     o->max_residual_m = r.Positive(node["max_residual_m"], Reader::Join(field, "max_residual_m"));
   }
   if (node["num_seeds"])
-    o->num_seeds = r.Integer(node["num_seeds"], Reader::Join(field, "num_seeds"), 1);
+    o->num_seeds = r.Integer(node["num_seeds"], Reader::Join(field, "num_seeds"), 1,
+                             physics::InverseKinematicsOptions::kMaxSeeds);
 }
 
 physics::ContactTarget ReadTarget(const Reader& r, const YAML::Node& node,
@@ -403,12 +456,22 @@ ScenarioValidate ReadValidate(const Reader& r, const YAML::Node& node, const std
   if (node["mode"]) v.mode = r.OneOf(node["mode"], f("mode"), {"torque", "impedance", "pd_only"});
   if (node["kp"]) v.kp = r.NonNegative(node["kp"], f("kp"));
   if (node["kd"]) v.kd = r.NonNegative(node["kd"], f("kd"));
-  if (node["time_step_s"]) v.time_step_s = r.Positive(node["time_step_s"], f("time_step_s"));
-  if (node["solver_iterations"]) {
-    v.solver_iterations = r.Integer(node["solver_iterations"], f("solver_iterations"), 1);
+  // The same upper bounds as physics::ValidatorOptions::IsValid, reported here with the line.
+  using Limits = physics::ValidatorOptions;
+  if (node["time_step_s"]) {
+    v.time_step_s =
+        r.Bounded(node["time_step_s"], f("time_step_s"), false, Limits::kMaxTimeStepSeconds, "s");
   }
-  if (node["settle_s"]) v.settle_s = r.NonNegative(node["settle_s"], f("settle_s"));
-  if (node["hold_s"]) v.hold_s = r.Positive(node["hold_s"], f("hold_s"));
+  if (node["solver_iterations"]) {
+    v.solver_iterations = r.Integer(node["solver_iterations"], f("solver_iterations"), 1,
+                                    Limits::kMaxSolverIterations);
+  }
+  if (node["settle_s"]) {
+    v.settle_s = r.Bounded(node["settle_s"], f("settle_s"), true, Limits::kMaxPhaseSeconds, "s");
+  }
+  if (node["hold_s"]) {
+    v.hold_s = r.Bounded(node["hold_s"], f("hold_s"), false, Limits::kMaxPhaseSeconds, "s");
+  }
   if (node["directions"]) {
     const int d = r.Integer(node["directions"], f("directions"), 1);
     if (d != 1 && d != 6) r.Fail(node["directions"], f("directions"), "expected 1 or 6");
@@ -417,7 +480,9 @@ ScenarioValidate ReadValidate(const Reader& r, const YAML::Node& node, const std
   if (node["extra_wrench"]) {
     v.extra_wrench = gfo::Vector6d(r.Numbers(node["extra_wrench"], f("extra_wrench"), 6));
   }
-  if (node["ramp_steps"]) v.ramp_steps = r.Integer(node["ramp_steps"], f("ramp_steps"), 0);
+  if (node["ramp_steps"]) {
+    v.ramp_steps = r.Integer(node["ramp_steps"], f("ramp_steps"), 0, Limits::kMaxRampSteps);
+  }
   if (node["ramp_increment_kg"]) {
     v.ramp_increment_kg = r.Positive(node["ramp_increment_kg"], f("ramp_increment_kg"));
   }

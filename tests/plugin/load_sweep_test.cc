@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -234,6 +235,30 @@ TEST(LoadSweepOptions, RejectsEachBadFieldByName) {
   o = {};
   o.timing_repeats = 0;
   EXPECT_EQ(why_of(o).rfind("timing_repeats", 0), 0u);
+  // Upper bounds (issue 8 item 5): one past each limit is rejected, the limit itself is not.
+  o = {};
+  o.steps = LoadSweepOptions::kMaxSteps + 1;
+  EXPECT_EQ(why_of(o).rfind("steps", 0), 0u);
+  o.steps = LoadSweepOptions::kMaxSteps;
+  EXPECT_TRUE(o.IsValid(nullptr));
+  o = {};
+  o.hold_s = physics::ValidatorOptions::kMaxPhaseSeconds * 1.001;
+  EXPECT_EQ(why_of(o).rfind("hold_s", 0), 0u);
+  o.hold_s = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(why_of(o).rfind("hold_s", 0), 0u);
+  o.hold_s = physics::ValidatorOptions::kMaxPhaseSeconds;
+  EXPECT_TRUE(o.IsValid(nullptr));
+  o = {};
+  o.timing_repeats = LoadSweepOptions::kMaxTimingRepeats + 1;
+  EXPECT_EQ(why_of(o).rfind("timing_repeats", 0), 0u);
+  o = {};
+  o.jobs = LoadSweepOptions::kMaxJobs + 1;
+  EXPECT_EQ(why_of(o).rfind("jobs", 0), 0u);
+  o = {};
+  o.max_wall_s = 0.0;
+  EXPECT_EQ(why_of(o).rfind("max_wall_s", 0), 0u);
+  o.max_wall_s = std::nan("");
+  EXPECT_EQ(why_of(o).rfind("max_wall_s", 0), 0u);
   o = {};
   o.solve.tolerance = 0.0;
   EXPECT_EQ(why_of(o).rfind("solve.tolerance", 0), 0u);
@@ -340,6 +365,22 @@ TEST(LoadSweep, DeterministicAcrossJobsAndWarmStartAgreesWithColdStart) {
       // kInvariantRelTol for the margin.
       EXPECT_NEAR(w.objective, c.objective, kInvariantRelTol * c.objective);
     }
+  }
+}
+
+// A wall-time limit shorter than building one scene (URDF, mesh, IK: milliseconds) stops the
+// sweep before its first row, with the documented exception.
+TEST(LoadSweep, WallTimeLimitStopsBeforeTheNextRow) {
+  const std::vector<Scenario> scenarios = {LoadScenario(ConfigPath("rugby_symmetric"))};
+  LoadSweepOptions o;
+  o.steps = 2;
+  o.validate = false;
+  o.max_wall_s = 1e-9;
+  try {
+    RunLoadSweep(scenarios, o);
+    ADD_FAILURE() << "no LoadSweepTimeout";
+  } catch (const LoadSweepTimeout& e) {
+    EXPECT_NE(std::string(e.what()).find("max_wall_s"), std::string::npos) << e.what();
   }
 }
 

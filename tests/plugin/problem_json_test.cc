@@ -152,21 +152,40 @@ TEST(ProblemJson, ExamplesParse) {
 TEST(ProblemJson, BadInputMessagesNameFileAndField) {
   const std::string good = BaseProblem().dump();
   // Truncated document.
-  EXPECT_EQ(ErrorOf(good.substr(0, good.size() / 2)).rfind("problem.json: not valid JSON (", 0), 0u)
-      << ErrorOf(good.substr(0, good.size() / 2));
+  // Syntax errors name the field being read and the line and column (1-based, of the last
+  // character read); dump() is one line with the keys sorted, so "mu" follows "contacts".
+  const std::string truncated = good.substr(0, good.find("\"mu\"") + 7);  // ..."mu":0.
+  EXPECT_EQ(ErrorOf(truncated),
+            "problem.json: mu: not valid JSON at line 1, column " +
+                std::to_string(truncated.size()) +
+                " (syntax error while parsing value - invalid number; expected digit after '.'; "
+                "last read: '0.')")
+      << ErrorOf(truncated);
   // A bare NaN literal is not JSON; "NaN" as a string is a string, not a number.
   std::string nan_literal = good;
   nan_literal.replace(nan_literal.find("0.4"), 3, "NaN");
-  EXPECT_EQ(ErrorOf(nan_literal).rfind("problem.json: not valid JSON (", 0), 0u);
+  EXPECT_EQ(ErrorOf(nan_literal).rfind("problem.json: mu: not valid JSON at line 1, column ", 0),
+            0u)
+      << ErrorOf(nan_literal);
   EXPECT_EQ(ErrorOfMutation([](json& j) { j["mu"] = "NaN"; }),
             "problem.json: mu: expected a number, got string");
   EXPECT_EQ(ErrorOfMutation([](json& j) { j["contacts"][1]["point"][2] = nullptr; }),
             "problem.json: contacts[1].point[2]: expected a number, got null");
-  // A number beyond the double range is rejected by the JSON reader itself.
+  // A number beyond the double range is rejected by the JSON reader itself; json::parse says
+  // neither where nor which field, the error locator says both.
   std::string huge = good;
   huge.replace(huge.find("0.4"), 3, "1e999");
-  EXPECT_EQ(ErrorOf(huge).rfind("problem.json: not valid JSON (number overflow", 0), 0u)
-      << ErrorOf(huge);
+  EXPECT_EQ(ErrorOf(huge), "problem.json: mu: not valid JSON at line 1, column " +
+                               std::to_string(huge.find("1e999") + 5) +
+                               " (number overflow parsing '1e999')");
+  const std::string multi_line =
+      "{\"mu\": 0.4,\n \"contacts\": [{\"point\": [0, 0, 0]},\n  {\"point\": [0, -1e400, 0]}]}";
+  EXPECT_EQ(ErrorOf(multi_line),
+            "problem.json: contacts[1].point[1]: not valid JSON at line 3, column 22 (number "
+            "overflow parsing '-1e400')");
+  // A key or value with control characters: the message stays one line (\n, \xNN).
+  EXPECT_EQ(ErrorOfMutation([](json& j) { j["a\nb\x01"] = 1; }),
+            "problem.json: a\\nb\\x01: unknown field");
   EXPECT_EQ(ErrorOf("[1, 2]"), "problem.json: (document): expected an object, got array");
 
   EXPECT_EQ(ErrorOfMutation([](json& j) { j.erase("wrench"); }),
@@ -341,7 +360,11 @@ TEST(AnswerJson, BadAnswerMessagesNameFileAndField) {
             "answer.json: status: expected optimal, infeasible or numerical_error, got 'ok'");
   EXPECT_EQ(error(R"({"contacts": [{"force": [1, 2, 3]}]})"),
             "answer.json: contacts[0].torques: missing field");
-  EXPECT_EQ(error("{\"contacts\": [").rfind("answer.json: not valid JSON (", 0), 0u);
+  // Truncated inside the array: the error is at its first (missing) element.
+  EXPECT_EQ(
+      error("{\"contacts\": [").rfind("answer.json: contacts[0]: not valid JSON at line 1, ", 0),
+      0u)
+      << error("{\"contacts\": [");
 }
 
 }  // namespace

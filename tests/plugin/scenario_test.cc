@@ -170,6 +170,51 @@ TEST(ScenarioTest, NonFiniteAndOutOfRangeValues) {
   EXPECT_NE(e.find("hands[0].base_pose.quat_wxyz: not a unit quaternion"), std::string::npos) << e;
 }
 
+// Found by tests/fuzz (corpus/scenario_parse/regression_escape_newline.yaml): for a NUL
+// byte yaml-cpp's message ("unknown escape character: ...") holds control characters and a
+// newline, and a value quoted in "got ..." can hold them too. Every message stays one line.
+TEST(ScenarioTest, MessagesAreOneLineWhateverTheInputHolds) {
+  int line = 0;
+  const std::string nul_text = std::string("name: te\0st\n", 12) + "mu: 0.4\n";
+  std::string e = ErrorOf(nul_text, &line);
+  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  EXPECT_NE(e.find("invalid YAML: unknown escape character: "), std::string::npos) << e;
+  for (const char c : e) EXPECT_GE(static_cast<unsigned char>(c), 0x20) << e;
+  e = ErrorOf(Edit(ValidText(), "mu: 0.4", "mu: \"0.4\\tx\\ny\""), &line);
+  EXPECT_EQ(line, 2);
+  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  EXPECT_NE(e.find("mu: expected a number"), std::string::npos) << e;
+}
+
+// The validate block has the upper bounds of physics::ValidatorOptions, reported with the line.
+TEST(ScenarioTest, DurationsAndStepsHaveUpperBounds) {
+  int line = 0;
+  std::string e = ErrorOf(Edit(ValidText(), "hold_s: 1.5", "hold_s: 1e9"), &line);
+  EXPECT_EQ(line, 18);
+  EXPECT_NE(e.find("validate.hold_s: must be <= 3600 s (got 1e9)"), std::string::npos) << e;
+  e = ErrorOf(Edit(ValidText(), "hold_s: 1.5", "time_step_s: 10"), &line);
+  EXPECT_EQ(line, 18);
+  EXPECT_NE(e.find("validate.time_step_s: must be <= 0.01 s"), std::string::npos) << e;
+  e = ErrorOf(Edit(ValidText(), "hold_s: 1.5", "settle_s: 3601"), &line);
+  EXPECT_NE(e.find("validate.settle_s: must be <= 3600 s"), std::string::npos) << e;
+  e = ErrorOf(Edit(ValidText(), "hold_s: 1.5", "solver_iterations: 10001"), &line);
+  EXPECT_NE(e.find("validate.solver_iterations: must be <= 10000"), std::string::npos) << e;
+  e = ErrorOf(Edit(ValidText(), "hold_s: 1.5", "ramp_steps: 1001"), &line);
+  EXPECT_NE(e.find("validate.ramp_steps: must be <= 1000"), std::string::npos) << e;
+  // The bounds themselves are accepted.
+  const Scenario s = ParseScenario(
+      Edit(ValidText(), "hold_s: 1.5", "hold_s: 3600\n  settle_s: 3600\n  time_step_s: 0.01"),
+      "configs/x.yaml", kSource);
+  ASSERT_TRUE(s.validate.hold_s.has_value());
+  EXPECT_EQ(*s.validate.hold_s, 3600.0);
+  EXPECT_EQ(*s.validate.time_step_s, 0.01);
+  // IK caps (physics::InverseKinematicsOptions::kMaxIterations, kMaxSeeds).
+  e = ErrorOf(Edit(ValidText(), "mode: contact_targets\n",
+                   "mode: contact_targets\n      ik: {max_iterations: 1000000}\n"),
+              &line);
+  EXPECT_NE(e.find("ik.max_iterations: must be <= 10000"), std::string::npos) << e;
+}
+
 TEST(ScenarioTest, MissingKeysAndFiles) {
   int line = 0;
   std::string e = ErrorOf(Edit(ValidText(), "mu: 0.4\n", ""), &line);

@@ -35,6 +35,13 @@ struct AutoCloseOptions {
   double max_travel_rad = 4.0;  ///< give up (status kNoContact) after this much travel (rad)
   double tolerance_m = 1e-4;    ///< bisection stops when the final signed distance is in
                                 ///< [-tolerance_m, 0] (m): 0.1 mm, issue 4 item 6
+  /// IsValid bounds the coarse steps, max_travel_rad / step_rad, so that a tiny step cannot
+  /// turn set-up into a run of millions of distance queries (each ~10 us to 1 ms with a mesh).
+  /// The default is 400 steps; 1e5 still finishes within seconds on a primitive object.
+  static constexpr double kMaxCoarseSteps = 1e5;
+  /// The bisection halves the last coarse step at most this often: 60 halvings take any step
+  /// below the spacing of doubles near s, so more would never change the answer.
+  static constexpr int kMaxBisections = 200;
 
   bool IsValid(std::string* why) const;
 };
@@ -50,6 +57,11 @@ struct InverseKinematicsOptions {
   /// Deterministic restarts: the start pose, then Halton points over the finger's
   /// joint ranges, until one reaches tolerance with the finger's other links clear.
   int num_seeds = 16;
+  /// Upper bounds IsValid enforces: a finger costs at most kMaxIterations * kMaxSeeds
+  /// damped least-squares steps (2.56e6, a few seconds), whatever the scenario asks for.
+  /// The defaults (500 x 16) converge on every bundled scenario within a few hundred steps.
+  static constexpr int kMaxIterations = 10000;
+  static constexpr int kMaxSeeds = 256;
 
   bool IsValid(std::string* why) const;
 };

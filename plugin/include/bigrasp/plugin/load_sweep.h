@@ -6,6 +6,7 @@
 #include <functional>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -18,7 +19,7 @@ namespace bigrasp::plugin {
 /// What to sweep and how. Defaults are the paper's protocol: 10 steps of +0.1 kg,
 /// both costs, both methods, every answer validated.
 struct LoadSweepOptions {
-  int steps = 10;             ///< weight steps k = 0..steps-1 (>= 1)
+  int steps = 10;             ///< weight steps k = 0..steps-1 (in [1, kMaxSteps])
   double increment_kg = 0.1;  ///< mass added per step (kg, >= 0, finite)
   /// Costs and methods to run, in this order in the output (each non-empty, no duplicates).
   std::vector<gfo::Cost> costs = {gfo::Cost::kLinf, gfo::Cost::kL2};
@@ -41,8 +42,25 @@ struct LoadSweepOptions {
   /// Solver settings shared by every row; method, cost, warm_start and compute_capacity are
   /// set per row (the capacity is one more cone program, solved outside the timed solve).
   gfo::SolveOptions solve;
+  /// Wall-time limit of the whole sweep (s, > 0). No row starts after it; RunLoadSweep then
+  /// throws LoadSweepTimeout. The paper's full sweep (5 scenarios, 10 steps, 4 rows each, 2 s
+  /// holds) takes minutes, so 6 h only stops a run that was never going to end.
+  double max_wall_s = 6 * 3600.0;
+
+  /// Upper bounds IsValid enforces, so that a typo cannot start a sweep that never ends.
+  /// Steps: 1000x the paper's 10. Repeats: a timing median needs tens, not thousands.
+  /// Jobs: far above any core count the sweep's scene-per-unit design can use.
+  static constexpr int kMaxSteps = 10000;
+  static constexpr int kMaxTimingRepeats = 1000;
+  static constexpr int kMaxJobs = 256;
 
   bool IsValid(std::string* why) const;
+};
+
+/// Thrown by RunLoadSweep when LoadSweepOptions::max_wall_s runs out before the last row.
+class LoadSweepTimeout : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 /// One row: one scenario, weight step, cost and method.
