@@ -29,6 +29,10 @@ std::vector<GraspProblem> FeasibleProblems(int contacts, int count) {
 
 void Run(benchmark::State& state, int contacts, Cost cost) {
   const std::vector<GraspProblem> problems = FeasibleProblems(contacts, 16);
+  if (problems.empty()) {  // e.g. 2 contacts: the generator's grasps cannot hold the ball
+    state.SkipWithError("no feasible seeded problem of this size");
+    return;
+  }
   SolveOptions opt;
   opt.cost = cost;
   size_t i = 0;
@@ -49,8 +53,9 @@ void BM_ExactLinfScaling(benchmark::State& state) {
   Run(state, static_cast<int>(state.range(0)), Cost::kLinf);
 }
 
-BENCHMARK(BM_ExactLinf8x32)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly();
-BENCHMARK(BM_ExactL2_8x32)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly();
+// Repetitions come from the command line (--benchmark_repetitions=10).
+BENCHMARK(BM_ExactLinf8x32)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ExactL2_8x32)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ExactLinfScaling)
     ->Arg(2)
     ->Arg(4)
@@ -59,9 +64,7 @@ BENCHMARK(BM_ExactLinfScaling)
     ->Arg(24)
     ->Arg(32)
     ->Arg(40)
-    ->Unit(benchmark::kMicrosecond)
-    ->Repetitions(3)
-    ->ReportAggregatesOnly();
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
