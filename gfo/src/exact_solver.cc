@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 namespace bigrasp::gfo {
 namespace {
@@ -306,6 +308,9 @@ GraspSolution SolveExact(const GraspProblem& problem, const SolveOptions& option
 
 GraspSolution SolveExact(const GraspProblem& pb, const SolveOptions& options,
                          ExactSolveDetails* details) {
+  // An invalid problem (e.g. tau_max shorter than J's columns) would index out of range.
+  std::string why;
+  if (!pb.IsValid(&why)) throw std::invalid_argument(why);
   GraspSolution sol;
   sol.method = Method::kExact;
   sol.cost = options.cost;
@@ -424,6 +429,8 @@ GraspSolution SolveExact(const GraspProblem& pb, const SolveOptions& options,
 }
 
 CapacityResult ComputeCapacity(const GraspProblem& pb, const SolveOptions& options) {
+  std::string why;
+  if (!pb.IsValid(&why)) throw std::invalid_argument(why);
   CapacityResult res;
   if (pb.w_e.isZero(0.0)) {
     res.status = SolveStatus::kOptimal;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 #include "bigrasp/gfo/random_problem.h"
 #include "exact_solution_checks.h"
@@ -319,9 +320,10 @@ TEST(ExactSolver, DegenerateGeometries) {
 // |m| <= gamma f_n. With J = I and Jr = I, tau_i = f_i + n_i m_i.
 TEST(ExactSolver, SoftFingerTorsion) {
   GraspProblem pb = Antipodal(0.5, 0.0, 10.0);
-  for (Contact& c : pb.contacts) c.J_WC = Eigen::Matrix3d::Identity();
-  pb.contacts[0].tau_max.setConstant(10.0);
-  pb.contacts[1].tau_max.setConstant(10.0);
+  for (Contact& c : pb.contacts) {
+    c.J_WC = Eigen::Matrix3d::Identity();
+    c.tau_max = Eigen::Vector3d::Constant(10.0);  // one limit per Jacobian column
+  }
   pb.w_e << 0, 0, 0, 0.02, 0, 0;  // moment about x
   ExactSolveDetails det;
   GraspSolution s = SolveExact(pb, SolveOptions{}, &det);
@@ -382,6 +384,15 @@ TEST(ExactSolver, WarmStartFromPreviousSolution) {
   ASSERT_EQ(hot.status, SolveStatus::kOptimal) << hot.message;
   EXPECT_NEAR(hot.objective, cold.objective, kValueTol);
   ExpectFeasible(pb, hot);
+}
+
+// The exact entry points validate their input like Solve: a tau_max shorter than the
+// Jacobian's columns would otherwise be read out of range.
+TEST(ExactSolver, RejectsAnInvalidProblem) {
+  GraspProblem pb = Antipodal(0.5, 2.0, 3.0);
+  pb.contacts[0].J_WC = Eigen::Matrix3d::Identity();  // 3 columns, tau_max keeps 4
+  EXPECT_THROW(SolveExact(pb, SolveOptions{}), std::invalid_argument);
+  EXPECT_THROW(ComputeCapacity(pb, SolveOptions{}), std::invalid_argument);
 }
 
 }  // namespace

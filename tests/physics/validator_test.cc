@@ -353,13 +353,15 @@ TEST(ValidatorTest, ExactSolverAnswerMatchesTheClosedFormAndHolds) {
   EXPECT_TRUE(r.determinism_checked);
   EXPECT_TRUE(r.deterministic);
   ASSERT_EQ(r.directions.size(), 6u);
-  // Each direction has its own solve and, when the solver gives torques, its own hold. (With
-  // a pure +-x load one finger's optimal force is zero, at the cone apex; the exact solver
-  // reported numerical_error there at the time of writing: a finding for the solver, recorded
-  // here rather than asserted away.)
+  // Each direction has its own solve and its own hold. Every direction is holdable by the
+  // pinch, so every solve must be optimal (with a pure +-x load one finger's optimal force is
+  // zero, at the cone apex, which the exact solver handles since its regularisation levels).
+  // The +-x holds fail in Bullet: the optimum has no squeeze left, so nothing keeps the
+  // unloaded finger in contact; printed as a finding, not asserted either way.
   for (const LoadCaseReport& c : r.directions) {
     std::printf("direction %s: solver %s, hold %s\n", c.hold.load.c_str(),
                 gfo::ToString(c.solution.status), ToString(c.hold.verdict));
+    EXPECT_EQ(c.solution.status, gfo::SolveStatus::kOptimal) << c.hold.load;
     EXPECT_EQ(c.hold.simulated, c.solution.contacts.size() == 2u) << c.hold.load;
     if (!c.hold.simulated) {
       EXPECT_EQ(c.hold.verdict, Verdict::kFail) << c.hold.load;

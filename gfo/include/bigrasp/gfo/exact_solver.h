@@ -32,8 +32,8 @@ namespace bigrasp::gfo {
 /// the interior-point method of cone_program.h. Fills status, reason, message,
 /// contacts (f, m_n, tau = J^T f [+ Jr^T n m_n]), objective, phi0 (the Phi_0 the
 /// grasp needs when infeasible for torque limits), iterations, duality_gap and the
-/// residuals. The problem must already be valid. Never throws for a grasp that
-/// cannot be held.
+/// residuals. Throws std::invalid_argument (GraspProblem::IsValid's message) for an
+/// invalid problem; never throws for a grasp that cannot be held.
 GraspSolution SolveExact(const GraspProblem& problem, const SolveOptions& options);
 
 /// What SolveExact did, for tests and diagnostics.
@@ -66,6 +66,7 @@ struct CapacityResult {
   int iterations = 0;
   std::string message;
 };
+/// Throws std::invalid_argument for an invalid problem, as SolveExact does.
 CapacityResult ComputeCapacity(const GraspProblem& problem, const SolveOptions& options);
 
 }  // namespace bigrasp::gfo
