@@ -35,12 +35,24 @@ hands:
         ring:   {point: [-0.045, 0.038, -0.010]}
         thumb:  {point: [0.05, 0.03, -0.13]}
 solve: {method: exact, cost: linf}
+# Plan 2 % inside every friction cone (validate.friction_margin, configs/README.md): the exact
+# linf optimum itself (margin 0) puts the loaded contacts on the cone boundary, where Bullet's
+# velocity-level friction lets the thumbs creep on the bottle's faceted bottom edge and the
+# bottle drops (measured, 2 s impedance hold).
+validate: {friction_margin: 0.02}
 expect:
   # solver_status and min_capacity measured on the exported problem with the exact
   # method (gfo::SolveExact + ComputeCapacity; check with
   #   bigrasp export-problem configs/detergent_b.yaml | bigrasp solve /dev/stdin):
   # capacity 7.632 (x the weight); the bound sits 2 % below it, above what a
-  # change of the IK (1e-6 m) or solver (1e-9) tolerances can move it. verdict and the
-  # drift / friction keys are to be filled in from validation runs (bigrasp validate).
+  # change of the IK (1e-6 m) or solver (1e-9) tolerances can move it.
+  # verdict and drift: the issue-5 targets for exact-method torques in impedance mode over a
+  # 2 s hold (<= 2 mm, <= 1 deg, no friction violation), not fitted to a run. Measured with
+  #   bigrasp validate configs/detergent_b.yaml
+  # 0.00024 mm, 0.00014 deg, force error max 0.0008, 0 violations (margin 0: drops).
   solver_status: optimal
   min_capacity: 7.4
+  verdict: pass
+  max_translation_mm: 2.0
+  max_rotation_deg: 1.0
+  max_friction_violations: 0

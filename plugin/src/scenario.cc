@@ -447,10 +447,10 @@ ScenarioSolve ReadSolve(const Reader& r, const YAML::Node& node, const std::stri
 }
 
 ScenarioValidate ReadValidate(const Reader& r, const YAML::Node& node, const std::string& field) {
-  r.CheckMap(
-      node, field,
-      {"mode", "kp", "kd", "time_step_s", "solver_iterations", "settle_s", "hold_s", "directions",
-       "extra_wrench", "ramp_steps", "ramp_increment_kg", "check_determinism", "thresholds"});
+  r.CheckMap(node, field,
+             {"mode", "kp", "kd", "time_step_s", "solver_iterations", "settle_s", "hold_s",
+              "directions", "extra_wrench", "ramp_steps", "ramp_increment_kg", "check_determinism",
+              "friction_margin", "thresholds"});
   ScenarioValidate v;
   auto f = [&](const char* key) { return Reader::Join(field, key); };
   if (node["mode"]) v.mode = r.OneOf(node["mode"], f("mode"), {"torque", "impedance", "pd_only"});
@@ -488,6 +488,14 @@ ScenarioValidate ReadValidate(const Reader& r, const YAML::Node& node, const std
   }
   if (node["check_determinism"]) {
     v.check_determinism = r.Bool(node["check_determinism"], f("check_determinism"));
+  }
+  if (node["friction_margin"]) {
+    const double m = r.NonNegative(node["friction_margin"], f("friction_margin"));
+    if (!(m < 1.0)) {
+      r.Fail(node["friction_margin"], f("friction_margin"),
+             "must be in [0, 1) (got " + node["friction_margin"].Scalar() + ")");
+    }
+    v.friction_margin = m;
   }
   if (node["thresholds"]) {
     const YAML::Node t = node["thresholds"];
@@ -600,7 +608,7 @@ bool ScenarioExpect::empty() const {
 bool ScenarioValidate::empty() const {
   return !mode && !kp && !kd && !time_step_s && !solver_iterations && !settle_s && !hold_s &&
          !directions && !extra_wrench && !ramp_steps && !ramp_increment_kg && !check_determinism &&
-         !max_translation_mm && !max_rotation_deg && !allow_contact_loss &&
+         !friction_margin && !max_translation_mm && !max_rotation_deg && !allow_contact_loss &&
          !allow_friction_violation;
 }
 
@@ -622,6 +630,7 @@ void ApplyTo(const Scenario& scenario, physics::ValidatorOptions* options) {
   if (v.ramp_steps) options->ramp_steps = *v.ramp_steps;
   if (v.ramp_increment_kg) options->ramp_increment_kg = *v.ramp_increment_kg;
   if (v.check_determinism) options->check_determinism = *v.check_determinism;
+  if (v.friction_margin) options->friction_margin = *v.friction_margin;
   if (v.max_translation_mm) options->thresholds.max_translation_mm = *v.max_translation_mm;
   if (v.max_rotation_deg) options->thresholds.max_rotation_deg = *v.max_rotation_deg;
   if (v.allow_contact_loss) options->thresholds.allow_contact_loss = *v.allow_contact_loss;

@@ -201,6 +201,9 @@ TEST(ScenarioTest, DurationsAndStepsHaveUpperBounds) {
   EXPECT_NE(e.find("validate.solver_iterations: must be <= 10000"), std::string::npos) << e;
   e = ErrorOf(Edit(ValidText(), "hold_s: 1.5", "ramp_steps: 1001"), &line);
   EXPECT_NE(e.find("validate.ramp_steps: must be <= 1000"), std::string::npos) << e;
+  // A margin of the whole cone would plan frictionless forces against a friction grasp.
+  e = ErrorOf(Edit(ValidText(), "hold_s: 1.5", "friction_margin: 1"), &line);
+  EXPECT_NE(e.find("validate.friction_margin: must be in [0, 1)"), std::string::npos) << e;
   // The bounds themselves are accepted.
   const Scenario s = ParseScenario(
       Edit(ValidText(), "hold_s: 1.5", "hold_s: 3600\n  settle_s: 3600\n  time_step_s: 0.01"),
@@ -258,7 +261,8 @@ TEST(ScenarioTest, DuplicateKeysAndModeMismatch) {
 TEST(ScenarioTest, ValidateMapsOntoValidatorOptions) {
   Scenario s = ParseScenario(
       Edit(ValidText(), "  mode: torque\n",
-           "  mode: impedance\n  kp: 20\n  kd: 0.01\n  directions: 6\n  ramp_steps: 10\n"),
+           "  mode: impedance\n  kp: 20\n  kd: 0.01\n  directions: 6\n  ramp_steps: 10\n"
+           "  friction_margin: 0.02\n"),
       "x.yaml", kSource);
   physics::ValidatorOptions options;
   const physics::JointGains torque_before = options.torque_gains;
@@ -270,6 +274,7 @@ TEST(ScenarioTest, ValidateMapsOntoValidatorOptions) {
   EXPECT_EQ(options.hold_s, 1.5);
   EXPECT_EQ(options.directions, 6);
   EXPECT_EQ(options.ramp_steps, 10);
+  EXPECT_EQ(options.friction_margin, 0.02);
   EXPECT_EQ(options.thresholds.max_translation_mm, 2.0);
   EXPECT_EQ(options.solve.cost, gfo::Cost::kL2);
   std::string why;

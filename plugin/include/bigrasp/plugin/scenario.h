@@ -60,6 +60,8 @@ struct ScenarioValidate {
   std::optional<int> ramp_steps;              ///< load ramp: number of added-mass steps
   std::optional<double> ramp_increment_kg;    ///< load ramp: mass added per step (kg)
   std::optional<bool> check_determinism;      ///< run the gravity hold twice and compare
+  /// plan with mu (1 - friction_margin), Bullet keeps mu (physics::ValidatorOptions)
+  std::optional<double> friction_margin;
   // Verdict thresholds (physics::HoldThresholds).
   std::optional<double> max_translation_mm;
   std::optional<double> max_rotation_deg;
