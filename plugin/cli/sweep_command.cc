@@ -96,6 +96,17 @@ int RunSweep(const SweepArgs& args) {
     return kBadInput;
   }
 
+  // The sweep checks the paper's claims on the answers for the scenario's own mu, and holds
+  // exactly those answers: a planning margin would change both, so it is not applied, and
+  // the user is told rather than left to assume it was.
+  for (const plugin::Scenario& s : scenarios) {
+    if (s.validate.friction_margin && *s.validate.friction_margin != 0.0) {
+      std::cerr << "bigrasp sweep: note: " << s.file
+                << ": validate.friction_margin = " << *s.validate.friction_margin
+                << " is not applied (the sweep solves and holds the answers for mu itself)\n";
+    }
+  }
+
   plugin::LoadSweepResult result;
   try {
     result = plugin::RunLoadSweep(
