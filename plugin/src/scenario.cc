@@ -10,36 +10,14 @@
 #include <set>
 #include <sstream>
 
+#include "one_line.h"
+
 namespace bigrasp::plugin {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Messages are one line (design: the CLI prints one line on stderr), but they quote input:
-// a scalar or key with a newline, or yaml-cpp's "unknown escape character: <newline>".
-// Control characters are written as \n, \t or \xNN.
-std::string OneLine(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    const unsigned char u = static_cast<unsigned char>(c);
-    if (c == '\n') {
-      out += "\\n";
-    } else if (c == '\r') {
-      out += "\\r";
-    } else if (c == '\t') {
-      out += "\\t";
-    } else if (u < 0x20 || u == 0x7f) {
-      static const char kHex[] = "0123456789abcdef";
-      out += "\\x";
-      out += kHex[u >> 4];
-      out += kHex[u & 0xf];
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
+using internal::OneLine;
 
 std::string FormatMessage(const std::string& file, int line, const std::string& field,
                           const std::string& message) {
