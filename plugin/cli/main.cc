@@ -15,8 +15,11 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("bigrasp ") + BIGRASP_VERSION);
   app.require_subcommand(1);
   app.footer(
-      "Examples:\n"
+      "Examples (bigrasp SUBCOMMAND --help for more):\n"
       "  bigrasp solve examples/antipodal_pinch.json --cost l2\n"
+      "  bigrasp export-problem configs/rugby_symmetric.yaml --out rugby.json\n"
+      "  bigrasp validate configs/ --jobs 2\n"
+      "  bigrasp sweep configs/rugby_symmetric.yaml --steps 10 --increment-kg 0.1 --csv s.csv\n"
       "Exit codes: 0 ok or pass, 1 fail, 2 bad input.");
   bigrasp::cli::Registry registry;
   bigrasp::cli::RegisterSolve(app, registry);

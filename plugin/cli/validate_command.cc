@@ -1,15 +1,21 @@
-// bigrasp validate SCENARIO.yaml... : builds each scenario's scene, solves its GFO problem,
-// holds it in Bullet and prints the verdict (issue 5 item 6).
+// bigrasp validate SCENARIO.yaml|DIR... [--jobs N]: builds each scenario's scene, solves its GFO
+// problem, holds it in Bullet and prints the verdict (issue 5 item 6).
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <vector>
 
 #include "bigrasp/physics/grasp_scene.h"
@@ -29,7 +35,10 @@ struct ValidateArgs {
   int directions = 0;     // 0: the scenario's (or the default) setting
   double duration_s = 0;  // 0: the scenario's (or the default) hold
   std::string json_file;
+  int jobs = 1;
 };
+
+constexpr int kMaxJobs = 256;
 
 /// Progress on stderr for runs that take longer than the validator's progress period (1 s).
 class ProgressLine {
@@ -51,60 +60,146 @@ class ProgressLine {
   bool shown_ = false;
 };
 
+// Scenario files in the order given; a directory stands for its *.yaml / *.yml files, sorted.
+std::vector<std::string> ExpandScenarioPaths(const std::vector<std::string>& paths) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> files;
+  for (const std::string& path : paths) {
+    std::error_code ec;
+    if (!fs::is_directory(path, ec)) {
+      files.push_back(path);
+      continue;
+    }
+    std::vector<std::string> found;
+    for (const fs::directory_entry& e : fs::directory_iterator(path, ec)) {
+      const std::string ext = e.path().extension().string();
+      if (e.is_regular_file(ec) && (ext == ".yaml" || ext == ".yml"))
+        found.push_back(e.path().string());
+    }
+    if (ec) throw std::invalid_argument(path + ": cannot list the directory: " + ec.message());
+    if (found.empty()) throw std::invalid_argument(path + ": no .yaml scenario files in it");
+    std::sort(found.begin(), found.end());
+    files.insert(files.end(), found.begin(), found.end());
+  }
+  return files;
+}
+
+// One scenario, ready to run: everything that can reject bad input is done before any run.
+struct PreparedRun {
+  std::string path;
+  plugin::Scenario scenario;
+  physics::ValidatorOptions options;
+  std::unique_ptr<physics::GraspScene> scene;
+  std::unique_ptr<physics::HoldScene> hold;
+  physics::ValidationReport report;
+};
+
+std::unique_ptr<PreparedRun> Prepare(const std::string& path, const ValidateArgs& args) {
+  auto run = std::make_unique<PreparedRun>();
+  run->path = path;
+  run->scenario = plugin::LoadScenario(path);
+  physics::ValidatorOptions& options = run->options;
+  plugin::ApplyTo(run->scenario, &options);
+  if (!args.method.empty() && !gfo::ParseMethod(args.method, &options.solve.method))
+    throw std::invalid_argument("--method: expected exact or paper, got '" + args.method + "'");
+  if (!args.cost.empty() && !gfo::ParseCost(args.cost, &options.solve.cost))
+    throw std::invalid_argument("--cost: expected linf or l2, got '" + args.cost + "'");
+  if (!args.mode.empty() && !physics::ParseControlMode(args.mode, &options.mode)) {
+    throw std::invalid_argument("--mode: expected torque, impedance or pd_only, got '" + args.mode +
+                                "'");
+  }
+  if (args.directions != 0) options.directions = args.directions;
+  if (args.duration_s != 0) {
+    // Checked here, before ValidatorOptions::IsValid, so that the message names the flag.
+    constexpr double kMax = physics::ValidatorOptions::kMaxPhaseSeconds;
+    if (!(std::isfinite(args.duration_s) && args.duration_s > 0 && args.duration_s <= kMax)) {
+      std::ostringstream out;
+      out << "--duration: must be in (0, " << kMax << "] s, got " << args.duration_s;
+      throw std::invalid_argument(out.str());
+    }
+    options.hold_s = args.duration_s;
+  }
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument(path + ": validate." + why);
+  run->scene = physics::BuildGraspScene(run->scenario.scene);
+  physics::GraspProblemOptions problem_options;
+  problem_options.soft_gamma_m = run->scenario.solve.soft_gamma_m;
+  run->hold =
+      std::make_unique<physics::HoldScene>(physics::MakeHoldScene(*run->scene, problem_options));
+  return run;
+}
+
+void PrintSummaryTable(const std::vector<std::unique_ptr<PreparedRun>>& runs) {
+  std::printf("\n%-28s %-7s %14s %14s %9s %5s %8s\n", "scenario", "verdict", "transl. max mm",
+              "rot. max deg", "fric.viol", "lost", "wall s");
+  for (const auto& run : runs) {
+    const physics::ValidationReport& r = run->report;
+    std::printf("%-28s %-7s %14.4g %14.4g %9d %5d %8.2f\n", run->scenario.name.c_str(),
+                physics::ToString(r.verdict), r.hold.translation_mm.max, r.hold.rotation_deg.max,
+                r.hold.friction.violation_steps, r.hold.contacts_lost, r.wall_time_s);
+  }
+}
+
 int RunValidate(const ValidateArgs& args) {
-  nlohmann::json reports = nlohmann::json::array();
-  bool all_pass = true;
-  for (const std::string& path : args.scenarios) {
-    try {
-      const plugin::Scenario scenario = plugin::LoadScenario(path);
-      physics::ValidatorOptions options;
-      plugin::ApplyTo(scenario, &options);
-      if (!args.method.empty() && !gfo::ParseMethod(args.method, &options.solve.method))
-        throw std::invalid_argument("--method: expected exact or paper, got '" + args.method + "'");
-      if (!args.cost.empty() && !gfo::ParseCost(args.cost, &options.solve.cost))
-        throw std::invalid_argument("--cost: expected linf or l2, got '" + args.cost + "'");
-      if (!args.mode.empty() && !physics::ParseControlMode(args.mode, &options.mode)) {
-        throw std::invalid_argument("--mode: expected torque, impedance or pd_only, got '" +
-                                    args.mode + "'");
-      }
-      if (args.directions != 0) options.directions = args.directions;
-      if (args.duration_s != 0) {
-        // Checked here, before ValidatorOptions::IsValid, so that the message names the flag.
-        constexpr double kMax = physics::ValidatorOptions::kMaxPhaseSeconds;
-        if (!(std::isfinite(args.duration_s) && args.duration_s > 0 && args.duration_s <= kMax)) {
-          std::ostringstream out;
-          out << "--duration: must be in (0, " << kMax << "] s, got " << args.duration_s;
-          throw std::invalid_argument(out.str());
+  std::vector<std::unique_ptr<PreparedRun>> runs;
+  try {
+    for (const std::string& path : ExpandScenarioPaths(args.scenarios))
+      runs.push_back(Prepare(path, args));
+  } catch (const std::exception& e) {
+    // Bad scenario, URDF, mesh or option: one line naming the file and field.
+    std::cerr << "bigrasp validate: " << e.what() << "\n";
+    return kBadInput;
+  }
+
+  // Each run owns its scene and Bullet world, so runs share nothing but the progress output.
+  const int n = static_cast<int>(runs.size());
+  const int jobs = std::min(args.jobs, n);
+  std::atomic<int> next{0};
+  std::atomic<int> done{0};
+  std::mutex stderr_mutex;
+  std::vector<std::string> failures(n);
+  auto worker = [&] {
+    for (int k = next++; k < n; k = next++) {
+      PreparedRun& run = *runs[k];
+      try {
+        if (jobs == 1) {
+          ProgressLine progress(run.scenario.name);
+          run.report = physics::Validate(
+              *run.hold, run.options,
+              [&progress](const std::string& load, double f) { progress.Update(load, f); });
+        } else {
+          run.report = physics::Validate(*run.hold, run.options);
+          std::lock_guard<std::mutex> lock(stderr_mutex);
+          std::fprintf(stderr, "[%d/%d] %s: %s\n", ++done, n, run.scenario.name.c_str(),
+                       physics::ToString(run.report.verdict));
         }
-        options.hold_s = args.duration_s;
+      } catch (const std::exception& e) {
+        failures[k] = run.path + ": " + e.what();
       }
-      std::string why;
-      if (!options.IsValid(&why)) throw std::invalid_argument(path + ": validate." + why);
-
-      std::unique_ptr<physics::GraspScene> scene = physics::BuildGraspScene(scenario.scene);
-      physics::GraspProblemOptions problem_options;
-      problem_options.soft_gamma_m = scenario.solve.soft_gamma_m;
-      const physics::HoldScene hold = physics::MakeHoldScene(*scene, problem_options);
-
-      ProgressLine progress(scenario.name);
-      const physics::ValidationReport report =
-          physics::Validate(hold, options, [&progress](const std::string& load, double fraction) {
-            progress.Update(load, fraction);
-          });
-      progress.Finish();
-
-      std::cout << scenario.name << " (" << path << ")\n" << physics::Summary(report);
-      all_pass = all_pass && report.verdict == physics::Verdict::kPass;
-      nlohmann::json j = nlohmann::json::parse(plugin::WriteReportJson(hold, report));
-      j["scenario"] = scenario.name;
-      j["file"] = path;
-      reports.push_back(std::move(j));
-    } catch (const std::exception& e) {
-      // Bad scenario, URDF, mesh or option: one line naming the file and field.
-      std::cerr << "bigrasp validate: " << e.what() << "\n";
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 1; t < jobs; ++t) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+  for (const std::string& failure : failures) {
+    if (!failure.empty()) {
+      std::cerr << "bigrasp validate: " << failure << "\n";
       return kBadInput;
     }
   }
+
+  nlohmann::json reports = nlohmann::json::array();
+  bool all_pass = true;
+  for (const auto& run : runs) {
+    std::cout << run->scenario.name << " (" << run->path << ")\n" << physics::Summary(run->report);
+    all_pass = all_pass && run->report.verdict == physics::Verdict::kPass;
+    nlohmann::json j = nlohmann::json::parse(plugin::WriteReportJson(*run->hold, run->report));
+    j["scenario"] = run->scenario.name;
+    j["file"] = run->path;
+    reports.push_back(std::move(j));
+  }
+  if (n > 1) PrintSummaryTable(runs);
   if (!args.json_file.empty()) {
     std::ofstream out(args.json_file);
     if (!out) {
@@ -124,9 +219,10 @@ void RegisterValidate(CLI::App& app, Registry& registry) {
       "validate",
       "Solve each scenario's grasp and hold it in Bullet; exit 0 if every one holds, 1 if one "
       "fails, 2 for bad input.");
-  sub->add_option("scenarios", args->scenarios, "scenario files (configs/*.yaml)")
+  sub->add_option("scenarios", args->scenarios,
+                  "scenario files, or directories of them (their *.yaml files, sorted)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(CLI::ExistingPath);
   sub->add_option("--method", args->method, "GFO method: exact (default) or paper");
   sub->add_option("--cost", args->cost, "GFO cost: linf (default) or l2");
   sub->add_option("--mode", args->mode, "controller: impedance (default), torque or pd_only");
@@ -136,6 +232,18 @@ void RegisterValidate(CLI::App& app, Registry& registry) {
   sub->add_option("--duration", args->duration_s, "hold phase after settling (s)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--json", args->json_file, "write the report(s) as JSON to this file");
+  sub->add_option("--jobs,-j", args->jobs,
+                  "scenarios run in parallel on this many threads; reports do not depend on it "
+                  "(default 1)")
+      ->check(CLI::Range(1, kMaxJobs));
+  sub->footer(
+      "Examples:\n"
+      "  bigrasp validate configs/rugby_symmetric.yaml\n"
+      "  bigrasp validate configs/detergent_a.yaml --mode pd_only --duration 1\n"
+      "  bigrasp validate configs/rugby_irregular.yaml --directions 6 --json report.json\n"
+      "  bigrasp validate configs/ --jobs 2      # every scenario, one summary table at the end\n"
+      "Units: mm, deg, s. Exit codes: 0 every scenario holds, 1 one fails, 2 bad input (one\n"
+      "line on stderr naming the file and field).");
   registry.Add(sub, [args] { return RunValidate(*args); });
 }
 
