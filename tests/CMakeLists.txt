@@ -56,6 +56,13 @@ add_test(NAME plugin.cli_solve
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/plugin/cli_solve_test.cmake)
 set_tests_properties(plugin.cli_solve PROPERTIES LABELS "cli;plugin" TIMEOUT 300)
 
+# bigrasp validate on several scenarios in parallel: same reports as one thread (issue 6).
+add_test(NAME plugin.validate_jobs
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plugin/validate_jobs.py
+                 $<TARGET_FILE:bigrasp_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/validate_jobs)
+set_tests_properties(plugin.validate_jobs PROPERTIES LABELS "cli;plugin" TIMEOUT 600)
+
 # The reduced load sweep through the CLI (issue 7 item 5): one scenario, three steps, both
 # costs, the exact method; its CSV is checked by ReducedSweepCsv.ShapeAndCostInvariants.
 add_test(NAME sweep.reduced
