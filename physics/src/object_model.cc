@@ -119,18 +119,48 @@ namespace {
 
 Eigen::Vector3d ToEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 
-/// One persistent manifold between a sphere and an EllipsoidShape, refreshed every step with
-/// the exact closest point.
-class SphereEllipsoidAlgorithm : public btActivatingCollisionAlgorithm {
+// The surface point of an object shape closest to a fingertip sphere's centre p_BC, in the
+// shape's frame B: the point, the outward normal there, and the signed distance of the centre
+// from the surface (< 0 inside). Exact, as the planner's contact query is.
+struct SurfacePoint {
+  Eigen::Vector3d p_BS;
+  Eigen::Vector3d nout_B;
+  double centre_distance = 0.0;
+};
+
+SurfacePoint ClosestSurfacePoint(const EllipsoidShape& ellipsoid, const Eigen::Vector3d& p_BC) {
+  const Eigen::Vector3d semi_axes = ellipsoid.semi_axes_m();
+  SurfacePoint sp;
+  sp.p_BS = ClosestPointOnEllipsoid(semi_axes, p_BC);
+  sp.nout_B = EllipsoidOutwardNormal(semi_axes, sp.p_BS);
+  const double d = (p_BC - sp.p_BS).norm();
+  sp.centre_distance = (p_BC - sp.p_BS).dot(sp.nout_B) >= 0.0 ? d : -d;
+  return sp;
+}
+
+SurfacePoint ClosestSurfacePoint(const MeshHullShape& mesh, const Eigen::Vector3d& p_BC) {
+  const SurfaceProjection proj = mesh.query().ProjectToSurface(mesh.X_OB() * p_BC);
+  SurfacePoint sp;
+  const Eigen::Matrix3d R_BO = mesh.X_OB().linear().transpose();
+  sp.nout_B = R_BO * proj.nhat_O_out;
+  sp.p_BS = mesh.X_OB().inverse() * proj.p_OS;
+  sp.centre_distance = proj.signed_distance_m;
+  return sp;
+}
+
+/// One persistent manifold between a sphere and a Shape (EllipsoidShape or MeshHullShape),
+/// refreshed every step with the exact closest point of ClosestSurfacePoint.
+template <class Shape>
+class SphereSurfaceAlgorithm : public btActivatingCollisionAlgorithm {
  public:
-  SphereEllipsoidAlgorithm(const btCollisionAlgorithmConstructionInfo& info,
-                           const btCollisionObjectWrapper* body0,
-                           const btCollisionObjectWrapper* body1)
+  SphereSurfaceAlgorithm(const btCollisionAlgorithmConstructionInfo& info,
+                         const btCollisionObjectWrapper* body0,
+                         const btCollisionObjectWrapper* body1)
       : btActivatingCollisionAlgorithm(info, body0, body1) {
     manifold_ =
         m_dispatcher->getNewManifold(body0->getCollisionObject(), body1->getCollisionObject());
   }
-  ~SphereEllipsoidAlgorithm() override {
+  ~SphereSurfaceAlgorithm() override {
     if (manifold_ != nullptr) m_dispatcher->releaseManifold(manifold_);
   }
 
@@ -142,25 +172,20 @@ class SphereEllipsoidAlgorithm : public btActivatingCollisionAlgorithm {
     // The compound algorithm may hand over child wrappers; the types decide the roles.
     const bool sphere_is_0 = body0->getCollisionShape()->getShapeType() == SPHERE_SHAPE_PROXYTYPE;
     const btCollisionObjectWrapper* sphere_wrap = sphere_is_0 ? body0 : body1;
-    const btCollisionObjectWrapper* ellipsoid_wrap = sphere_is_0 ? body1 : body0;
+    const btCollisionObjectWrapper* surface_wrap = sphere_is_0 ? body1 : body0;
     const auto* sphere = static_cast<const btSphereShape*>(sphere_wrap->getCollisionShape());
-    const auto* ellipsoid = static_cast<const EllipsoidShape*>(ellipsoid_wrap->getCollisionShape());
-    const btTransform& X_WE = ellipsoid_wrap->getWorldTransform();
-    const Eigen::Vector3d semi_axes = ellipsoid->semi_axes_m();
-    const Eigen::Vector3d p_EC =
-        ToEigen(X_WE.invXform(sphere_wrap->getWorldTransform().getOrigin()));
-    const Eigen::Vector3d p_ES = ClosestPointOnEllipsoid(semi_axes, p_EC);
-    const Eigen::Vector3d nout_E = EllipsoidOutwardNormal(semi_axes, p_ES);
-    // Signed distance of the centre from the surface (< 0 inside), then of the sphere.
-    const double centre_distance =
-        (p_EC - p_ES).dot(nout_E) >= 0.0 ? (p_EC - p_ES).norm() : -(p_EC - p_ES).norm();
-    const double distance = centre_distance - sphere->getRadius();
+    const auto* surface = static_cast<const Shape*>(surface_wrap->getCollisionShape());
+    const btTransform& X_WB = surface_wrap->getWorldTransform();
+    const SurfacePoint sp = ClosestSurfacePoint(
+        *surface, ToEigen(X_WB.invXform(sphere_wrap->getWorldTransform().getOrigin())));
+    const double distance = sp.centre_distance - sphere->getRadius();
     if (distance > manifold_->getContactBreakingThreshold()) {
       result->refreshContactPoints();
       return;
     }
-    const btVector3 nout_W = X_WE.getBasis() * btVector3(nout_E.x(), nout_E.y(), nout_E.z());
-    const btVector3 p_WS = X_WE * btVector3(p_ES.x(), p_ES.y(), p_ES.z());
+    const btVector3 nout_W =
+        X_WB.getBasis() * btVector3(sp.nout_B.x(), sp.nout_B.y(), sp.nout_B.z());
+    const btVector3 p_WS = X_WB * btVector3(sp.p_BS.x(), sp.p_BS.y(), sp.p_BS.z());
     // addContactPoint takes the normal on B (from B towards A) and the point on B.
     if (sphere_is_0) {
       result->addContactPoint(nout_W, p_WS, distance);
@@ -183,64 +208,22 @@ class SphereEllipsoidAlgorithm : public btActivatingCollisionAlgorithm {
   btPersistentManifold* manifold_ = nullptr;
 };
 
-/// One persistent manifold between a sphere and a MeshHullShape: the exact closest point of
-/// the mesh to the sphere centre, refreshed every step.
-class SphereMeshAlgorithm : public btActivatingCollisionAlgorithm {
- public:
-  SphereMeshAlgorithm(const btCollisionAlgorithmConstructionInfo& info,
-                      const btCollisionObjectWrapper* body0, const btCollisionObjectWrapper* body1)
-      : btActivatingCollisionAlgorithm(info, body0, body1) {
-    manifold_ =
-        m_dispatcher->getNewManifold(body0->getCollisionObject(), body1->getCollisionObject());
-  }
-  ~SphereMeshAlgorithm() override {
-    if (manifold_ != nullptr) m_dispatcher->releaseManifold(manifold_);
-  }
-
-  void processCollision(const btCollisionObjectWrapper* body0,
-                        const btCollisionObjectWrapper* body1, const btDispatcherInfo&,
-                        btManifoldResult* result) override {
-    if (manifold_ == nullptr) return;
-    result->setPersistentManifold(manifold_);
-    const bool sphere_is_0 = body0->getCollisionShape()->getShapeType() == SPHERE_SHAPE_PROXYTYPE;
-    const btCollisionObjectWrapper* sphere_wrap = sphere_is_0 ? body0 : body1;
-    const btCollisionObjectWrapper* mesh_wrap = sphere_is_0 ? body1 : body0;
-    const auto* sphere = static_cast<const btSphereShape*>(sphere_wrap->getCollisionShape());
-    const auto* mesh = static_cast<const MeshHullShape*>(mesh_wrap->getCollisionShape());
-    const btTransform& X_WB = mesh_wrap->getWorldTransform();
-    const Eigen::Vector3d p_BC =
-        ToEigen(X_WB.invXform(sphere_wrap->getWorldTransform().getOrigin()));
-    const SurfaceProjection proj = mesh->query().ProjectToSurface(mesh->X_OB() * p_BC);
-    const double distance = proj.signed_distance_m - sphere->getRadius();
-    if (distance > manifold_->getContactBreakingThreshold()) {
-      result->refreshContactPoints();
-      return;
-    }
-    const Eigen::Matrix3d R_BO = mesh->X_OB().linear().transpose();
-    const Eigen::Vector3d nout_B = R_BO * proj.nhat_O_out;
-    const Eigen::Vector3d p_BS = mesh->X_OB().inverse() * proj.p_OS;
-    const btVector3 nout_W = X_WB.getBasis() * btVector3(nout_B.x(), nout_B.y(), nout_B.z());
-    const btVector3 p_WS = X_WB * btVector3(p_BS.x(), p_BS.y(), p_BS.z());
-    if (sphere_is_0) {
-      result->addContactPoint(nout_W, p_WS, distance);
-    } else {
-      result->addContactPoint(-nout_W, p_WS + nout_W * distance, distance);
-    }
-    result->refreshContactPoints();
-  }
-
-  btScalar calculateTimeOfImpact(btCollisionObject*, btCollisionObject*, const btDispatcherInfo&,
-                                 btManifoldResult*) override {
-    return btScalar(1);
-  }
-
-  void getAllContactManifolds(btManifoldArray& manifolds) override {
-    if (manifold_ != nullptr) manifolds.push_back(manifold_);
-  }
-
- private:
-  btPersistentManifold* manifold_ = nullptr;
-};
+// The exact algorithm for a sphere against a Shape, Bullet's usual one for any other pair.
+template <class Shape>
+btCollisionAlgorithm* CreateSphereSurfaceAlgorithm(btCollisionAlgorithmCreateFunc& fallback,
+                                                   btCollisionAlgorithmConstructionInfo& info,
+                                                   const btCollisionObjectWrapper* body0,
+                                                   const btCollisionObjectWrapper* body1) {
+  const btCollisionShape* a = body0->getCollisionShape();
+  const btCollisionShape* b = body1->getCollisionShape();
+  const bool pair =
+      (a->getShapeType() == SPHERE_SHAPE_PROXYTYPE && dynamic_cast<const Shape*>(b) != nullptr) ||
+      (b->getShapeType() == SPHERE_SHAPE_PROXYTYPE && dynamic_cast<const Shape*>(a) != nullptr);
+  if (!pair) return fallback.CreateCollisionAlgorithm(info, body0, body1);
+  using Algorithm = SphereSurfaceAlgorithm<Shape>;
+  void* memory = info.m_dispatcher1->allocateCollisionAlgorithm(sizeof(Algorithm));
+  return new (memory) Algorithm(info, body0, body1);
+}
 
 }  // namespace
 
@@ -258,15 +241,7 @@ SphereMeshCreateFunc::SphereMeshCreateFunc(btCollisionAlgorithmCreateFunc* fallb
 btCollisionAlgorithm* SphereMeshCreateFunc::CreateCollisionAlgorithm(
     btCollisionAlgorithmConstructionInfo& info, const btCollisionObjectWrapper* body0,
     const btCollisionObjectWrapper* body1) {
-  const btCollisionShape* a = body0->getCollisionShape();
-  const btCollisionShape* b = body1->getCollisionShape();
-  const bool pair = (a->getShapeType() == SPHERE_SHAPE_PROXYTYPE &&
-                     dynamic_cast<const MeshHullShape*>(b) != nullptr) ||
-                    (b->getShapeType() == SPHERE_SHAPE_PROXYTYPE &&
-                     dynamic_cast<const MeshHullShape*>(a) != nullptr);
-  if (!pair) return fallback_->CreateCollisionAlgorithm(info, body0, body1);
-  void* memory = info.m_dispatcher1->allocateCollisionAlgorithm(sizeof(SphereMeshAlgorithm));
-  return new (memory) SphereMeshAlgorithm(info, body0, body1);
+  return CreateSphereSurfaceAlgorithm<MeshHullShape>(*fallback_, info, body0, body1);
 }
 
 SphereEllipsoidCreateFunc::SphereEllipsoidCreateFunc(btCollisionAlgorithmCreateFunc* fallback)
@@ -277,15 +252,7 @@ SphereEllipsoidCreateFunc::SphereEllipsoidCreateFunc(btCollisionAlgorithmCreateF
 btCollisionAlgorithm* SphereEllipsoidCreateFunc::CreateCollisionAlgorithm(
     btCollisionAlgorithmConstructionInfo& info, const btCollisionObjectWrapper* body0,
     const btCollisionObjectWrapper* body1) {
-  const btCollisionShape* a = body0->getCollisionShape();
-  const btCollisionShape* b = body1->getCollisionShape();
-  const bool pair = (a->getShapeType() == SPHERE_SHAPE_PROXYTYPE &&
-                     dynamic_cast<const EllipsoidShape*>(b) != nullptr) ||
-                    (b->getShapeType() == SPHERE_SHAPE_PROXYTYPE &&
-                     dynamic_cast<const EllipsoidShape*>(a) != nullptr);
-  if (!pair) return fallback_->CreateCollisionAlgorithm(info, body0, body1);
-  void* memory = info.m_dispatcher1->allocateCollisionAlgorithm(sizeof(SphereEllipsoidAlgorithm));
-  return new (memory) SphereEllipsoidAlgorithm(info, body0, body1);
+  return CreateSphereSurfaceAlgorithm<EllipsoidShape>(*fallback_, info, body0, body1);
 }
 
 // ---------------------------------------------------------------- ObjectModel
