@@ -7,13 +7,13 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <map>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
 
 #include "bigrasp/physics/articulated_body.h"
+#include "bigrasp/physics/contact_measurement.h"
 #include "bigrasp/physics/joint_controller.h"
 #include "bigrasp/physics/object_model.h"
 #include "bigrasp/physics/simulation_world.h"
@@ -390,7 +390,7 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   }
   RunGuard guard(world);
   std::vector<std::unique_ptr<JointController>> controllers;
-  std::map<std::pair<const btMultiBody*, int>, int> contact_of_link;
+  std::vector<std::pair<const btMultiBody*, int>> tracked_links;  // of contact i
   for (size_t h = 0; h < scene.hands.size(); ++h) {
     const HoldHand& hand = scene.hands[h];
     ArticulatedBody& body = *hand.body;
@@ -405,7 +405,7 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   for (const HoldHand& hand : scene.hands) tau_ff.push_back(Eigen::VectorXd::Zero(hand.q0.size()));
   for (int i = 0; i < n; ++i) {
     const HoldContact& c = scene.contacts[i];
-    contact_of_link[{&scene.hands[c.hand].body->multibody(), c.link}] = i;
+    tracked_links.emplace_back(&scene.hands[c.hand].body->multibody(), c.link);
     if (!use_feedforward) continue;
     for (size_t k = 0; k < c.dofs.size(); ++k)
       tau_ff[c.hand][c.dofs[k]] += solution.contacts[i].tau[k];
@@ -432,11 +432,9 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   const int total_steps = settle_steps + hold_steps;
 
   std::vector<ContactTrack> tracks(n);
-  std::vector<Eigen::Vector3d> force_W(n);
-  std::vector<Eigen::Vector3d> point_sum_B(n);
-  std::vector<double> normal_sum(n);
-  std::vector<double> utilization(n);
-  std::vector<bool> present(n);
+  ContactMeasurementOptions measurement_options;
+  measurement_options.contact_distance_tolerance_m = options.contact_distance_tolerance_m;
+  const ContactMeasurement measurement(*object, tracked_links, measurement_options);
   auto last_progress = wall_start;
 
   for (int step = 0; step < total_steps; ++step) {
@@ -461,81 +459,41 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
     r.rotation_deg.final = rotation_deg;
 
     // Contacts, from Bullet's manifolds.
-    std::fill(force_W.begin(), force_W.end(), Eigen::Vector3d::Zero());
-    std::fill(point_sum_B.begin(), point_sum_B.end(), Eigen::Vector3d::Zero());
-    std::fill(normal_sum.begin(), normal_sum.end(), 0.0);
-    std::fill(utilization.begin(), utilization.end(), 0.0);
-    std::fill(present.begin(), present.end(), false);
-    bool unplanned = false;
-    btDispatcher* dispatcher = world.getDispatcher();
-    for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
-      const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
-      const bool object_is_a = manifold->getBody0() == object.get();
-      if (!object_is_a && manifold->getBody1() != object.get()) continue;
-      const btCollisionObject* other = object_is_a ? manifold->getBody1() : manifold->getBody0();
-      const btMultiBodyLinkCollider* collider = btMultiBodyLinkCollider::upcast(other);
-      int ci = -1;
-      if (collider != nullptr) {
-        const auto it = contact_of_link.find({collider->m_multiBody, collider->m_link});
-        if (it != contact_of_link.end()) ci = it->second;
-      }
-      // Impulses act on body A along +n_B (+d1, +d2); the object gets the opposite if it is B.
-      const double sign = object_is_a ? 1.0 : -1.0;
-      for (int p = 0; p < manifold->getNumContacts(); ++p) {
-        const btManifoldPoint& pt = manifold->getContactPoint(p);
-        const btVector3 impulse = pt.m_appliedImpulse * pt.m_normalWorldOnB +
-                                  pt.m_appliedImpulseLateral1 * pt.m_lateralFrictionDir1 +
-                                  pt.m_appliedImpulseLateral2 * pt.m_lateralFrictionDir2;
-        if (ci < 0) {
-          unplanned = unplanned || pt.m_appliedImpulse > 0.0;
-          continue;
-        }
-        if (std::abs(pt.m_combinedFriction - mu) > 1e-12 * std::max(1.0, mu)) {
-          throw std::logic_error("validator: Bullet combined friction " +
-                                 std::to_string(pt.m_combinedFriction) + " differs from mu " +
-                                 std::to_string(mu));
-        }
-        force_W[ci] += (sign / dt) * ToEigen(impulse);
-        if (pt.getDistance() <= options.contact_distance_tolerance_m) present[ci] = true;
-        if (pt.m_appliedImpulse > 0.0) {
-          const double lateral =
-              std::hypot(pt.m_appliedImpulseLateral1, pt.m_appliedImpulseLateral2);
-          const double u = mu > 0.0
-                               ? lateral / (mu * pt.m_appliedImpulse)
-                               : (lateral > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
-          utilization[ci] = std::max(utilization[ci], u);
-          const btVector3& p_B = object_is_a ? pt.m_localPointA : pt.m_localPointB;
-          point_sum_B[ci] += pt.m_appliedImpulse * ToEigen(p_B);
-          normal_sum[ci] += pt.m_appliedImpulse;
-        }
+    const StepContacts seen = measurement.Measure(*world.getDispatcher(), mu, dt);
+    for (const MeasuredContact& m : seen.contacts) {
+      if (m.num_points > 0 && std::abs(m.combined_friction - mu) > 1e-12 * std::max(1.0, mu)) {
+        throw std::logic_error("validator: Bullet combined friction " +
+                               std::to_string(m.combined_friction) + " differs from mu " +
+                               std::to_string(mu));
       }
     }
 
     const bool holding = step >= settle_steps;
     if (holding) {
-      if (unplanned) ++r.unplanned_contact_steps;
+      if (seen.untracked_contact) ++r.unplanned_contact_steps;
       bool violation = false;
       bool boundary = false;
       for (int i = 0; i < n; ++i) {
         ContactHoldMetrics& c = r.contacts[i];
         ContactTrack& track = tracks[i];
-        if (present[i]) {
+        const MeasuredContact& m = seen.contacts[i];
+        if (m.present) {
           track.consecutive_absent = 0;
         } else {
           ++c.absent_steps;
           if (++track.consecutive_absent >= options.contact_lost_steps) c.lost = true;
         }
-        c.max_utilization = std::max(c.max_utilization, utilization[i]);
-        if (utilization[i] > 1.0 + options.friction_violation_tolerance) {
+        c.max_utilization = std::max(c.max_utilization, m.utilization);
+        if (m.utilization > 1.0 + options.friction_violation_tolerance) {
           ++c.violation_steps;
           violation = true;
         }
-        if (utilization[i] >= 1.0 - options.friction_boundary_tolerance) {
+        if (m.utilization >= 1.0 - options.friction_boundary_tolerance) {
           ++c.boundary_steps;
           boundary = true;
         }
-        if (normal_sum[i] > 0.0) {
-          const Eigen::Vector3d p_B = point_sum_B[i] / normal_sum[i];
+        if (m.normal_impulse_Ns > 0.0) {
+          const Eigen::Vector3d& p_B = m.p_B_mean;
           if (!track.have_reference) {
             track.p_B_reference = p_B;
             track.have_reference = true;
@@ -546,10 +504,10 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
           const double scale = std::max(c.planned_force_W.norm(), force_floor);
           if (scale > 0.0) {
             c.force_error_max_rel =
-                std::max(c.force_error_max_rel, (force_W[i] - c.planned_force_W).norm() / scale);
+                std::max(c.force_error_max_rel, (m.force_W - c.planned_force_W).norm() / scale);
           }
         }
-        track.force_sum_W += force_W[i];
+        track.force_sum_W += m.force_W;
         ++track.force_samples;
       }
       if (violation) ++r.friction.violation_steps;
