@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <fstream>
 #include <random>
+#include <string>
 
 #include "bigrasp/physics/contact_query.h"
 #include "bigrasp/physics/simulation_world.h"
@@ -217,6 +218,53 @@ TEST(EllipsoidShapeTest, BulletGjkSeesTheExactEllipsoid) {
   EXPECT_LT(worst, ContactQueryOptions().contact_tolerance_m);
 }
 
+// One collision pass in `sim` of a fingertip sphere centred at p_WC against `object`, the two
+// added in the given order (the exact algorithm must not depend on it), both removed again.
+// Bullet must report one manifold with one point; its point on the object, the object's
+// outward normal there (n_B points from B to A) and the signed distance are returned.
+struct TipContact {
+  std::string failure;  // empty when Bullet gave exactly one point
+  Eigen::Vector3d p_W_on_object = Eigen::Vector3d::Zero();
+  Eigen::Vector3d nout_W = Eigen::Vector3d::Zero();
+  double distance = 0.0;
+};
+
+TipContact CollideTip(SimulationWorld& sim, btRigidBody& object, btSphereShape& sphere,
+                      const Eigen::Vector3d& p_WC, bool object_first) {
+  btCollisionObject tip;
+  tip.setCollisionShape(&sphere);
+  btTransform X_WTip;
+  X_WTip.setIdentity();
+  X_WTip.setOrigin(ToBt(p_WC));
+  tip.setWorldTransform(X_WTip);
+  if (object_first) {
+    sim.world().addRigidBody(&object);
+    sim.world().addCollisionObject(&tip);
+  } else {
+    sim.world().addCollisionObject(&tip);
+    sim.world().addRigidBody(&object);
+  }
+  sim.world().performDiscreteCollisionDetection();
+  TipContact out;
+  btDispatcher* dispatcher = sim.world().getDispatcher();
+  if (dispatcher->getNumManifolds() != 1) {
+    out.failure = std::to_string(dispatcher->getNumManifolds()) + " manifolds, expected 1";
+  } else if (dispatcher->getManifoldByIndexInternal(0)->getNumContacts() != 1) {
+    out.failure = std::to_string(dispatcher->getManifoldByIndexInternal(0)->getNumContacts()) +
+                  " contact points, expected 1";
+  } else {
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(0);
+    const btManifoldPoint& pt = manifold->getContactPoint(0);
+    const bool object_is_a = manifold->getBody0() == &object;
+    out.p_W_on_object = ToEigen(object_is_a ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
+    out.nout_W = (object_is_a ? -1.0 : 1.0) * ToEigen(pt.m_normalWorldOnB);
+    out.distance = pt.getDistance();
+  }
+  sim.world().removeCollisionObject(&tip);
+  sim.world().removeRigidBody(&object);
+  return out;
+}
+
 TEST(EllipsoidShapeTest, SimulationWorldContactIsTheExactClosestPoint) {
   // SimulationWorld dispatches sphere-vs-EllipsoidShape to SphereEllipsoidCreateFunc: its
   // manifold point must be the exact closest point, not GJK's (above: ~1e-4 m off). Seeded
@@ -244,36 +292,12 @@ TEST(EllipsoidShapeTest, SimulationWorldContactIsTheExactClosestPoint) {
     const Eigen::Vector3d nout_O = EllipsoidOutwardNormal(kRugby, p_OS);
     const double gap = gap_m(rng);
     const Eigen::Vector3d p_WC = X_WO * (p_OS + (radius + gap) * nout_O);
-    btCollisionObject tip;
-    tip.setCollisionShape(&sphere);
-    btTransform X_WTip;
-    X_WTip.setIdentity();
-    X_WTip.setOrigin(ToBt(p_WC));
-    tip.setWorldTransform(X_WTip);
-    if (trial % 2 == 0) {
-      sim.world().addRigidBody(object.get());
-      sim.world().addCollisionObject(&tip);
-    } else {
-      sim.world().addCollisionObject(&tip);
-      sim.world().addRigidBody(object.get());
-    }
-    sim.world().performDiscreteCollisionDetection();
-    btDispatcher* dispatcher = sim.world().getDispatcher();
-    ASSERT_EQ(dispatcher->getNumManifolds(), 1);
-    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(0);
-    ASSERT_EQ(manifold->getNumContacts(), 1);
-    const btManifoldPoint& pt = manifold->getContactPoint(0);
-    const bool object_is_a = manifold->getBody0() == object.get();
-    const Eigen::Vector3d p_W_on_object =
-        ToEigen(object_is_a ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
-    // Outward normal of the object: n_B points from B to A.
-    const Eigen::Vector3d nout_W = (object_is_a ? -1.0 : 1.0) * ToEigen(pt.m_normalWorldOnB);
-    worst_point = std::max(worst_point, (p_W_on_object - X_WO * p_OS).norm());
-    worst_normal = std::max(worst_normal, (nout_W - X_WO.linear() * nout_O).norm());
-    worst_distance = std::max(worst_distance, std::abs(pt.getDistance() - gap));
+    const TipContact c = CollideTip(sim, *object, sphere, p_WC, trial % 2 == 0);
+    ASSERT_TRUE(c.failure.empty()) << c.failure << " (trial " << trial << ")";
+    worst_point = std::max(worst_point, (c.p_W_on_object - X_WO * p_OS).norm());
+    worst_normal = std::max(worst_normal, (c.nout_W - X_WO.linear() * nout_O).norm());
+    worst_distance = std::max(worst_distance, std::abs(c.distance - gap));
     ++checked;
-    sim.world().removeCollisionObject(&tip);
-    sim.world().removeRigidBody(object.get());
   }
   std::printf(
       "[ measured ] exact sphere-ellipsoid contact: point %.3g m, normal %.3g, "
@@ -425,36 +449,12 @@ TEST(ObjectModelTest, SimulationWorldMeshContactIsTheContactQueryAnswer) {
     const SurfaceProjection at = query.ProjectToSurface(p_OS);
     const Eigen::Vector3d p_WCentre = X_WO * (p_OS + (radius + gap_m(rng)) * at.nhat_O_out);
     const SphereContact expected = query.Query(X_WO, p_WCentre, radius);
-    btCollisionObject tip;
-    tip.setCollisionShape(&sphere);
-    btTransform X_WTip;
-    X_WTip.setIdentity();
-    X_WTip.setOrigin(ToBt(p_WCentre));
-    tip.setWorldTransform(X_WTip);
-    if (trial % 2 == 0) {
-      sim.world().addRigidBody(object.get());
-      sim.world().addCollisionObject(&tip);
-    } else {
-      sim.world().addCollisionObject(&tip);
-      sim.world().addRigidBody(object.get());
-    }
-    sim.world().performDiscreteCollisionDetection();
-    btDispatcher* dispatcher = sim.world().getDispatcher();
-    ASSERT_EQ(dispatcher->getNumManifolds(), 1);
-    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(0);
-    ASSERT_EQ(manifold->getNumContacts(), 1) << "trial " << trial;
-    const btManifoldPoint& pt = manifold->getContactPoint(0);
-    const bool object_is_a = manifold->getBody0() == object.get();
-    const Eigen::Vector3d p_W_on_object =
-        ToEigen(object_is_a ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
-    // Inward normal (the planner's nhat_W): n_B points from B to A.
-    const Eigen::Vector3d nin_W = (object_is_a ? 1.0 : -1.0) * ToEigen(pt.m_normalWorldOnB);
-    worst_point = std::max(worst_point, (p_W_on_object - expected.p_WC).norm());
-    worst_normal = std::max(worst_normal, (nin_W - expected.nhat_W).norm());
-    worst_distance =
-        std::max(worst_distance, std::abs(pt.getDistance() - expected.signed_distance_m));
-    sim.world().removeCollisionObject(&tip);
-    sim.world().removeRigidBody(object.get());
+    const TipContact c = CollideTip(sim, *object, sphere, p_WCentre, trial % 2 == 0);
+    ASSERT_TRUE(c.failure.empty()) << c.failure << " (trial " << trial << ")";
+    // The planner's nhat_W is the inward normal.
+    worst_point = std::max(worst_point, (c.p_W_on_object - expected.p_WC).norm());
+    worst_normal = std::max(worst_normal, (-c.nout_W - expected.nhat_W).norm());
+    worst_distance = std::max(worst_distance, std::abs(c.distance - expected.signed_distance_m));
   }
   std::printf(
       "[ measured ] exact sphere-mesh contact vs ContactQuery: point %.3g m, normal %.3g, "
