@@ -123,40 +123,6 @@ void ConeDivide(const Eigen::VectorXd& lambda, const Eigen::VectorXd& v, const C
 
 constexpr int kRc = kMaxConeBlockSize + kMaxConeGlobals;  // columns of a block's R
 
-// Adds the row v (length nc) to the upper-triangular R (nc x nc, row-major,
-// stride kRc) by Givens rotations: afterwards R'R grows by v v'. Stable: the
-// normal matrix G'W^-2 G is never formed, so its squared condition is avoided.
-template <int NC>
-inline void GivensAddRowImpl(double* R, double* v, int nc_dynamic) {
-  const int nc = NC > 0 ? NC : nc_dynamic;  // a compile-time bound unrolls the loops
-  for (int j = 0; j < nc; ++j) {
-    const double vj = v[j];
-    if (vj == 0.0) continue;
-    double* Rj = R + j * kRc;
-    const double r = std::sqrt(Rj[j] * Rj[j] + vj * vj);  // no overflow: normalised data
-    const double c = Rj[j] / r, sn = vj / r;
-    Rj[j] = r;
-    for (int k = j + 1; k < nc; ++k) {
-      const double a = Rj[k], b = v[k];
-      Rj[k] = c * a + sn * b;
-      v[k] = -sn * a + c * b;
-    }
-  }
-}
-
-void GivensAddRow(double* R, double* v, int nc) {
-  switch (nc) {
-    case 3:
-      return GivensAddRowImpl<3>(R, v, nc);
-    case 4:
-      return GivensAddRowImpl<4>(R, v, nc);
-    case 5:
-      return GivensAddRowImpl<5>(R, v, nc);
-    default:
-      return GivensAddRowImpl<0>(R, v, nc);
-  }
-}
-
 // Solves R11' u = r in place (R11 = leading nb x nb of R), strided r.
 void SolveR11T(const double* R, int nb, double* r, int stride) {
   for (int i = 0; i < nb; ++i) {
@@ -172,6 +138,41 @@ void SolveR11(const double* R, int nb, double* r) {
     double v = r[i];
     for (int k = i + 1; k < nb; ++k) v -= R[i * kRc + k] * r[k];
     r[i] = v / R[i * kRc + i];
+  }
+}
+
+// R (nc x nc, row-major, stride kRc, upper triangular, positive diagonal) of
+// the QR factorisation of the column-major rows x nc matrix M (overwritten):
+// R'R = M'M. Householder reflections: one square root per column, where adding
+// the rows one by one with Givens rotations takes one (and two divisions) per
+// row and column; the two R agree to rounding.
+void HouseholderR(double* M, int rows, int nc, double* R) {
+  for (int j = 0; j < nc; ++j) {
+    double* a = M + static_cast<size_t>(j) * rows;
+    double norm2 = 0;
+    for (int i = j; i < rows; ++i) norm2 += a[i] * a[i];
+    const double norm = std::sqrt(norm2);
+    // H = I - v v' / (norm (norm + |a_j|)) with v = a + sign(a_j) norm e_j maps a to -sign(a_j)
+    // norm e_j.
+    const double sgn = a[j] >= 0 ? 1.0 : -1.0;
+    const double diag = -sgn * norm;
+    if (norm > 0) {
+      const double vj = a[j] + sgn * norm;
+      const double inv = 1.0 / (norm * (norm + std::abs(a[j])));
+      for (int k = j + 1; k < nc; ++k) {
+        double* b = M + static_cast<size_t>(k) * rows;
+        double dot = vj * b[j];
+        for (int i = j + 1; i < rows; ++i) dot += a[i] * b[i];
+        const double f = dot * inv;
+        b[j] -= f * vj;
+        for (int i = j + 1; i < rows; ++i) b[i] -= f * a[i];
+      }
+    }
+    // Row j of R, with its sign flipped so that R_jj = norm >= 0.
+    const double flip = diag < 0 ? -1.0 : 1.0;
+    for (int c = 0; c < j; ++c) R[j * kRc + c] = 0.0;
+    R[j * kRc + j] = flip * diag;
+    for (int k = j + 1; k < nc; ++k) R[j * kRc + k] = flip * M[static_cast<size_t>(k) * rows + j];
   }
 }
 
@@ -346,11 +347,12 @@ struct ConeProgramSolver::Workspace {
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Gt_g;
 
   // Structured factorisation.
-  std::vector<double> Rblk;  // per block: R of [Gt_b Gt_g; Pfactor 0; sqrt(delta) I 0]
-  std::vector<double> Pfac;  // per block: rows F' with P_k = F F' (kB x kB)
-  Eigen::MatrixXd X;         // nbv x p: C_k = R11^-T A_k'
-  Eigen::VectorXd r2, sol2;  // ns
-  Eigen::MatrixXd S;         // ns x ns Schur complement on (globals, y)
+  std::vector<double> Rblk;     // per block: R of [Gt_b Gt_g; Pfactor 0; sqrt(delta) I 0]
+  std::vector<double> Pfac;     // per block: rows F' with P_k = F F' (kB x kB)
+  std::vector<double> qr_work;  // one block's stacked rows (column-major)
+  Eigen::MatrixXd X;            // nbv x p: C_k = R11^-T A_k'
+  Eigen::VectorXd r2, sol2;     // ns
+  Eigen::MatrixXd S;            // ns x ns Schur complement on (globals, y)
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
   // Dense path.
   Eigen::MatrixXd Kd;
@@ -419,6 +421,12 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
   Gt_b.resize(m, kB);
   Gt_g.resize(m, ng);
   Rblk.assign(static_cast<size_t>(nb) * kRc * kRc, 0.0);
+  size_t qr_size = 0;
+  for (int k = 0; k < nb; ++k)
+    qr_size = std::max(
+        qr_size, static_cast<size_t>(brow_ptr[k + 1] - brow_ptr[k] + 2 * program.block_sizes[k]) *
+                     (program.block_sizes[k] + ng));
+  qr_work.assign(qr_size, 0.0);
   X.resize(nbv, p);
   Pfac.assign(static_cast<size_t>(nb) * kB * kB, 0.0);
   if (!program.P_blocks.empty()) {
@@ -584,26 +592,27 @@ bool ConeProgramSolver::Workspace::Factor() {
       for (int c = 0; c < ng; ++c) S(a, c) += Gt_g(r, a) * Gt_g(r, c);
   }
   const double sqd = std::sqrt(delta);
-  double v[kRc];
   for (int k = 0; k < nb; ++k) {
     const int nk = P.block_sizes[k], o = boff[k], nc = nk + ng;
     double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
-    for (int i = 0; i < nc; ++i)
-      for (int j = 0; j < nc; ++j) R[i * kRc + j] = 0.0;
-    for (int i = 0; i < nk; ++i) R[i * kRc + i] = sqd;  // the sqrt(delta) I rows
-    if (!P.P_blocks.empty()) {
-      const double* F = &Pfac[static_cast<size_t>(k) * kB * kB];
-      for (int i = 0; i < nk; ++i) {
-        for (int j = 0; j < nc; ++j) v[j] = j < nk ? F[i * kB + j] : 0.0;
-        GivensAddRow(R, v, nc);
+    // The stacked rows [Gt_b Gt_g; F' 0; sqrt(delta) I 0] of the block, column-major.
+    const int t0 = brow_ptr[k], nrows_g = brow_ptr[k + 1] - t0;
+    const bool has_p = !P.P_blocks.empty();
+    const int rows = nrows_g + nk + (has_p ? nk : 0);
+    double* M = qr_work.data();
+    for (int j = 0; j < nc; ++j) {
+      double* col = M + static_cast<size_t>(j) * rows;
+      for (int t = 0; t < nrows_g; ++t) {
+        const int r = brow[t0 + t];
+        col[t] = j < nk ? Gt_b(r, j) : Gt_g(r, j - nk);
+      }
+      for (int i = 0; i < nk; ++i) col[nrows_g + i] = i == j ? sqd : 0.0;
+      if (has_p) {
+        const double* F = &Pfac[static_cast<size_t>(k) * kB * kB];
+        for (int i = 0; i < nk; ++i) col[nrows_g + nk + i] = j < nk ? F[i * kB + j] : 0.0;
       }
     }
-    for (int t = brow_ptr[k]; t < brow_ptr[k + 1]; ++t) {
-      const int r = brow[t];
-      for (int j = 0; j < nk; ++j) v[j] = Gt_b(r, j);
-      for (int g = 0; g < ng; ++g) v[nk + g] = Gt_g(r, g);
-      GivensAddRow(R, v, nc);
-    }
+    HouseholderR(M, rows, nc, R);
     for (int i = 0; i < nk; ++i)
       if (!(std::abs(R[i * kRc + i]) > 0)) return false;
     // S_gg += R22'R22 (R22 upper triangular, ng x ng).
