@@ -14,6 +14,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kB = kMaxConeBlockSize;
+// Iterative refinement stops at this residual relative to 1 + |rhs| (ECOS's LINSYSACC).
+constexpr double kRefinementTolerance = 1e-12;
 
 bool Fail(std::string* why, const std::string& message) {
   if (why != nullptr) *why = message;
@@ -359,9 +361,9 @@ struct ConeProgramSolver::Workspace {
   Eigen::PartialPivLU<Eigen::MatrixXd> lud;
 
   // Vectors.
-  Eigen::VectorXd x, y, s, z, dx, dy, ds, dz, x1, y1, z1, x2, y2, z2;
+  Eigen::VectorXd x, y, s, z, dx, dy, ds, ds_u, dz, x1, y1, z1, x2, y2, z2;
   Eigen::VectorXd rx, ry, rz, bx, by, bz, hs, vm, vm2, ws_s, ws_z, dsa, dza, e_m;
-  Eigen::VectorXd kr, ksol, kres, kcorr, ublk, s2, re1, re2, re3, c1, c2, c3, tn;
+  Eigen::VectorXd kr, ksol, kres, kcorr, ublk, s2, re1, re2, re3, c1, c2, c3, tn, tx, ty, tz;
   double tau = 1, kappa = 1;
   // Regularisation level of the current factorisation: 0 uses
   // static_regularization; 1 adds a regularised Schur complement; 2 uses
@@ -452,14 +454,14 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
   }
   for (Eigen::VectorXd* v : {&x, &dx, &x1, &x2, &rx, &bx, &ublk}) v->resize(n);
   for (Eigen::VectorXd* v : {&y, &dy, &y1, &y2, &ry, &by}) v->resize(p);
-  for (Eigen::VectorXd* v :
-       {&s, &z, &ds, &dz, &z1, &z2, &rz, &bz, &hs, &vm, &vm2, &ws_s, &ws_z, &dsa, &dza, &e_m, &s2})
+  for (Eigen::VectorXd* v : {&s, &z, &ds, &ds_u, &dz, &z1, &z2, &rz, &bz, &hs, &vm, &vm2, &ws_s,
+                             &ws_z, &dsa, &dza, &e_m, &s2})
     v->resize(m);
   for (Eigen::VectorXd* v : {&kr, &ksol, &kres, &kcorr})
     v->resize(n + p + (options.use_dense_kkt ? m : 0));
-  for (Eigen::VectorXd* v : {&re1, &c1, &tn}) v->resize(n);
-  for (Eigen::VectorXd* v : {&re2, &c2}) v->resize(p);
-  for (Eigen::VectorXd* v : {&re3, &c3}) v->resize(m);
+  for (Eigen::VectorXd* v : {&re1, &c1, &tn, &tx}) v->resize(n);
+  for (Eigen::VectorXd* v : {&re2, &c2, &ty}) v->resize(p);
+  for (Eigen::VectorXd* v : {&re3, &c3, &tz}) v->resize(m);
   e_m.setZero();
   AddIdentity(1.0, &e_m, K);
 }
@@ -846,31 +848,42 @@ bool ConeProgramSolver::Workspace::SolveKkt(const Eigen::VectorXd& bxv, const Ei
   dxo->setZero();
   dyo->setZero();
   dzt->setZero();
-  double best = kInf, err = bnorm;
+  // err: residual of the current solution. A refinement correction is kept only
+  // when it lowers the residual: near the optimum the regularised factorisation
+  // can make a correction worse, and the better solution before it is the one to
+  // return. (The first solve is always taken: refinement may still repair it.)
+  double err = kInf;
   for (int it = 0; it <= opt.max_refinement_steps; ++it) {
     InnerSolve();
-    *dxo += c1;
-    *dyo += c2;
-    *dzt += c3;
-    if (it == opt.max_refinement_steps) break;
-    // Residuals of the exact (unregularised) system.
-    Pmul(*dxo, &re1);
+    tx = *dxo + c1;
+    ty = *dyo + c2;
+    tz = *dzt + c3;
+    // Residuals of the exact (unregularised) system: the next right-hand side.
+    Pmul(tx, &re1);
     re1 = bxv - re1;
-    if (p > 0) re1.noalias() -= P.A.transpose() * (*dyo);
+    if (p > 0) re1.noalias() -= P.A.transpose() * ty;
     tn.setZero();
-    GtTAdd(*dzt, &tn);
+    GtTAdd(tz, &tn);
     re1 -= tn;
     if (p > 0) {
       re2 = byv;
-      re2.noalias() -= P.A * (*dxo);
+      re2.noalias() -= P.A * tx;
     }
-    GtMul(*dxo, &re3);
-    re3 = bzt - re3 + *dzt;
-    err = std::max({re1.lpNorm<Eigen::Infinity>(), p > 0 ? re2.lpNorm<Eigen::Infinity>() : 0.0,
-                    re3.lpNorm<Eigen::Infinity>()});
-    if (opt.verbose) std::fprintf(stderr, "    refine %d: |res| %.3e |rhs| %.3e\n", it, err, bnorm);
-    if (err <= 1e-15 * (1.0 + bnorm) || err > 0.5 * best) break;
-    best = err;
+    GtMul(tx, &re3);
+    re3 = bzt - re3 + tz;
+    const double e =
+        std::max({re1.lpNorm<Eigen::Infinity>(), p > 0 ? re2.lpNorm<Eigen::Infinity>() : 0.0,
+                  re3.lpNorm<Eigen::Infinity>()});
+    if (opt.verbose) std::fprintf(stderr, "    refine %d: |res| %.3e |rhs| %.3e\n", it, e, bnorm);
+    // A correction that is worse (or not finite) is dropped: keep the previous solution.
+    if (it > 0 && !(e < err)) break;
+    dxo->swap(tx);
+    dyo->swap(ty);
+    dzt->swap(tz);
+    const double previous = err;
+    err = e;
+    // Accurate enough (ECOS's 1e-14 relative), or converging too slowly to go on.
+    if (err <= kRefinementTolerance * (1.0 + bnorm) || (it > 0 && err > 0.5 * previous)) break;
   }
   last_refinement_error = err / (1.0 + bnorm);
   direction_error = std::max(direction_error, last_refinement_error);
@@ -878,7 +891,7 @@ bool ConeProgramSolver::Workspace::SolveKkt(const Eigen::VectorXd& bxv, const Ei
   // zero solution (the factorisation has broken down: residuals of 1e19 were
   // seen with a nearly singular Schur complement).
   return dxo->allFinite() && dyo->allFinite() && dzt->allFinite() &&
-         (err < bnorm || err <= 1e-15 * (1.0 + bnorm));
+         (err < bnorm || err <= kRefinementTolerance * (1.0 + bnorm));
 }
 
 // ---------------------------------------------------------------------------
@@ -1158,7 +1171,15 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
           w.dy = w.y2;
           w.dz = w.z2;
         }
-        w.ds = w.ws_z - w.dz;  // scaled: W^-1 ds
+        // ds from the linearised primal rows, G dx + ds = dtau h - f rz, in the
+        // original coordinates. (ds = ws_z - dz, its scaled form, carries the Newton
+        // system's error multiplied by W, whose entries grow as 1/sqrt(mu) on the
+        // inactive rows, into the primal residual; this way the error lands in the
+        // complementarity rows instead, which the centring corrects.)
+        w.Gmul(w.dx, &w.ds_u);
+        w.ds_u = -f * w.rz - w.ds_u;
+        if (!qp) w.ds_u += dtau * P.h;
+        w.ApplyWinv(w.ds_u, &w.ds);  // scaled: W^-1 ds
         double amax = std::min(MaxStep(w.lambda, w.ds, K), MaxStep(w.lambda, w.dz, K));
         if (!qp) {
           if (dtau < 0) amax = std::min(amax, -tau / dtau);
@@ -1219,8 +1240,7 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
       return finish(ConeStatus::kNumericalError, "step length below min_step (stalled)");
     }
     // ---- Update (unscale the directions). ----
-    w.ApplyW(w.ds, &w.vm);
-    w.s += alpha * w.vm;
+    w.s += alpha * w.ds_u;
     w.ApplyWinv(w.dz, &w.vm);
     w.z += alpha * w.vm;
     w.x += alpha * w.dx;
