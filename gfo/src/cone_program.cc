@@ -95,6 +95,58 @@ double MaxStep(const Eigen::VectorXd& u, const Eigen::VectorXd& d, const ConeLay
   return alpha;
 }
 
+// MaxStep for many directions d from the same point u (the scaled point lambda
+// of one iteration): the parts that depend on u only are computed once.
+class StepLength {
+ public:
+  // Returns false when u is not in int K.
+  bool Reset(const Eigen::VectorXd& u, const ConeLayout& K) {
+    K_ = &K;
+    inv_.resize(K.l);
+    for (int i = 0; i < K.l; ++i) {
+      if (!(u[i] > 0)) return false;
+      inv_[i] = 1.0 / u[i];
+    }
+    ubar_.resize(K.m);
+    w_.resize(K.size.size());
+    for (size_t j = 0; j < K.size.size(); ++j) {
+      const int o = K.offset[j], q = K.size[j];
+      const double det = SocDet(&u[o], q);
+      if (!(det > 0)) return false;
+      w_[j] = std::sqrt(det);
+      for (int i = 0; i < q; ++i) ubar_[o + i] = u[o + i] / w_[j];
+    }
+    return true;
+  }
+  // Largest alpha with u + alpha d in K (+inf when d is a direction of K).
+  double Max(const Eigen::VectorXd& d) const {
+    const ConeLayout& K = *K_;
+    double rate = 0;  // max over the linear rows of -d_i / u_i
+    for (int i = 0; i < K.l; ++i) rate = std::max(rate, -d[i] * inv_[i]);
+    double alpha = rate > 0 ? 1.0 / rate : kInf;
+    for (size_t j = 0; j < K.size.size(); ++j) {
+      const int o = K.offset[j], q = K.size[j];
+      const double w = w_[j], ub0 = ubar_[o];
+      double dot = 0;
+      for (int i = 1; i < q; ++i) dot += ubar_[o + i] * d[o + i];
+      const double rho0 = (ub0 * d[o] - dot) / w;
+      const double coef = (d[o] + w * rho0) / (1.0 + ub0);
+      double r2 = 0;
+      for (int i = 1; i < q; ++i) {
+        const double r = d[o + i] - coef * ubar_[o + i];
+        r2 += r * r;
+      }
+      const double denom = std::sqrt(r2) / w - rho0;
+      if (denom > 0) alpha = std::min(alpha, 1.0 / denom);
+    }
+    return alpha;
+  }
+
+ private:
+  const ConeLayout* K_ = nullptr;
+  std::vector<double> inv_, ubar_, w_;
+};
+
 // w = u o v (Jordan product).
 void ConeProduct(const Eigen::VectorXd& u, const Eigen::VectorXd& v, const ConeLayout& K,
                  Eigen::VectorXd* w) {
@@ -381,8 +433,16 @@ struct ConeProgramSolver::Workspace {
   bool Factor();
   void SolveReg(const Eigen::VectorXd& r, Eigen::VectorXd* sol);
   void InnerSolve();
-  void GtMul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const;
-  void GtTAdd(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const;
+  // out = M x and out += M' z for the rows M = [block rows, global rows] (G or Gt),
+  // looped block by block so that the block size is a compile-time constant.
+  template <typename BlockRows, typename GlobalRows>
+  void RowsMul(const BlockRows& Mb, const GlobalRows& Mg, const Eigen::VectorXd& xv,
+               Eigen::VectorXd* out) const;
+  template <typename BlockRows, typename GlobalRows>
+  void RowsTAdd(const BlockRows& Mb, const GlobalRows& Mg, const Eigen::VectorXd& zv,
+                Eigen::VectorXd* out) const;
+  void GtMul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const;   // out = Gt x
+  void GtTAdd(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const;  // out += Gt' z
   bool SolveKkt(const Eigen::VectorXd& bxv, const Eigen::VectorXd& byv, const Eigen::VectorXd& bzt,
                 Eigen::VectorXd* dxo, Eigen::VectorXd* dyo, Eigen::VectorXd* dzt);
   void Gmul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const;   // out = G x
@@ -637,8 +697,17 @@ bool ConeProgramSolver::Workspace::Factor() {
         S(g, ng + e) -= acc;
         S(ng + e, g) -= acc;
       }
-    S.bottomRightCorner(p, p).noalias() -= X.middleRows(o, nk).transpose() * X.middleRows(o, nk);
+    // S_yy -= C_k' C_k, by hand: a dynamic-size product per block costs more
+    // than the few dozen multiplications it does.
+    for (int e = 0; e < p; ++e)
+      for (int f = e; f < p; ++f) {
+        double acc = 0;
+        for (int i = 0; i < nk; ++i) acc += X(o + i, e) * X(o + i, f);
+        S(ng + e, ng + f) -= acc;
+      }
   }
+  for (int e = 0; e < p; ++e)
+    for (int f = 0; f < e; ++f) S(ng + e, ng + f) = S(ng + f, ng + e);
   if (!S.allFinite()) return false;
   if (ns > 0) {
     lu.compute(S);
@@ -694,30 +763,6 @@ void ConeProgramSolver::Workspace::SolveReg(const Eigen::VectorXd& r, Eigen::Vec
   }
 }
 
-void ConeProgramSolver::Workspace::Gmul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const {
-  const ConeProgram& P = *pr;
-  for (int r = 0; r < m; ++r) {
-    const int k = P.row_block[r];
-    double v = 0;
-    if (k >= 0)
-      for (int i = 0; i < P.block_sizes[k]; ++i) v += P.G_block(r, i) * xv[boff[k] + i];
-    for (int g = 0; g < ng; ++g) v += P.G_global(r, g) * xv[nbv + g];
-    (*out)[r] = v;
-  }
-}
-
-void ConeProgramSolver::Workspace::GTmul(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
-  const ConeProgram& P = *pr;
-  out->setZero();
-  for (int r = 0; r < m; ++r) {
-    const int k = P.row_block[r];
-    const double v = zv[r];
-    if (k >= 0)
-      for (int i = 0; i < P.block_sizes[k]; ++i) (*out)[boff[k] + i] += P.G_block(r, i) * v;
-    for (int g = 0; g < ng; ++g) (*out)[nbv + g] += P.G_global(r, g) * v;
-  }
-}
-
 void ConeProgramSolver::Workspace::Pmul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const {
   const ConeProgram& P = *pr;
   out->setZero();
@@ -750,17 +795,19 @@ inline void GtMulBlock(const double* gb, const double* xb, double* out) {
   *out += a;
 }
 
-void ConeProgramSolver::Workspace::GtMul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const {
+template <typename BlockRows, typename GlobalRows>
+void ConeProgramSolver::Workspace::RowsMul(const BlockRows& Mb, const GlobalRows& Mg,
+                                           const Eigen::VectorXd& xv, Eigen::VectorXd* out) const {
   const ConeProgram& P = *pr;
   double* o = out->data();
   const double* xg = xv.data() + nbv;
   if (ng == 1) {
     const double x0 = xg[0];
-    for (int r = 0; r < m; ++r) o[r] = Gt_g(r, 0) * x0;
+    for (int r = 0; r < m; ++r) o[r] = Mg(r, 0) * x0;
   } else {
     for (int r = 0; r < m; ++r) {
       double a = 0;
-      for (int g = 0; g < ng; ++g) a += Gt_g(r, g) * xg[g];
+      for (int g = 0; g < ng; ++g) a += Mg(r, g) * xg[g];
       o[r] = a;
     }
   }
@@ -769,7 +816,7 @@ void ConeProgramSolver::Workspace::GtMul(const Eigen::VectorXd& xv, Eigen::Vecto
     const double* xb = xv.data() + boff[k];
     for (int t = brow_ptr[k]; t < brow_ptr[k + 1]; ++t) {
       const int r = brow[t];
-      const double* gb = &Gt_b(r, 0);
+      const double* gb = &Mb(r, 0);
       if (nk == 3) {
         GtMulBlock<3>(gb, xb, o + r);
       } else if (nk == 4) {
@@ -783,7 +830,9 @@ void ConeProgramSolver::Workspace::GtMul(const Eigen::VectorXd& xv, Eigen::Vecto
   }
 }
 
-void ConeProgramSolver::Workspace::GtTAdd(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
+template <typename BlockRows, typename GlobalRows>
+void ConeProgramSolver::Workspace::RowsTAdd(const BlockRows& Mb, const GlobalRows& Mg,
+                                            const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
   const ConeProgram& P = *pr;
   double* o = out->data();
   const double* z = zv.data();
@@ -791,7 +840,7 @@ void ConeProgramSolver::Workspace::GtTAdd(const Eigen::VectorXd& zv, Eigen::Vect
   // product here): the iterates are reproducible to the last bit.
   for (int g = 0; g < ng; ++g) {
     double a = o[nbv + g];
-    for (int r = 0; r < m; ++r) a += Gt_g(r, g) * z[r];
+    for (int r = 0; r < m; ++r) a += Mg(r, g) * z[r];
     o[nbv + g] = a;
   }
   for (int k = 0; k < nb; ++k) {
@@ -799,13 +848,30 @@ void ConeProgramSolver::Workspace::GtTAdd(const Eigen::VectorXd& zv, Eigen::Vect
     double* ok = o + boff[k];
     const int t0 = brow_ptr[k], t1 = brow_ptr[k + 1];
     if (nk == 3) {
-      GtTAddBlock<3>(Gt_b, brow.data() + t0, t1 - t0, z, nk, ok);
+      GtTAddBlock<3>(Mb, brow.data() + t0, t1 - t0, z, nk, ok);
     } else if (nk == 4) {
-      GtTAddBlock<4>(Gt_b, brow.data() + t0, t1 - t0, z, nk, ok);
+      GtTAddBlock<4>(Mb, brow.data() + t0, t1 - t0, z, nk, ok);
     } else {
-      GtTAddBlock<kB>(Gt_b, brow.data() + t0, t1 - t0, z, nk, ok);  // entries beyond nk are zero
+      GtTAddBlock<kB>(Mb, brow.data() + t0, t1 - t0, z, nk, ok);  // entries beyond nk are zero
     }
   }
+}
+
+void ConeProgramSolver::Workspace::GtMul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const {
+  RowsMul(Gt_b, Gt_g, xv, out);
+}
+
+void ConeProgramSolver::Workspace::GtTAdd(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
+  RowsTAdd(Gt_b, Gt_g, zv, out);
+}
+
+void ConeProgramSolver::Workspace::Gmul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const {
+  RowsMul(pr->G_block, pr->G_global, xv, out);
+}
+
+void ConeProgramSolver::Workspace::GTmul(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
+  out->setZero();
+  RowsTAdd(pr->G_block, pr->G_global, zv, out);
 }
 
 // One solve with the regularised factorisation: (e1, e2, e3) -> (c1, c2, c3).
@@ -1000,6 +1066,7 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
   w.kappa = 1.0;
 
   double tau = 1, kappa = 1;
+  StepLength step;
   for (int iter = 0;; ++iter) {
     tau = w.tau;
     kappa = w.kappa;
@@ -1124,6 +1191,8 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
     // ---- Scaling and factorisation. ----
     if (!w.ComputeScaling())
       return finish(ConeStatus::kNumericalError, "iterate left the cone interior");
+    if (!step.Reset(w.lambda, K))
+      return finish(ConeStatus::kNumericalError, "iterate left the cone interior");
     const double mu = qp ? sz / nu : (sz + tau * kappa) / (nu + 1);
     double dtau = 0, dkappa = 0, sigma = 0, alpha = 0;
     // The search direction at regularisation level `level`; false when a Newton
@@ -1180,7 +1249,7 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
         w.ds_u = -f * w.rz - w.ds_u;
         if (!qp) w.ds_u += dtau * P.h;
         w.ApplyWinv(w.ds_u, &w.ds);  // scaled: W^-1 ds
-        double amax = std::min(MaxStep(w.lambda, w.ds, K), MaxStep(w.lambda, w.dz, K));
+        double amax = std::min(step.Max(w.ds), step.Max(w.dz));
         if (!qp) {
           if (dtau < 0) amax = std::min(amax, -tau / dtau);
           if (dkappa < 0) amax = std::min(amax, -kappa / dkappa);
