@@ -200,7 +200,9 @@ void SolveR11(const double* R, int nb, double* r) {
 // R'R = M'M. Householder reflections: one square root per column, where adding
 // the rows one by one with Givens rotations takes one (and two divisions) per
 // row and column; the two R agree to rounding.
-void HouseholderR(double* M, int rows, int nc, double* R) {
+template <int NC>
+void HouseholderR(double* M, int rows, int nc_dynamic, double* R) {
+  const int nc = NC > 0 ? NC : nc_dynamic;
   for (int j = 0; j < nc; ++j) {
     double* a = M + static_cast<size_t>(j) * rows;
     double norm2 = 0;
@@ -431,6 +433,8 @@ struct ConeProgramSolver::Workspace {
   void ApplyWinv(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;  // out = W^-1 v
   void ScaleRows();
   bool Factor();
+  template <int NK, int NG>
+  bool FactorBlock(int k, double sqd);
   void SolveReg(const Eigen::VectorXd& r, Eigen::VectorXd* sol);
   void InnerSolve();
   // out = M x and out += M' z for the rows M = [block rows, global rows] (G or Gt),
@@ -610,6 +614,66 @@ void ConeProgramSolver::Workspace::ScaleRows() {
   }
 }
 
+// One block of Factor(): R of the block's stacked rows, and its part of the
+// Schur complement S. NK, NG > 0: the block and global sizes as compile-time
+// constants (the common shapes); 0: read at run time.
+template <int NK, int NG>
+bool ConeProgramSolver::Workspace::FactorBlock(int k, double sqd) {
+  const ConeProgram& P = *pr;
+  const int nk = NK > 0 ? NK : P.block_sizes[k], ng = NK > 0 ? NG : this->ng;
+  const int o = boff[k], nc = nk + ng;
+  double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
+  // The stacked rows [Gt_b Gt_g; F' 0; sqrt(delta) I 0] of the block, column-major.
+  const int t0 = brow_ptr[k], nrows_g = brow_ptr[k + 1] - t0;
+  const bool has_p = !P.P_blocks.empty();
+  const int rows = nrows_g + nk + (has_p ? nk : 0);
+  double* M = qr_work.data();
+  for (int j = 0; j < nc; ++j) {
+    double* col = M + static_cast<size_t>(j) * rows;
+    for (int t = 0; t < nrows_g; ++t) {
+      const int r = brow[t0 + t];
+      col[t] = j < nk ? Gt_b(r, j) : Gt_g(r, j - nk);
+    }
+    for (int i = 0; i < nk; ++i) col[nrows_g + i] = i == j ? sqd : 0.0;
+    if (has_p) {
+      const double* F = &Pfac[static_cast<size_t>(k) * kB * kB];
+      for (int i = 0; i < nk; ++i) col[nrows_g + nk + i] = j < nk ? F[i * kB + j] : 0.0;
+    }
+  }
+  HouseholderR<(NK > 0 ? NK + NG : 0)>(M, rows, nc, R);
+  for (int i = 0; i < nk; ++i)
+    if (!(std::abs(R[i * kRc + i]) > 0)) return false;
+  // S_gg += R22'R22 (R22 upper triangular, ng x ng).
+  for (int a = 0; a < ng; ++a)
+    for (int c = 0; c < ng; ++c) {
+      double acc = 0;
+      for (int t = 0; t <= std::min(a, c); ++t)
+        acc += R[(nk + t) * kRc + nk + a] * R[(nk + t) * kRc + nk + c];
+      S(a, c) += acc;
+    }
+  // C_k = R11^-T A_k' (nk x p); S_gy -= R12' C_k; S_yy -= C_k' C_k.
+  for (int e = 0; e < p; ++e) {
+    for (int i = 0; i < nk; ++i) X(o + i, e) = P.A(e, o + i);
+    SolveR11T(R, nk, &X(o, e), 1);
+  }
+  for (int g = 0; g < ng; ++g)
+    for (int e = 0; e < p; ++e) {
+      double acc = 0;
+      for (int i = 0; i < nk; ++i) acc += R[i * kRc + nk + g] * X(o + i, e);
+      S(g, ng + e) -= acc;
+      S(ng + e, g) -= acc;
+    }
+  // S_yy -= C_k' C_k, by hand: a dynamic-size product per block costs more
+  // than the few dozen multiplications it does.
+  for (int e = 0; e < p; ++e)
+    for (int f = e; f < p; ++f) {
+      double acc = 0;
+      for (int i = 0; i < nk; ++i) acc += X(o + i, e) * X(o + i, f);
+      S(ng + e, ng + f) -= acc;
+    }
+  return true;
+}
+
 // Factors the regularised reduced KKT matrix [H + dI, A'; A, -dI], H = P + Gt'Gt.
 bool ConeProgramSolver::Workspace::Factor() {
   const ConeProgram& P = *pr;
@@ -655,56 +719,17 @@ bool ConeProgramSolver::Workspace::Factor() {
   }
   const double sqd = std::sqrt(delta);
   for (int k = 0; k < nb; ++k) {
-    const int nk = P.block_sizes[k], o = boff[k], nc = nk + ng;
-    double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
-    // The stacked rows [Gt_b Gt_g; F' 0; sqrt(delta) I 0] of the block, column-major.
-    const int t0 = brow_ptr[k], nrows_g = brow_ptr[k + 1] - t0;
-    const bool has_p = !P.P_blocks.empty();
-    const int rows = nrows_g + nk + (has_p ? nk : 0);
-    double* M = qr_work.data();
-    for (int j = 0; j < nc; ++j) {
-      double* col = M + static_cast<size_t>(j) * rows;
-      for (int t = 0; t < nrows_g; ++t) {
-        const int r = brow[t0 + t];
-        col[t] = j < nk ? Gt_b(r, j) : Gt_g(r, j - nk);
-      }
-      for (int i = 0; i < nk; ++i) col[nrows_g + i] = i == j ? sqd : 0.0;
-      if (has_p) {
-        const double* F = &Pfac[static_cast<size_t>(k) * kB * kB];
-        for (int i = 0; i < nk; ++i) col[nrows_g + nk + i] = j < nk ? F[i * kB + j] : 0.0;
-      }
-    }
-    HouseholderR(M, rows, nc, R);
-    for (int i = 0; i < nk; ++i)
-      if (!(std::abs(R[i * kRc + i]) > 0)) return false;
-    // S_gg += R22'R22 (R22 upper triangular, ng x ng).
-    for (int a = 0; a < ng; ++a)
-      for (int c = 0; c < ng; ++c) {
-        double acc = 0;
-        for (int t = 0; t <= std::min(a, c); ++t)
-          acc += R[(nk + t) * kRc + nk + a] * R[(nk + t) * kRc + nk + c];
-        S(a, c) += acc;
-      }
-    // C_k = R11^-T A_k' (nk x p); S_gy -= R12' C_k; S_yy -= C_k' C_k.
-    for (int e = 0; e < p; ++e) {
-      for (int i = 0; i < nk; ++i) X(o + i, e) = P.A(e, o + i);
-      SolveR11T(R, nk, &X(o, e), 1);
-    }
-    for (int g = 0; g < ng; ++g)
-      for (int e = 0; e < p; ++e) {
-        double acc = 0;
-        for (int i = 0; i < nk; ++i) acc += R[i * kRc + nk + g] * X(o + i, e);
-        S(g, ng + e) -= acc;
-        S(ng + e, g) -= acc;
-      }
-    // S_yy -= C_k' C_k, by hand: a dynamic-size product per block costs more
-    // than the few dozen multiplications it does.
-    for (int e = 0; e < p; ++e)
-      for (int f = e; f < p; ++f) {
-        double acc = 0;
-        for (int i = 0; i < nk; ++i) acc += X(o + i, e) * X(o + i, f);
-        S(ng + e, ng + f) -= acc;
-      }
+    const int nk = P.block_sizes[k];
+    bool ok;
+    if (nk == 3 && ng == 1)
+      ok = FactorBlock<3, 1>(k, sqd);
+    else if (nk == 3 && ng == 0)
+      ok = FactorBlock<3, 0>(k, sqd);
+    else if (nk == 4 && ng == 1)
+      ok = FactorBlock<4, 1>(k, sqd);
+    else
+      ok = FactorBlock<0, 0>(k, sqd);
+    if (!ok) return false;
   }
   for (int e = 0; e < p; ++e)
     for (int f = 0; f < e; ++f) S(ng + e, ng + f) = S(ng + f, ng + e);
