@@ -387,8 +387,9 @@ struct ConeProgramSolver::Workspace {
   ConeSolverOptions opt;
   ConeLayout K;
   int n = 0, nbv = 0, ng = 0, p = 0, m = 0, nb = 0, ns = 0;
-  std::vector<int> boff;      // block offsets
-  std::vector<int> brow_ptr;  // CSR: rows of each block
+  int uniform_block_size = 0;  // the size of every block, or 0 when they differ
+  std::vector<int> boff;       // block offsets
+  std::vector<int> brow_ptr;   // CSR: rows of each block
   std::vector<int> brow;
   Eigen::MatrixXd P_dense;  // only for the dense path
 
@@ -436,6 +437,8 @@ struct ConeProgramSolver::Workspace {
   template <int NK, int NG>
   bool FactorBlock(int k, double sqd);
   void SolveReg(const Eigen::VectorXd& r, Eigen::VectorXd* sol);
+  template <int NK, int NG>
+  void SolveRegBlocks(const Eigen::VectorXd& r, Eigen::VectorXd* sol);
   void InnerSolve();
   // out = M x and out += M' z for the rows M = [block rows, global rows] (G or Gt),
   // looped block by block so that the block size is a compile-time constant.
@@ -467,6 +470,9 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
   nb = program.num_blocks();
   ns = ng + p;
   boff.assign(nb + 1, 0);
+  uniform_block_size = nb > 0 ? program.block_sizes[0] : 0;
+  for (int bs : program.block_sizes)
+    if (bs != uniform_block_size) uniform_block_size = 0;
   for (int k = 0; k < nb; ++k) boff[k + 1] = boff[k] + program.block_sizes[k];
   brow_ptr.assign(nb + 2, 0);  // last bucket: rows without a block
   for (int r = 0; r < m; ++r) {
@@ -754,12 +760,21 @@ void ConeProgramSolver::Workspace::SolveReg(const Eigen::VectorXd& r, Eigen::Vec
     *sol = lud.solve(r);
     return;
   }
+  if (uniform_block_size == 3 && ng == 1) return SolveRegBlocks<3, 1>(r, sol);
+  if (uniform_block_size == 3 && ng == 0) return SolveRegBlocks<3, 0>(r, sol);
+  SolveRegBlocks<0, 0>(r, sol);
+}
+
+// SolveReg with compile-time block and global sizes (NK > 0: every block has NK variables).
+template <int NK, int NG>
+void ConeProgramSolver::Workspace::SolveRegBlocks(const Eigen::VectorXd& r, Eigen::VectorXd* sol) {
   const ConeProgram& P = *pr;
+  const int ng = NK > 0 ? NG : this->ng;
   // u_k = R11^-T r_k; rhs2 = [r_g - sum R12' u_k; r_y - sum C_k' u_k].
   for (int i = 0; i < ng; ++i) r2[i] = r[nbv + i];
   for (int e = 0; e < p; ++e) r2[ng + e] = r[n + e];
   for (int k = 0; k < nb; ++k) {
-    const int nk = P.block_sizes[k], o = boff[k];
+    const int nk = NK > 0 ? NK : P.block_sizes[k], o = boff[k];
     const double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
     for (int i = 0; i < nk; ++i) ublk[o + i] = r[o + i];
     SolveR11T(R, nk, &ublk[o], 1);
@@ -776,7 +791,7 @@ void ConeProgramSolver::Workspace::SolveReg(const Eigen::VectorXd& r, Eigen::Vec
   // x_k = R11^-1 (u_k - R12 x_g - C_k y)
   if (p > 0) ublk.head(nbv).noalias() -= X * sol2.tail(p);
   for (int k = 0; k < nb; ++k) {
-    const int nk = P.block_sizes[k], o = boff[k];
+    const int nk = NK > 0 ? NK : P.block_sizes[k], o = boff[k];
     const double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
     double* xk = &(*sol)[o];
     for (int i = 0; i < nk; ++i) {
