@@ -36,6 +36,11 @@ struct ValidateArgs {
   double duration_s = 0;  // 0: the scenario's (or the default) hold
   std::string json_file;
   int jobs = 1;
+  // Set only when given on the command line (then they override the scenario's keys).
+  CLI::Option* ramp_steps_option = nullptr;
+  int ramp_steps = 0;
+  CLI::Option* friction_margin_option = nullptr;
+  double friction_margin = 0.0;
 };
 
 constexpr int kMaxJobs = 256;
@@ -118,6 +123,24 @@ std::unique_ptr<PreparedRun> Prepare(const std::string& path, const ValidateArgs
       throw std::invalid_argument(out.str());
     }
     options.hold_s = args.duration_s;
+  }
+  // Checked here, before ValidatorOptions::IsValid, so that the message names the flag.
+  if (args.ramp_steps_option != nullptr && args.ramp_steps_option->count() > 0) {
+    constexpr int kMax = physics::ValidatorOptions::kMaxRampSteps;
+    if (args.ramp_steps < 0 || args.ramp_steps > kMax) {
+      throw std::invalid_argument("--ramp-steps: must be an integer in [0, " +
+                                  std::to_string(kMax) + "], got " +
+                                  std::to_string(args.ramp_steps));
+    }
+    options.ramp_steps = args.ramp_steps;
+  }
+  if (args.friction_margin_option != nullptr && args.friction_margin_option->count() > 0) {
+    if (!(args.friction_margin >= 0.0 && args.friction_margin < 1.0)) {
+      std::ostringstream out;
+      out << "--friction-margin: must be in [0, 1), got " << args.friction_margin;
+      throw std::invalid_argument(out.str());
+    }
+    options.friction_margin = args.friction_margin;
   }
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument(path + ": validate." + why);
@@ -231,6 +254,15 @@ void RegisterValidate(CLI::App& app, Registry& registry) {
       ->check(CLI::IsMember({1, 6}));
   sub->add_option("--duration", args->duration_s, "hold phase after settling (s)")
       ->check(CLI::PositiveNumber);
+  args->ramp_steps_option = sub->add_option(
+      "--ramp-steps", args->ramp_steps,
+      "load ramp: after the gravity hold, re-solve and hold with the mass raised this many "
+      "times by the scenario's validate.ramp_increment_kg (default 0.1 kg); overrides "
+      "validate.ramp_steps (0: no ramp)");
+  args->friction_margin_option = sub->add_option(
+      "--friction-margin", args->friction_margin,
+      "plan with mu (1 - M) while Bullet keeps mu, M in [0, 1) (dimensionless, e.g. 0.02 = "
+      "2 % inside every friction cone); overrides validate.friction_margin");
   sub->add_option("--json", args->json_file, "write the report(s) as JSON to this file");
   sub->add_option("--jobs,-j", args->jobs,
                   "scenarios run in parallel on this many threads; reports do not depend on it "
@@ -241,6 +273,8 @@ void RegisterValidate(CLI::App& app, Registry& registry) {
       "  bigrasp validate configs/rugby_symmetric.yaml\n"
       "  bigrasp validate configs/detergent_a.yaml --mode pd_only --duration 1\n"
       "  bigrasp validate configs/rugby_irregular.yaml --directions 6 --json report.json\n"
+      "  bigrasp validate configs/rugby_symmetric.yaml --ramp-steps 10   # +100 g x 10\n"
+      "  bigrasp validate configs/rugby_symmetric.yaml --directions 6 --friction-margin 0.05\n"
       "  bigrasp validate configs/ --jobs 2      # every scenario, one summary table at the end\n"
       "Units: mm, deg, s. Exit codes: 0 every scenario holds, 1 one fails, 2 bad input (one\n"
       "line on stderr naming the file and field).");
