@@ -21,6 +21,13 @@ std::vector<GraspProblem> FeasibleProblems(int contacts, int count) {
     ro.seed = seed;
     ro.num_contacts = contacts;
     ro.joints_per_finger = 4;
+    if (contacts == 2) {
+      // Two point contacts hold the weight only when they are antipodal through the
+      // centre (any offset leaves a moment about the line through them): put both on
+      // the equator, opposite; the seeds still vary the finger Jacobians.
+      ro.azimuth_spread_rad = 0.0;
+      ro.elevation_spread_rad = 0.0;
+    }
     GraspProblem pb = MakeRandomBimanualProblem(ro);
     if (SolveExact(pb, SolveOptions{}).status == SolveStatus::kOptimal) out.push_back(pb);
   }
@@ -29,7 +36,7 @@ std::vector<GraspProblem> FeasibleProblems(int contacts, int count) {
 
 void Run(benchmark::State& state, int contacts, Cost cost) {
   const std::vector<GraspProblem> problems = FeasibleProblems(contacts, 16);
-  if (problems.empty()) {  // e.g. 2 contacts: the generator's grasps cannot hold the ball
+  if (problems.empty()) {
     state.SkipWithError("no feasible seeded problem of this size");
     return;
   }
