@@ -4,24 +4,15 @@
 
 #include <cmath>
 
+#include "antipodal_pinch.h"
+
 namespace bigrasp::gfo {
 namespace {
 
+// The antipodal pinch of antipodal_pinch.h with identity Jacobians: mu 0.5, 1 N, 1 N m.
 GraspProblem TwoFingerProblem() {
-  GraspProblem p;
-  p.mu = 0.5;
-  for (int side : {-1, 1}) {
-    Contact c;
-    c.hand = side < 0 ? "left" : "right";
-    c.finger = "index";
-    c.p_WC = Eigen::Vector3d(0.05 * side, 0, 0);
-    c.nhat_W = Eigen::Vector3d(-side, 0, 0);
-    c.J_WC = Eigen::Matrix3Xd::Identity(3, 3);
-    c.tau_max = Eigen::Vector3d::Constant(1.0);
-    p.contacts.push_back(c);
-  }
-  p.w_e << 0, 0, -1, 0, 0, 0;
-  return p;
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  return testing::AntipodalPinch(0.5, 1.0, 1.0, I, I);
 }
 
 TEST(GraspProblem, GraspMatrixMapsForcesToWrench) {

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <functional>
 
+#include "antipodal_pinch.h"
 #include "bigrasp/gfo/random_problem.h"
 #include "bigrasp/gfo/solution_metrics.h"
 
@@ -22,20 +23,8 @@ namespace {
 constexpr double kL = 0.05, kMu = 0.5, kW = 1.962, kTauMax = 0.7;
 
 GraspProblem AntipodalPinch() {
-  GraspProblem p;
-  p.mu = kMu;
-  p.w_e << 0, 0, -kW, 0, 0, 0;
-  for (int side : {-1, 1}) {
-    Contact c;
-    c.hand = side < 0 ? "left" : "right";
-    c.finger = "index";
-    c.p_WC = Eigen::Vector3d(0.05 * side, 0, 0);
-    c.nhat_W = Eigen::Vector3d(-side, 0, 0);
-    c.J_WC = kL * Eigen::Matrix3d::Identity();
-    c.tau_max = Eigen::Vector3d::Constant(kTauMax);
-    p.contacts.push_back(c);
-  }
-  return p;
+  const Eigen::Matrix3d J = kL * Eigen::Matrix3d::Identity();
+  return testing::AntipodalPinch(kMu, kW, kTauMax, J, J);
 }
 
 TEST(SolveOptions, DefaultsAreValidAndEachBadFieldIsNamed) {

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <functional>
 
+#include "antipodal_pinch.h"
 #include "bigrasp/gfo/random_problem.h"
 #include "bigrasp/gfo/solution_metrics.h"
 
@@ -27,27 +28,14 @@ Eigen::VectorXd CentralDifference(const Function& f, const Eigen::VectorXd& x, d
   return g;
 }
 
-// Antipodal pinch: two one-finger hands at x = -+r, squeezing along x against a
-// weight W along -z. J_i = L * R_i with R_i a rotation, so tau_i = L R_i' f_i and
-// pinv(J_i)' = R_i / L exactly. Equilibrium fixes f_z = W/2 per finger and leaves
-// the squeeze s; the friction cone needs s >= W / (2 mu).
+// The antipodal pinch (antipodal_pinch.h) with J_i = L * R_i, R_i a rotation, so
+// tau_i = L R_i' f_i and pinv(J_i)' = R_i / L exactly; tau_max = 1 N m.
 GraspProblem AntipodalPinch(double mu, double weight, double L) {
-  GraspProblem p;
-  p.mu = mu;
-  p.w_e << 0, 0, -weight, 0, 0, 0;
-  for (int side : {-1, 1}) {
-    Contact c;
-    c.hand = side < 0 ? "left" : "right";
-    c.finger = "index";
-    c.p_WC = Eigen::Vector3d(0.05 * side, 0, 0);
-    c.nhat_W = Eigen::Vector3d(-side, 0, 0);
-    const Eigen::Matrix3d R =
-        Eigen::AngleAxisd(0.3 * side, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
-    c.J_WC = L * R;
-    c.tau_max = Eigen::Vector3d::Constant(1.0);
-    p.contacts.push_back(c);
-  }
-  return p;
+  auto J = [L](int side) -> Eigen::Matrix3d {
+    return L *
+           Eigen::AngleAxisd(0.3 * side, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  };
+  return testing::AntipodalPinch(mu, weight, 1.0, J(-1), J(1));
 }
 
 GraspProblem RandomProblem(std::uint64_t seed) {
