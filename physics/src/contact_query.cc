@@ -266,6 +266,9 @@ struct ContactQuery::Impl {
   std::vector<Eigen::Vector3d> vertex_normals;                // angle-weighted pseudo-normals
   std::unordered_map<int64_t, Eigen::Vector3d> edge_normals;  // key min*n+max
   std::shared_ptr<fcl::CollisionGeometryd> geometry;
+  // The mesh at the identity pose for ProjectMesh, built once: constructing an FCL collision
+  // object recomputes the model's AABB over every vertex (measured: a fifth of a detergent hold).
+  std::unique_ptr<fcl::CollisionObjectd> mesh_object;
 
   int64_t EdgeKey(int u, int v) const {
     return static_cast<int64_t>(std::min(u, v)) * mesh.num_vertices() + std::max(u, v);
@@ -301,19 +304,19 @@ struct ContactQuery::Impl {
     model->endModel();
     model->computeLocalAABB();
     geometry = model;
+    mesh_object = std::make_unique<fcl::CollisionObjectd>(geometry, fcl::Transform3d::Identity());
   }
 
   // Closest surface point of the mesh to p_O via FCL's BVH (a zero-radius
   // sphere), then the closest feature of FCL's triangle recomputed here.
   SurfaceProjection ProjectMesh(const Eigen::Vector3d& p_O) const {
     auto point = std::make_shared<fcl::Sphered>(0.0);
-    fcl::CollisionObjectd mesh_object(geometry, fcl::Transform3d::Identity());
     fcl::Transform3d X_OP = fcl::Transform3d::Identity();
     X_OP.translation() = p_O;
     fcl::CollisionObjectd point_object(point, X_OP);
     fcl::DistanceRequestd request(/*enable_nearest_points=*/true, /*enable_signed_distance=*/false);
     fcl::DistanceResultd result;
-    fcl::distance(&mesh_object, &point_object, request, result);
+    fcl::distance(mesh_object.get(), &point_object, request, result);
     const intptr_t t = result.b1;
     if (t < 0 || t >= mesh.num_triangles()) {
       throw std::runtime_error("ContactQuery: FCL returned no triangle for a mesh distance query");

@@ -9,7 +9,9 @@
 #include <BulletDynamics/Dynamics/btRigidBody.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 
@@ -148,6 +150,20 @@ SurfacePoint ClosestSurfacePoint(const MeshHullShape& mesh, const Eigen::Vector3
   return sp;
 }
 
+// Pairs are skipped only when their distance bound exceeds the threshold by this much (m):
+// far above the rounding of the bounds and of GJK (~1e-15 m at these sizes), far below any
+// distance that matters for a contact.
+constexpr double kSkipSlackM = 1e-6;
+
+// Lower bounds of the distance from a sphere centre to the surface (m): none for the
+// ellipsoid, whose exact query is already cheap; the mesh's support planes otherwise.
+double CentreDistanceLowerBound(const EllipsoidShape&, const btVector3&) {
+  return -std::numeric_limits<double>::infinity();
+}
+double CentreDistanceLowerBound(const MeshHullShape& mesh, const btVector3& p_BC) {
+  return mesh.MeshDistanceLowerBound(p_BC);
+}
+
 /// One persistent manifold between a sphere and a Shape (EllipsoidShape or MeshHullShape),
 /// refreshed every step with the exact closest point of ClosestSurfacePoint.
 template <class Shape>
@@ -176,8 +192,15 @@ class SphereSurfaceAlgorithm : public btActivatingCollisionAlgorithm {
     const auto* sphere = static_cast<const btSphereShape*>(sphere_wrap->getCollisionShape());
     const auto* surface = static_cast<const Shape*>(surface_wrap->getCollisionShape());
     const btTransform& X_WB = surface_wrap->getWorldTransform();
-    const SurfacePoint sp = ClosestSurfacePoint(
-        *surface, ToEigen(X_WB.invXform(sphere_wrap->getWorldTransform().getOrigin())));
+    const btVector3 p_BC = X_WB.invXform(sphere_wrap->getWorldTransform().getOrigin());
+    // A sphere provably beyond the breaking threshold gets what the exact query would give it
+    // there: no new point, the old ones refreshed.
+    if (CentreDistanceLowerBound(*surface, p_BC) - sphere->getRadius() >
+        manifold_->getContactBreakingThreshold() + kSkipSlackM) {
+      result->refreshContactPoints();
+      return;
+    }
+    const SurfacePoint sp = ClosestSurfacePoint(*surface, ToEigen(p_BC));
     const double distance = sp.centre_distance - sphere->getRadius();
     if (distance > manifold_->getContactBreakingThreshold()) {
       result->refreshContactPoints();
@@ -225,7 +248,187 @@ btCollisionAlgorithm* CreateSphereSurfaceAlgorithm(btCollisionAlgorithmCreateFun
   return new (memory) Algorithm(info, body0, body1);
 }
 
+/// Bullet's algorithm for a convex collider against a MeshHullShape (ConvexMeshHullCreateFunc),
+/// skipped while the pair is provably beyond its manifold's contact breaking threshold.
+class ConvexMeshHullAlgorithm : public btCollisionAlgorithm {
+ public:
+  ConvexMeshHullAlgorithm(const btCollisionAlgorithmConstructionInfo& info,
+                          btCollisionAlgorithm* bullet)
+      : btCollisionAlgorithm(info), bullet_(bullet) {}
+  ~ConvexMeshHullAlgorithm() override {
+    bullet_->~btCollisionAlgorithm();
+    m_dispatcher->freeCollisionAlgorithm(bullet_);
+  }
+  ConvexMeshHullAlgorithm(const ConvexMeshHullAlgorithm&) = delete;
+  ConvexMeshHullAlgorithm& operator=(const ConvexMeshHullAlgorithm&) = delete;
+
+  void processCollision(const btCollisionObjectWrapper* body0,
+                        const btCollisionObjectWrapper* body1, const btDispatcherInfo& info,
+                        btManifoldResult* result) override {
+    // Bullet's algorithm makes its manifold in its first call: always make that call, so that
+    // manifolds are created in the same order as without the skip.
+    if (called_) {
+      manifolds_.resize(0);
+      bullet_->getAllContactManifolds(manifolds_);
+      if (manifolds_.size() == 1 && Separated(body0, body1, *manifolds_[0])) {
+        // What Bullet's convex-convex algorithm does when GJK finds the pair farther apart
+        // than the threshold: no point added, the manifold's own points refreshed.
+        result->setPersistentManifold(manifolds_[0]);
+        result->refreshContactPoints();
+        return;
+      }
+    }
+    called_ = true;
+    bullet_->processCollision(body0, body1, info, result);
+  }
+
+  btScalar calculateTimeOfImpact(btCollisionObject* body0, btCollisionObject* body1,
+                                 const btDispatcherInfo& info, btManifoldResult* result) override {
+    return bullet_->calculateTimeOfImpact(body0, body1, info, result);
+  }
+
+  void getAllContactManifolds(btManifoldArray& manifolds) override {
+    bullet_->getAllContactManifolds(manifolds);
+  }
+
+ private:
+  static bool Separated(const btCollisionObjectWrapper* body0,
+                        const btCollisionObjectWrapper* body1,
+                        const btPersistentManifold& manifold) {
+    const auto* hull0 = dynamic_cast<const MeshHullShape*>(body0->getCollisionShape());
+    const btCollisionObjectWrapper* hull_wrap = hull0 != nullptr ? body0 : body1;
+    const btCollisionObjectWrapper* other_wrap = hull0 != nullptr ? body1 : body0;
+    const auto* hull = static_cast<const MeshHullShape*>(hull_wrap->getCollisionShape());
+    const auto* other = static_cast<const btConvexShape*>(other_wrap->getCollisionShape());
+    const btTransform X_BC =
+        hull_wrap->getWorldTransform().inverseTimes(other_wrap->getWorldTransform());
+    return hull->SeparationLowerBound(*other, X_BC) >
+           manifold.getContactBreakingThreshold() + kSkipSlackM;
+  }
+
+  btCollisionAlgorithm* bullet_;
+  bool called_ = false;
+  btManifoldArray manifolds_;  // reused
+};
+
+// Fixed unit directions of the support planes: the six axes and a Fibonacci sphere of 128
+// (spacing about 18 deg), so that some direction is within ~9 deg of any separating axis.
+btAlignedObjectArray<btVector3> SupportDirections() {
+  btAlignedObjectArray<btVector3> u;
+  for (int axis = 0; axis < 3; ++axis) {
+    btVector3 e(0, 0, 0);
+    e[axis] = 1;
+    u.push_back(e);
+    u.push_back(-e);
+  }
+  constexpr int kCount = 128;
+  const double golden_angle = M_PI * (3.0 - std::sqrt(5.0));
+  for (int k = 0; k < kCount; ++k) {
+    const double z = 1.0 - (2.0 * k + 1.0) / kCount;
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    u.push_back(btVector3(r * std::cos(k * golden_angle), r * std::sin(k * golden_angle), z));
+  }
+  return u;
+}
+
 }  // namespace
+
+void MeshHullShape::UpdateSupportPlanes(const std::vector<Eigen::Vector3d>& mesh_vertices_O) {
+  directions_B_ = SupportDirections();
+  const int n = directions_B_.size();
+  hull_support_.assign(n, -std::numeric_limits<double>::infinity());
+  mesh_support_.assign(n, -std::numeric_limits<double>::infinity());
+  const Eigen::Isometry3d X_BO = X_OB_.inverse();
+  for (int j = 0; j < n; ++j) {
+    const btVector3& u = directions_B_[j];
+    for (int i = 0; i < getNumPoints(); ++i) {
+      hull_support_[j] = std::max(hull_support_[j], getScaledPoint(i).dot(u));
+    }
+    hull_support_[j] += getMargin();
+    for (const Eigen::Vector3d& p_O : mesh_vertices_O) {
+      mesh_support_[j] = std::max(mesh_support_[j], ToBt(X_BO * p_O).dot(u));
+    }
+  }
+}
+
+double MeshHullShape::SeparationLowerBound(const btConvexShape& other,
+                                           const btTransform& X_BC) const {
+  const int n = directions_B_.size();
+  if (n == 0) return -std::numeric_limits<double>::infinity();
+  // Rank the directions by the separation of the other shape's bounding-box centre, then
+  // evaluate the exact slab width for the best few: min over the other shape of x.u (its
+  // support point in -u, less its margin) minus the hull's support plane.
+  btVector3 aabb_min, aabb_max;
+  btTransform identity;
+  identity.setIdentity();
+  other.getAabb(identity, aabb_min, aabb_max);
+  const btVector3 p_BCentre = X_BC * (0.5 * (aabb_min + aabb_max));
+  constexpr int kExact = 4;
+  int best[kExact];
+  double best_score[kExact];
+  for (int k = 0; k < kExact; ++k) {
+    best[k] = -1;
+    best_score[k] = -std::numeric_limits<double>::infinity();
+  }
+  for (int j = 0; j < n; ++j) {
+    const double score = p_BCentre.dot(directions_B_[j]) - hull_support_[j];
+    for (int k = 0; k < kExact; ++k) {
+      if (score > best_score[k]) {
+        for (int m = kExact - 1; m > k; --m) {
+          best[m] = best[m - 1];
+          best_score[m] = best_score[m - 1];
+        }
+        best[k] = j;
+        best_score[k] = score;
+        break;
+      }
+    }
+  }
+  // The other shape with its margin lies inside its core grown by a ball of the margin, or for
+  // a box (whose stored extents include the margin) inside its core grown by the margin per
+  // axis; sqrt(3) margin bounds both.
+  const double other_margin = std::sqrt(3.0) * other.getMargin();
+  double bound = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k < kExact && best[k] >= 0; ++k) {
+    const btVector3& u_B = directions_B_[best[k]];
+    const btVector3 u_C = X_BC.getBasis().transpose() * u_B;
+    const btVector3 p_C = other.localGetSupportVertexWithoutMarginNonVirtual(-u_C);
+    const double low = (X_BC * p_C).dot(u_B) - other_margin;
+    bound = std::max(bound, low - hull_support_[best[k]]);
+  }
+  return bound;
+}
+
+double MeshHullShape::MeshDistanceLowerBound(const btVector3& p_B) const {
+  double bound = -std::numeric_limits<double>::infinity();
+  for (int j = 0; j < directions_B_.size(); ++j) {
+    bound = std::max(bound, p_B.dot(directions_B_[j]) - mesh_support_[j]);
+  }
+  return bound;
+}
+
+ConvexMeshHullCreateFunc::ConvexMeshHullCreateFunc(btCollisionConfiguration* configuration)
+    : configuration_(configuration) {
+  if (configuration_ == nullptr) {
+    throw std::invalid_argument("ConvexMeshHullCreateFunc: no collision configuration");
+  }
+}
+
+btCollisionAlgorithm* ConvexMeshHullCreateFunc::CreateCollisionAlgorithm(
+    btCollisionAlgorithmConstructionInfo& info, const btCollisionObjectWrapper* body0,
+    const btCollisionObjectWrapper* body1) {
+  const btCollisionShape* a = body0->getCollisionShape();
+  const btCollisionShape* b = body1->getCollisionShape();
+  btCollisionAlgorithmCreateFunc* bullet =
+      configuration_->getCollisionAlgorithmCreateFunc(a->getShapeType(), b->getShapeType());
+  btCollisionAlgorithm* algorithm = bullet->CreateCollisionAlgorithm(info, body0, body1);
+  const bool pair = a->isConvex() && b->isConvex() &&
+                    (dynamic_cast<const MeshHullShape*>(a) != nullptr ||
+                     dynamic_cast<const MeshHullShape*>(b) != nullptr);
+  if (!pair || algorithm == nullptr) return algorithm;
+  void* memory = info.m_dispatcher1->allocateCollisionAlgorithm(sizeof(ConvexMeshHullAlgorithm));
+  return new (memory) ConvexMeshHullAlgorithm(info, algorithm);
+}
 
 MeshHullShape::MeshHullShape(std::shared_ptr<const ContactQuery> query,
                              const Eigen::Isometry3d& X_OB)
@@ -337,6 +540,7 @@ ObjectModel ObjectModel::FromMesh(TriangleMesh mesh, double mass_kg, const std::
     shape->recalcLocalAabb();
     shape->setMargin(kBulletMarginM);
     if (shrink) shape->initializePolyhedralFeatures();
+    shape->UpdateSupportPlanes(model.mesh_->vertices);
     model.bullet_shape_ = std::move(shape);
   } catch (const MeshError& e) {
     throw MeshError(source, e.what());

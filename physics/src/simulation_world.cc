@@ -1,5 +1,6 @@
 #include "bigrasp/physics/simulation_world.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <cstdio>
@@ -55,6 +56,14 @@ SimulationWorld::SimulationWorld(const WorldOptions& options) : options_(options
                                            sphere_mesh_.get());
   dispatcher_->registerCollisionCreateFunc(CONVEX_HULL_SHAPE_PROXYTYPE, SPHERE_SHAPE_PROXYTYPE,
                                            sphere_mesh_.get());
+  // Other convex colliders (hand-link boxes and cylinders) against a mesh object: Bullet's
+  // algorithm, skipped while provably out of contact range (ConvexMeshHullCreateFunc).
+  convex_mesh_ = std::make_unique<ConvexMeshHullCreateFunc>(collision_configuration_.get());
+  for (const int type : {BOX_SHAPE_PROXYTYPE, CONVEX_HULL_SHAPE_PROXYTYPE, CAPSULE_SHAPE_PROXYTYPE,
+                         CONE_SHAPE_PROXYTYPE, CYLINDER_SHAPE_PROXYTYPE}) {
+    dispatcher_->registerCollisionCreateFunc(type, CONVEX_HULL_SHAPE_PROXYTYPE, convex_mesh_.get());
+    dispatcher_->registerCollisionCreateFunc(CONVEX_HULL_SHAPE_PROXYTYPE, type, convex_mesh_.get());
+  }
   broadphase_ = std::make_unique<btDbvtBroadphase>();
   solver_ = std::make_unique<btMultiBodyConstraintSolver>();
   world_ = std::make_unique<btMultiBodyDynamicsWorld>(
@@ -85,6 +94,8 @@ SimulationWorld::SimulationWorld(const WorldOptions& options) : options_(options
   info.m_globalCfm = 0.0;  // hard contacts and limits
   info.m_restitution = 0.0;
   info.m_leastSquaresResidualThreshold = options_.least_squares_residual_threshold;
+  // Per-island iteration counts for LastStepSolverIterations (bit 1: record analytics).
+  info.m_reportSolverAnalytics = 1;
 }
 
 SimulationWorld::~SimulationWorld() {
@@ -106,6 +117,7 @@ SimulationWorld::~SimulationWorld() {
   dispatcher_.reset();
   sphere_ellipsoid_.reset();
   sphere_mesh_.reset();
+  convex_mesh_.reset();
   collision_configuration_.reset();
 }
 
@@ -114,6 +126,11 @@ void SimulationWorld::Step() {
   // accumulator, no motion-state interpolation).
   world_->stepSimulation(options_.time_step_s, 0, options_.time_step_s);
   ++num_steps_;
+  world_->getAnalyticsData(analytics_);
+  last_step_iterations_ = 0;
+  for (int i = 0; i < analytics_.size(); ++i) {
+    last_step_iterations_ = std::max(last_step_iterations_, analytics_[i].m_numIterationsUsed);
+  }
 }
 
 void SimulationWorld::Step(int n) {

@@ -201,6 +201,9 @@ bool ValidatorOptions::IsValid(std::string* why) const {
   if (solver_iterations < 1 || solver_iterations > kMaxSolverIterations)
     return Fail(why,
                 "solver_iterations: must be in [1, " + std::to_string(kMaxSolverIterations) + "]");
+  if (!(solver_residual_threshold >= 0.0 &&
+        solver_residual_threshold <= kMaxSolverResidualThreshold))
+    return Fail(why, "solver_residual_threshold: must be in [0, 1e-4] (m/s)^2");
   if (!(settle_s >= 0.0 && settle_s <= kMaxPhaseSeconds))
     return Fail(why, "settle_s: must be in [0, 3600] s");
   if (!(hold_s >= time_step_s && hold_s <= kMaxPhaseSeconds))
@@ -365,6 +368,7 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   WorldOptions world_options;
   world_options.time_step_s = dt;
   world_options.solver_iterations = options.solver_iterations;
+  world_options.least_squares_residual_threshold = options.solver_residual_threshold;
   world_options.gravity_W = scene.gravity_W;
   world_options.friction_model = options.friction_model;
   SimulationWorld sim(world_options);
@@ -436,6 +440,7 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   measurement_options.contact_distance_tolerance_m = options.contact_distance_tolerance_m;
   const ContactMeasurement measurement(*object, tracked_links, measurement_options);
   auto last_progress = wall_start;
+  double iterations_sum = 0.0;
 
   for (int step = 0; step < total_steps; ++step) {
     int clamped = 0;
@@ -446,6 +451,9 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
       object->applyTorque(extra_moment);
     }
     sim.Step();
+    const int iterations = sim.LastStepSolverIterations();
+    iterations_sum += iterations;
+    r.solver_iterations_used.max = std::max(r.solver_iterations_used.max, iterations);
 
     // Object motion, from the start pose (settle and hold).
     const btTransform& X_WB = object->getWorldTransform();
@@ -526,6 +534,7 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   r.simulated = true;
   r.steps = total_steps;
   r.simulated_s = total_steps * dt;
+  r.solver_iterations_used.mean = iterations_sum / total_steps;
   for (int i = 0; i < n; ++i) {
     ContactHoldMetrics& c = r.contacts[i];
     const ContactTrack& track = tracks[i];
@@ -583,6 +592,7 @@ ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& option
   report.planning_mu = scene.mu * (1.0 - margin);
   report.time_step_s = options.time_step_s;
   report.solver_iterations = options.solver_iterations;
+  report.solver_residual_threshold = options.solver_residual_threshold;
   // In pd_only mode the optimiser's answer is not applied, so its status does not judge the hold.
   const bool judge_solver = options.mode != ControlMode::kPdOnly;
 
@@ -655,6 +665,8 @@ bool SameHold(const HoldReport& a, const HoldReport& b) {
       !SameDouble(a.force_error.max_rel, b.force_error.max_rel) ||
       !SameDouble(a.force_error.max_mean_rel, b.force_error.max_mean_rel) ||
       a.unplanned_contact_steps != b.unplanned_contact_steps || a.steps != b.steps ||
+      !SameDouble(a.solver_iterations_used.mean, b.solver_iterations_used.mean) ||
+      a.solver_iterations_used.max != b.solver_iterations_used.max ||
       !SameDouble(a.simulated_s, b.simulated_s) || a.verdict != b.verdict ||
       a.reasons != b.reasons || a.contacts.size() != b.contacts.size()) {
     return false;
@@ -709,9 +721,19 @@ std::string Summary(const ValidationReport& report) {
   SummariseHold(report.hold, out);
   for (const LoadCaseReport& c : report.directions) SummariseHold(c.hold, out);
   for (const LoadCaseReport& c : report.ramp) SummariseHold(c.hold, out);
+  char iterations[120];
+  if (report.solver_residual_threshold > 0.0) {
+    std::snprintf(iterations, sizeof(iterations),
+                  "at most %d solver iterations (residual threshold %.3g (m/s)^2; gravity hold "
+                  "mean %.1f, max %d)",
+                  report.solver_iterations, report.solver_residual_threshold,
+                  report.hold.solver_iterations_used.mean, report.hold.solver_iterations_used.max);
+  } else {
+    std::snprintf(iterations, sizeof(iterations), "%d solver iterations", report.solver_iterations);
+  }
   std::snprintf(
-      line, sizeof(line), "  Bullet: dt %.4g s, %d solver iterations%s; wall %.3f s\n",
-      report.time_step_s, report.solver_iterations,
+      line, sizeof(line), "  Bullet: dt %.4g s, %s%s; wall %.3f s\n", report.time_step_s,
+      iterations,
       report.determinism_checked
           ? (report.deterministic ? ", deterministic (two runs identical)" : ", NOT deterministic")
           : "",

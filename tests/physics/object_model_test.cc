@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <BulletCollision/CollisionDispatch/btCollisionObject.h>
+#include <BulletCollision/CollisionShapes/btBoxShape.h>
+#include <BulletCollision/CollisionShapes/btCylinderShape.h>
 #include <BulletCollision/CollisionShapes/btSphereShape.h>
 #include <BulletCollision/NarrowPhaseCollision/btGjkEpaPenetrationDepthSolver.h>
 #include <BulletCollision/NarrowPhaseCollision/btGjkPairDetector.h>
@@ -463,6 +465,87 @@ TEST(ObjectModelTest, SimulationWorldMeshContactIsTheContactQueryAnswer) {
   EXPECT_LT(worst_point, 1e-12);
   EXPECT_LT(worst_normal, 1e-12);
   EXPECT_LT(worst_distance, 1e-12);
+}
+
+// GJK distance (m) between two convex shapes with their margins (btPointCollector's distance).
+double GjkDistance(const btConvexShape& a, const btTransform& X_WA, const btConvexShape& b,
+                   const btTransform& X_WB) {
+  btVoronoiSimplexSolver simplex;
+  btGjkEpaPenetrationDepthSolver epa;
+  btGjkPairDetector gjk(&a, &b, &simplex, &epa);
+  btGjkPairDetector::ClosestPointInput input;
+  input.m_transformA = X_WA;
+  input.m_transformB = X_WB;
+  btPointCollector result;
+  gjk.getClosestPoints(input, result, nullptr);
+  return result.m_hasResult ? result.m_distance : -1.0;
+}
+
+TEST(MeshHullShapeTest, DistanceBoundsNeverExceedTheTrueDistance) {
+  // The narrow-phase skips (ConvexMeshHullCreateFunc, SphereMeshCreateFunc) are exact only if
+  // MeshHullShape's bounds are lower bounds. Seeded random hand-link-sized boxes and cylinders
+  // (with the URDF loader's kind of margin) around the bottle, 0-40 mm from its hull at random
+  // orientations, against Bullet's GJK distance with margins; sphere centres against the exact
+  // mesh distance of ContactQuery. GJK's distance is that of a point of the Minkowski
+  // difference, never below the true distance beyond rounding (~1e-15 m here): a bound above
+  // it by more than 1e-9 m would be a bug, not rounding.
+  const std::string path = std::string(BIGRASP_SOURCE_DIR) + "/assets/objects/detergent_bottle.obj";
+  if (!std::ifstream(path)) GTEST_SKIP() << path << " not checked in yet";
+  const ObjectModel bottle = ObjectModel::FromMeshFile(path, 2.923 / 9.81);
+  const auto* hull = dynamic_cast<const MeshHullShape*>(&bottle.bullet_shape());
+  ASSERT_NE(hull, nullptr);
+  const ContactQuery query(bottle);
+  btBoxShape box(btVector3(0.010, 0.008, 0.020));
+  box.setMargin(0.5e-3);
+  btCylinderShapeZ cylinder(btVector3(0.009, 0.009, 0.020));
+  cylinder.setMargin(0.5e-3);
+  const btConvexShape* others[2] = {&box, &cylinder};
+  std::mt19937 rng(57);
+  std::uniform_real_distribution<double> gap_m(0.0, 0.04);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  btTransform X_WB;
+  X_WB.setIdentity();  // the hull in its own frame B
+  double worst_excess = -1.0, worst_far_gap = 0.0, worst_sphere_excess = -1.0;
+  int far = 0, far_skipped = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const btConvexShape& other = *others[trial % 2];
+    // Start on the surface along a random direction from the CoM (B's origin), move out.
+    const Eigen::Vector3d p_OS = query.SurfacePoint(angle(rng), angle(rng) / 2.0);
+    const Eigen::Vector3d nout_O = query.ProjectToSurface(p_OS).nhat_O_out;
+    const Eigen::Vector3d p_B = bottle.X_OB().inverse() * (p_OS + (0.02 + gap_m(rng)) * nout_O);
+    btTransform X_BC;
+    X_BC.setIdentity();
+    X_BC.setOrigin(ToBt(p_B));
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(angle(rng), RandomUnit(&rng)));
+    X_BC.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
+    const double gjk = GjkDistance(*hull, X_WB, other, X_BC);
+    const double bound = hull->SeparationLowerBound(other, X_BC);
+    if (gjk > 0.0) {
+      worst_excess = std::max(worst_excess, bound - gjk);
+      if (gjk > 0.005) {
+        ++far;
+        if (bound > 0.0) ++far_skipped;
+        worst_far_gap = std::max(worst_far_gap, gjk - bound);
+      }
+    } else {
+      EXPECT_LE(bound, 1e-9) << "touching pair with a positive bound (trial " << trial << ")";
+    }
+    // A sphere centre at the same place: distance to the MESH surface.
+    const double exact = query.ProjectToSurface(bottle.X_OB() * p_B).signed_distance_m;
+    if (exact > 0.0) {
+      worst_sphere_excess =
+          std::max(worst_sphere_excess, hull->MeshDistanceLowerBound(ToBt(p_B)) - exact);
+    }
+  }
+  std::printf(
+      "[ measured ] hull bound - GJK distance: max %.3g m; pairs > 5 mm apart: %d, of which %d "
+      "provably separated, largest shortfall %.3g m; sphere bound - mesh distance: max %.3g m\n",
+      worst_excess, far, far_skipped, worst_far_gap, worst_sphere_excess);
+  EXPECT_LE(worst_excess, 1e-9);
+  EXPECT_LE(worst_sphere_excess, 1e-9);
+  // The bounds must also be useful: every pair more than 5 mm apart is proven separated.
+  EXPECT_GT(far, 50);
+  EXPECT_EQ(far_skipped, far);
 }
 
 TEST(ObjectModelTest, DetergentBottleLoadsWithPlausibleMassProperties) {

@@ -248,6 +248,56 @@ TEST(ValidatorTest, TwoRunsAreIdenticalBitForBit) {
   EXPECT_FALSE(SameHold(a, RunHold(pinch->hold, plan, heavier, o)));
 }
 
+TEST(ValidatorTest, ResidualThresholdEndsIterationsEarlyAndIsDeterministic) {
+  // Bullet's early exit (ValidatorOptions::solver_residual_threshold, off by default) against
+  // the same hold with all 100 iterations, on the stiff (2000 N/m) closed-form pinch planned at
+  // utilisation 2/3 (inside the cone).
+  auto pinch = MakePinch(0.1, 0.5, 5.0);
+  HoldLoad load;
+  load.mass_kg = 0.1;
+  load.object_gravity_W = pinch->hold.gravity_W;
+  const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.5);
+  ValidatorOptions fixed = ShortHold(ControlMode::kImpedance);
+  ASSERT_EQ(fixed.solver_residual_threshold, 0.0);  // the default: every iteration
+  ValidatorOptions early = fixed;
+  early.solver_residual_threshold = 1e-16;  // the value of the scenario study (validator.h)
+  const HoldReport a = RunHold(pinch->hold, plan, load, fixed);
+  const HoldReport b = RunHold(pinch->hold, plan, load, early);
+  std::printf(
+      "pinch iterations: fixed mean %.1f max %d, early exit mean %.1f max %d; force error max "
+      "%.6g vs %.6g, translation max %.6g vs %.6g mm, friction max %.6f vs %.6f\n",
+      a.solver_iterations_used.mean, a.solver_iterations_used.max, b.solver_iterations_used.mean,
+      b.solver_iterations_used.max, a.force_error.max_rel, b.force_error.max_rel,
+      a.translation_mm.max, b.translation_mm.max, a.friction.max_utilization,
+      b.friction.max_utilization);
+  // Without a threshold Bullet runs the cap every step (the pinch always has contacts).
+  EXPECT_EQ(a.solver_iterations_used.max, fixed.solver_iterations);
+  EXPECT_EQ(a.solver_iterations_used.mean, fixed.solver_iterations);
+  // With it, never more than the cap, and on average far fewer.
+  EXPECT_LE(b.solver_iterations_used.max, early.solver_iterations);
+  EXPECT_LT(b.solver_iterations_used.mean, 0.5 * early.solver_iterations);
+  // This interior plan still meets the targets (the same checks as the fixed-count
+  // closed-form test above). It does NOT reproduce the fully iterated hold (measured: force
+  // error 6.6e-4 against 5e-16, 0.024 mm against 1e-15 mm), and the cone-boundary pinch of
+  // ExactSolverAnswerMatchesTheClosedFormAndHolds drops with it: why the default is 0.
+  EXPECT_EQ(b.verdict, Verdict::kPass) << (b.reasons.empty() ? "" : b.reasons[0]);
+  EXPECT_LE(b.translation_mm.max, 2.0);
+  EXPECT_LT(b.force_error.max_rel, 0.10);
+  EXPECT_LT(b.friction.max_utilization, 0.8);
+  // Deterministic like the fixed count: the exit depends only on the state.
+  EXPECT_TRUE(SameHold(b, RunHold(pinch->hold, plan, load, early)));
+
+  ValidatorOptions bad = early;
+  std::string why;
+  bad.solver_residual_threshold = -1e-16;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("solver_residual_threshold"), std::string::npos);
+  bad.solver_residual_threshold = 1e-3;  // above kMaxSolverResidualThreshold
+  EXPECT_FALSE(bad.IsValid(&why));
+  bad.solver_residual_threshold = std::nan("");
+  EXPECT_FALSE(bad.IsValid(&why));
+}
+
 TEST(ValidatorTest, TorqueModeDriftIsMeasured) {
   // Torque mode has no stiffness about q0: nothing restores the object's position, so any
   // imbalance integrates into drift. This is a finding to report, not a failure to tune away.

@@ -4,7 +4,9 @@
 #include <Eigen/Geometry>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include <BulletCollision/CollisionDispatch/btCollisionConfiguration.h>
 #include <BulletCollision/CollisionDispatch/btCollisionCreateFunc.h>
 #include <BulletCollision/CollisionShapes/btConvexHullShape.h>
 #include <BulletCollision/CollisionShapes/btConvexInternalShape.h>
@@ -84,6 +86,12 @@ class ContactQuery;
 /// is not a fingertip sphere) that also carries the exact query of the mesh itself (FCL BVH,
 /// contact_query.h), which SphereMeshCreateFunc uses for fingertip spheres. The hull's points
 /// are in the body frame B; X_OB maps B to the mesh frame O of the query.
+///
+/// It also keeps support planes of the hull and of the mesh in fixed directions (a k-DOP), from
+/// which a conservative lower bound of the distance to another collider is a few hundred flops
+/// instead of GJK's repeated passes over every hull point: pairs provably farther apart than
+/// their manifold's contact breaking threshold skip the narrow phase (ConvexMeshHullCreateFunc,
+/// SphereMeshCreateFunc), which would have added no contact point for them.
 class MeshHullShape : public btConvexHullShape {
  public:
   BT_DECLARE_ALIGNED_ALLOCATOR();
@@ -91,9 +99,50 @@ class MeshHullShape : public btConvexHullShape {
   const ContactQuery& query() const { return *query_; }
   const Eigen::Isometry3d& X_OB() const { return X_OB_; }
 
+  /// Computes the support planes from the hull's current points and margin and from the mesh
+  /// vertices p_O (mesh frame O). Call after the last addPoint / setMargin; until then the
+  /// bounds below are -inf (nothing is skipped).
+  void UpdateSupportPlanes(const std::vector<Eigen::Vector3d>& mesh_vertices_O);
+
+  /// A lower bound (m) of the distance between this shape (the hull core with its margin) and
+  /// `other` (with its margin) whose frame C is at X_BC in this shape's frame B; <= 0 when they
+  /// may touch. Exact arithmetic would give the width of a separating slab along one of the
+  /// fixed directions; rounding is far below ObjectModel's margins.
+  double SeparationLowerBound(const btConvexShape& other, const btTransform& X_BC) const;
+
+  /// A lower bound (m) of the distance from the point p_B (frame B) to the MESH surface when
+  /// p_B is outside the mesh, from the mesh's own support planes (the Bullet hull may lie up to
+  /// a grid cell inside the mesh, see ConvexHull); <= 0 when p_B may be inside or on it.
+  double MeshDistanceLowerBound(const btVector3& p_B) const;
+
  private:
   std::shared_ptr<const ContactQuery> query_;
   Eigen::Isometry3d X_OB_;
+  btAlignedObjectArray<btVector3> directions_B_;  // unit, fixed
+  std::vector<double> hull_support_;  // max over hull points of p.u + margin, per direction
+  std::vector<double> mesh_support_;  // max over mesh vertices of p_B.u, per direction
+};
+
+/// Bullet collision-algorithm factory for a convex collider that is not a sphere (a box or
+/// cylinder of a hand link) against a MeshHullShape, in either order: Bullet's own algorithm for
+/// the pair (from `configuration`), except that after its first call it is skipped while
+/// MeshHullShape::SeparationLowerBound exceeds the manifold's contact breaking threshold, when it
+/// could not add a contact point (btManifoldResult::addContactPoint refuses deeper points than
+/// that threshold, and GJK's distance is never below the true one); then only the manifold's
+/// existing points are refreshed, as Bullet does. Same manifolds, same points, bit for bit.
+/// Why: GJK against the 1567-vertex bottle hull scans every hull point per support call, and
+/// the hand links inside the bottle's bounding box made it 60 % of a detergent hold's time.
+/// Register for (t, CONVEX_HULL_SHAPE_PROXYTYPE) and the reverse, for convex types t other than
+/// the sphere; `configuration` must outlive this object.
+class ConvexMeshHullCreateFunc : public btCollisionAlgorithmCreateFunc {
+ public:
+  explicit ConvexMeshHullCreateFunc(btCollisionConfiguration* configuration);
+  btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& info,
+                                                 const btCollisionObjectWrapper* body0,
+                                                 const btCollisionObjectWrapper* body1) override;
+
+ private:
+  btCollisionConfiguration* configuration_;
 };
 
 /// Bullet collision-algorithm factory for a btSphereShape against a MeshHullShape, in either

@@ -77,6 +77,11 @@ class SimulationWorld {
   double time_s() const { return static_cast<double>(num_steps_) * options_.time_step_s; }
   std::int64_t num_steps() const { return num_steps_; }
 
+  /// Sequential-impulse iterations Bullet ran in the last Step(): the largest over that step's
+  /// solver calls (one per batch of simulation islands), 0 when nothing was solved. Equals
+  /// options().solver_iterations unless least_squares_residual_threshold ended a call early.
+  int LastStepSolverIterations() const { return last_step_iterations_; }
+
   /// Number of objects of each kind still in the world (for ownership checks).
   int NumMultiBodies() const;
   int NumCollisionObjects() const;
@@ -88,11 +93,14 @@ class SimulationWorld {
   std::unique_ptr<btDefaultCollisionConfiguration> collision_configuration_;
   std::unique_ptr<btCollisionAlgorithmCreateFunc> sphere_ellipsoid_;  // outlives dispatcher_
   std::unique_ptr<btCollisionAlgorithmCreateFunc> sphere_mesh_;       // outlives dispatcher_
+  std::unique_ptr<btCollisionAlgorithmCreateFunc> convex_mesh_;       // outlives dispatcher_
   std::unique_ptr<btCollisionDispatcher> dispatcher_;
   std::unique_ptr<btBroadphaseInterface> broadphase_;
   std::unique_ptr<btMultiBodyConstraintSolver> solver_;
   std::unique_ptr<btMultiBodyDynamicsWorld> world_;
   std::int64_t num_steps_ = 0;
+  int last_step_iterations_ = 0;
+  btAlignedObjectArray<btSolverAnalyticsData> analytics_;  // reused by Step()
 };
 
 }  // namespace bigrasp::physics

@@ -64,7 +64,25 @@ struct ValidatorOptions {
 
   // Simulation (WorldOptions of simulation_world.h).
   double time_step_s = 1e-3;    ///< fixed step (s)
-  int solver_iterations = 100;  ///< multibody sequential-impulse iterations per step (reported)
+  int solver_iterations = 100;  ///< multibody sequential-impulse iterations per step (reported);
+                                ///< with solver_residual_threshold > 0 the cap per step
+  /// Convergence test of Bullet's sequential-impulse loop ((m/s)^2; 0 runs every iteration).
+  /// Bullet (btSequentialImpulseConstraintSolver::solveGroupCacheFriendlyIterations, with
+  /// btMultiBodyConstraintSolver::solveSingleIteration for the multibody rows) ends a step's
+  /// iterations when the largest squared row residual of one iteration is <= this. A row's
+  /// residual is its impulse change times J M^-1 J^T, i.e. the change of its constraint-space
+  /// velocity in that iteration: m/s for contact normal and friction rows, rad/s (or m/s) for
+  /// joint-limit rows; a friction-cone pair reports the sum of its two rows. So 1e-12 stops
+  /// once no row's velocity moves by more than 1 um/s (1 nm of motion per 1 ms step).
+  /// Default 0 (off). Accuracy study (table in bench/validator_bench.cc): with 1e-16 the six
+  /// paper scenarios (configs/rugby_*.yaml, detergent_*.yaml) keep their 100-iteration hold
+  /// metrics to 3-4 digits at 17-34 iterations per step (1e-12 let the contact slip grow up to
+  /// 29x, 1e-10 the translation up to 7x). But a small per-iteration change does not mean
+  /// convergence: the closed-form pinch with both contacts on the cone boundary
+  /// (validator_test ExactSolverAnswerMatchesTheClosedFormAndHolds), which holds with any fixed
+  /// count from 99 to 200, drops at 1e-16, 1e-20, 1e-24 and 1e-26 (held at 1e-18, by chance),
+  /// stopping after 7-12 iterations. So the verdict would depend on the exit; opt in per run.
+  double solver_residual_threshold = 0.0;
   double settle_s = 0.2;  ///< settle phase (s): the controller runs, metrics other than motion
                           ///< and saturation are not judged yet
   double hold_s = 2.0;    ///< hold phase after settling (s)
@@ -77,6 +95,9 @@ struct ValidatorOptions {
   static constexpr double kMaxStepsPerRun = 1e7;
   static constexpr int kMaxSolverIterations = 10000;
   static constexpr int kMaxRampSteps = 1000;
+  /// Largest solver_residual_threshold IsValid accepts ((m/s)^2): 1e-4 is a 1 cm/s velocity
+  /// correction, beyond which the early exit would stop before any contact is resolved.
+  static constexpr double kMaxSolverResidualThreshold = 1e-4;
 
   // Disturbances (issue 5 item 3).
   /// 1: the gravity load only. 6: additionally the six-direction test: the load m g acts along
@@ -207,6 +228,14 @@ struct HoldReport {
   std::vector<ContactHoldMetrics> contacts;  ///< one per planned contact, in problem order
 
   int steps = 0;  ///< simulated steps (settle + hold)
+  /// Sequential-impulse iterations Bullet ran per step (the largest over the step's solver
+  /// calls): the mean and the max over all steps. At most solver_iterations; equal to it in
+  /// every step with contacts when ValidatorOptions::solver_residual_threshold = 0 (Bullet then
+  /// stops early only on a residual of exactly 0).
+  struct SolverIterations {
+    double mean = 0.0;
+    int max = 0;
+  } solver_iterations_used;
   double simulated_s = 0.0;
   double wall_time_s = 0.0;
 
@@ -237,7 +266,8 @@ struct ValidationReport {
   std::vector<LoadCaseReport> ramp;        ///< the load ramp (options.ramp_steps > 0)
 
   double time_step_s = 0.0;
-  int solver_iterations = 0;  ///< Bullet's multibody solver iterations per step
+  int solver_iterations = 0;  ///< Bullet's multibody solver iterations per step (the cap)
+  double solver_residual_threshold = 0.0;  ///< ValidatorOptions::solver_residual_threshold
   bool determinism_checked = false;
   bool deterministic = false;  ///< valid when determinism_checked
   double wall_time_s = 0.0;
