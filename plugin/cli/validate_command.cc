@@ -41,6 +41,10 @@ struct ValidateArgs {
   int ramp_steps = 0;
   CLI::Option* friction_margin_option = nullptr;
   double friction_margin = 0.0;
+  CLI::Option* ramp_increment_option = nullptr;
+  double ramp_increment_kg = 0.0;
+  CLI::Option* kp_option = nullptr;
+  double kp = 0.0;
 };
 
 constexpr int kMaxJobs = 256;
@@ -141,6 +145,28 @@ std::unique_ptr<PreparedRun> Prepare(const std::string& path, const ValidateArgs
       throw std::invalid_argument(out.str());
     }
     options.friction_margin = args.friction_margin;
+  }
+  if (args.ramp_increment_option != nullptr && args.ramp_increment_option->count() > 0) {
+    if (!(std::isfinite(args.ramp_increment_kg) && args.ramp_increment_kg > 0.0)) {
+      std::ostringstream out;
+      out << "--ramp-increment-kg: must be finite and > 0 kg, got " << args.ramp_increment_kg;
+      throw std::invalid_argument(out.str());
+    }
+    options.ramp_increment_kg = args.ramp_increment_kg;
+  }
+  if (args.kp_option != nullptr && args.kp_option->count() > 0) {
+    // The stiffness of the mode in use (after --mode), as the scenario key validate.kp.
+    if (!(std::isfinite(args.kp) && args.kp >= 0.0)) {
+      std::ostringstream out;
+      out << "--kp: must be finite and >= 0 N m/rad, got " << args.kp;
+      throw std::invalid_argument(out.str());
+    }
+    if (options.mode == physics::ControlMode::kTorque && args.kp != 0.0)
+      throw std::invalid_argument("--kp: torque mode has no stiffness (kp must be 0)");
+    physics::JointGains* gains = &options.impedance_gains;
+    if (options.mode == physics::ControlMode::kTorque) gains = &options.torque_gains;
+    if (options.mode == physics::ControlMode::kPdOnly) gains = &options.pd_only_gains;
+    gains->kp = args.kp;
   }
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument(path + ": validate." + why);
@@ -263,6 +289,13 @@ void RegisterValidate(CLI::App& app, Registry& registry) {
       "--friction-margin", args->friction_margin,
       "plan with mu (1 - M) while Bullet keeps mu, M in [0, 1) (dimensionless, e.g. 0.02 = "
       "2 % inside every friction cone); overrides validate.friction_margin");
+  args->ramp_increment_option = sub->add_option(
+      "--ramp-increment-kg", args->ramp_increment_kg,
+      "load ramp: mass added per step (kg, > 0); overrides validate.ramp_increment_kg");
+  args->kp_option = sub->add_option(
+      "--kp", args->kp,
+      "joint stiffness of the controller mode in use (N m/rad, >= 0; 0 in torque mode); "
+      "overrides validate.kp");
   sub->add_option("--json", args->json_file, "write the report(s) as JSON to this file");
   sub->add_option("--jobs,-j", args->jobs,
                   "scenarios run in parallel on this many threads; reports do not depend on it "
