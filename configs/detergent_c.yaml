@@ -39,6 +39,9 @@ solve: {method: exact, cost: linf}
 # linf optimum itself (margin 0) puts the loaded contacts on the cone boundary, where Bullet's
 # velocity-level friction lets the thumbs creep on the bottle's faceted bottom edge and the
 # bottle drops (measured, 2 s impedance hold).
+# The +100 g ramp (bigrasp validate configs/detergent_c.yaml --ramp-steps 10) fails from +0.9 kg
+# with any margin: not friction but the impedance stiffness (Kp = 1 N m/rad) that the load
+# overcomes; the critical mass is proportional to Kp (configs/README.md, "detergent_c's ramp").
 validate: {friction_margin: 0.02}
 expect:
   # solver_status and min_capacity measured on the exported problem with the exact

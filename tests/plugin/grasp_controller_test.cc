@@ -259,7 +259,7 @@ GraspMetrics HoldScenario(const std::string& file, std::optional<double> margin 
 }
 
 TEST(GraspControllerFrictionMarginTest, TheBottleHoldsWithTheScenariosMarginAndNotWithout) {
-  // detergent_c, the bottle grasp that needs the largest margin (configs/README.md): with the
+  // detergent_c, a bottle grasp that drops when planned at mu itself (configs/README.md): with the
   // file's validate.friction_margin (0.02) the embedded controller holds it within the issue-5
   // targets (<= 2 mm, <= 1 deg, no contact lost, no friction violation), as `bigrasp validate`
   // does. Planned on the cone boundary (margin 0) the validator drops it (13 m, 8 contacts
