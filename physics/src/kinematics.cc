@@ -107,15 +107,41 @@ Eigen::Matrix3Xd AngularJacobian(const ArticulatedBody& body, int link,
 }
 
 Eigen::VectorXd GravityTorques(const ArticulatedBody& body, const Eigen::Vector3d& g_W) {
+  return GravityTorques(body.multibody(), g_W);
+}
+
+Eigen::VectorXd GravityTorques(const btMultiBody& mb, const Eigen::Vector3d& g_W) {
   // Gravity's generalised force is sum_i J_com,i^T m_i g; the balancing torque is its negative.
-  Eigen::VectorXd tau = Eigen::VectorXd::Zero(body.num_dofs());
-  for (int i = 0; i < body.num_links(); ++i) {
-    const double m = body.link(i).mass_kg;
-    if (m == 0.0) continue;
-    const std::vector<int> chain = body.ChainDofs(i);
-    const Eigen::Matrix3Xd J = PointJacobian(body, i, body.X_WC(i).translation(), chain);
-    const Eigen::VectorXd tau_i = -(J.transpose() * (m * g_W));
-    for (std::size_t c = 0; c < chain.size(); ++c) tau[chain[c]] += tau_i[c];
+  // Summed per joint over the links it moves (its subtree) instead of per link over its chain:
+  // the hold loop calls this every step, and the per-link Jacobians made it 23 % of a hold.
+  const int n = mb.getNumLinks();
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(mb.getNumDofs());
+  std::vector<double> M(n, 0.0);                               // subtree mass (kg)
+  std::vector<Eigen::Vector3d> S(n, Eigen::Vector3d::Zero());  // subtree sum of m_i c_i (kg m)
+  for (int i = 0; i < n; ++i) {
+    M[i] = mb.getLinkMass(i);
+    // Bullet's link frame is the link's centre-of-mass frame.
+    S[i] = M[i] * ToEigen(mb.localPosToWorld(i, btVector3(0, 0, 0)));
+  }
+  // Bullet numbers a link after its parent, so one backward pass completes every subtree.
+  for (int i = n - 1; i >= 0; --i) {
+    const int parent = mb.getParent(i);
+    if (parent >= i) throw std::logic_error("kinematics: a link numbered before its parent");
+    if (parent >= 0) {
+      M[parent] += M[i];
+      S[parent] += S[i];
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    const btMultibodyLink& link = mb.getLink(j);
+    if (link.m_dofCount == 0) continue;
+    if (link.m_dofCount != 1) {
+      throw std::logic_error("kinematics: a joint with more than one dof");
+    }
+    const JointAxis_W axis = AxisOf(mb, j);
+    const double generalised = axis.revolute ? axis.a_W.dot((S[j] - M[j] * axis.pivot_W).cross(g_W))
+                                             : axis.a_W.dot(M[j] * g_W);
+    tau[link.m_dofOffset] = -generalised;
   }
   return tau;
 }

@@ -107,7 +107,7 @@ class UserHand final : public AttachedHand {
   int ApplyTorques() override {
     if (!started_) throw std::logic_error("UserHand: controller not started");
     btMultiBody& mb = body();
-    const Eigen::VectorXd tau_g = BulletGravityTorques(mb, g_W_);
+    const Eigen::VectorXd tau_g = physics::GravityTorques(mb, g_W_);
     const Eigen::VectorXd& tau_max = description().tau_max;
     int clamped = 0;
     Eigen::VectorXd applied(num_dofs());
@@ -196,29 +196,6 @@ Eigen::Matrix3Xd BulletJacobian(const btMultiBody& body, int link, const Eigen::
     for (size_t c = 0; c < dofs.size(); ++c) J(row, c) = jac[6 + dofs[c]];
   }
   return J;
-}
-
-Eigen::VectorXd BulletGravityTorques(const btMultiBody& body, const Eigen::Vector3d& g_W) {
-  const int n = body.getNumDofs();
-  Eigen::VectorXd tau = Eigen::VectorXd::Zero(n);
-  const double g = g_W.norm();
-  if (g == 0.0 || n == 0) return tau;
-  const btVector3 ghat = ToBt(g_W / g);
-  btAlignedObjectArray<btScalar> jac;
-  jac.resize(6 + n);
-  btAlignedObjectArray<btScalar> scratch_r;
-  btAlignedObjectArray<btVector3> scratch_v;
-  btAlignedObjectArray<btMatrix3x3> scratch_m;
-  for (int i = 0; i < body.getNumLinks(); ++i) {
-    const double m = body.getLinkMass(i);
-    if (m == 0.0) continue;
-    // Bullet's link frame is the CoM frame, so the CoM is the link-frame origin. One row,
-    // ghat^T J_com, gives gravity's generalised force m g ghat^T J_com directly.
-    const btVector3 p_com = body.localPosToWorld(i, btVector3(0, 0, 0));
-    body.fillContactJacobianMultiDof(i, p_com, ghat, &jac[0], scratch_r, scratch_v, scratch_m);
-    for (int k = 0; k < n; ++k) tau[k] -= m * g * jac[6 + k];
-  }
-  return tau;
 }
 
 }  // namespace bigrasp::plugin

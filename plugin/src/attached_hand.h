@@ -95,8 +95,4 @@ std::unique_ptr<AttachedHand> MakeUserHand(btMultiBody& body, const HandDescript
 Eigen::Matrix3Xd BulletJacobian(const btMultiBody& body, int link, const Eigen::Vector3d& p_W,
                                 const std::vector<int>& dofs, bool angular);
 
-/// Joint torques (getNumDofs(), Bullet dof order) that balance the links' weight at the current
-/// configuration: -sum_links m_i J_com,i^T g_W, with Bullet's Jacobian at each link's CoM.
-Eigen::VectorXd BulletGravityTorques(const btMultiBody& body, const Eigen::Vector3d& g_W);
-
 }  // namespace bigrasp::plugin

@@ -28,6 +28,14 @@ Eigen::Matrix3Xd AngularJacobian(const ArticulatedBody& body, int link,
 /// (btMultiBody::addJointTorque) with zero velocity gives zero joint acceleration.
 Eigen::VectorXd GravityTorques(const ArticulatedBody& body, const Eigen::Vector3d& g_W);
 
+/// The same for any btMultiBody whose moving joints are revolute or prismatic (one dof each;
+/// fixed joints allowed), e.g. a hand in a user's world: getNumDofs() torques in Bullet's dof
+/// order (N m or N), from Bullet's cached link frames. O(links): one pass accumulates each
+/// subtree's mass and first mass moment, and a joint's torque is its axis against the subtree's
+/// weight, tau_j = -a_j . ((S_j - M_j p_j) x g_W) (revolute, p_j on the axis) or
+/// -a_j . (M_j g_W) (prismatic).
+Eigen::VectorXd GravityTorques(const btMultiBody& mb, const Eigen::Vector3d& g_W);
+
 /// A fingertip: a leaf link carrying a sphere collider, with the movable-joint chain to it.
 struct Fingertip {
   std::string finger;   ///< finger name derived from the link name (see FindFingertips)
