@@ -39,10 +39,13 @@ solve: {method: exact, cost: linf}
 # linf optimum itself (margin 0) puts the loaded contacts on the cone boundary, where Bullet's
 # velocity-level friction lets the thumbs creep on the bottle's faceted bottom edge and the
 # bottle drops (measured, 2 s impedance hold).
-# The +100 g ramp (bigrasp validate configs/detergent_c.yaml --ramp-steps 10) fails from +0.9 kg
-# with any margin: not friction but the impedance stiffness (Kp = 1 N m/rad) that the load
-# overcomes; the critical mass is proportional to Kp (configs/README.md, "detergent_c's ramp").
-validate: {friction_margin: 0.02}
+# Joint stiffness Kp = 2 N m/rad (the other scenarios use the default 1): with Kp = 1 the +100 g
+# ramp (bigrasp validate configs/detergent_c.yaml --ramp-steps 10) fails from +0.9 kg with any
+# margin. Not friction: the grasp buckles where the contact forces' negative geometric stiffness,
+# which grows with the load, cancels the joints' stiffness; the critical mass is proportional to
+# Kp (0.58 kg at 0.5, 1.17 kg at 1; configs/README.md, "detergent_c's ramp"). Kp = 2 holds the
+# paper's weight and all ten steps (to 1.30 kg).
+validate: {friction_margin: 0.02, kp: 2.0}
 expect:
   # solver_status and min_capacity measured on the exported problem with the exact
   # method (gfo::SolveExact + ComputeCapacity; check with
@@ -52,7 +55,7 @@ expect:
   # verdict and drift: the issue-5 targets for exact-method torques in impedance mode over a
   # 2 s hold (<= 2 mm, <= 1 deg, no friction violation), not fitted to a run. Measured with
   #   bigrasp validate configs/detergent_c.yaml
-  # 0.00015 mm, 0.00018 deg, force error max 0.0004, 0 violations (margin 0: drops).
+  # 0.00013 mm, 0.00014 deg, force error max 0.00054, 0 violations (margin 0: drops).
   solver_status: optimal
   min_capacity: 7.0
   verdict: pass
