@@ -204,10 +204,14 @@ TEST(GraspControllerFrictionMarginTest, InvalidMarginIsAStatusNamingTheField) {
 
 TEST(GraspControllerFrictionMarginTest, ScenarioKeysReachTheController) {
   ControllerOptions bottle;
-  ApplyTo(LoadScenario(kSource + "/configs/detergent_c.yaml"), &bottle);
+  ApplyTo(LoadScenario(kSource + "/configs/detergent_a.yaml"), &bottle);
   EXPECT_EQ(bottle.friction_margin, 0.02);
   EXPECT_EQ(bottle.mode, physics::ControlMode::kImpedance);
   EXPECT_FALSE(bottle.gains.has_value());  // the scenario sets no gains: the mode's defaults
+  ControllerOptions stiff;
+  ApplyTo(LoadScenario(kSource + "/configs/detergent_c.yaml"), &stiff);
+  ASSERT_TRUE(stiff.gains.has_value());  // validate.kp: 2.0 (configs/detergent_c.yaml)
+  EXPECT_EQ(stiff.gains->kp, 2.0);
 
   ControllerOptions ball;
   ball.friction_margin = 0.03;  // a file without the key keeps what the caller chose
@@ -259,21 +263,23 @@ GraspMetrics HoldScenario(const std::string& file, std::optional<double> margin 
 }
 
 TEST(GraspControllerFrictionMarginTest, TheBottleHoldsWithTheScenariosMarginAndNotWithout) {
-  // detergent_c, a bottle grasp that drops when planned at mu itself (configs/README.md): with the
+  // detergent_a, a bottle grasp that drops when planned at mu itself (configs/README.md): with the
   // file's validate.friction_margin (0.02) the embedded controller holds it within the issue-5
   // targets (<= 2 mm, <= 1 deg, no contact lost, no friction violation), as `bigrasp validate`
-  // does. Planned on the cone boundary (margin 0) the validator drops it (13 m, 8 contacts
-  // lost); the controller's re-solves on moving contacts keep the bottle in the hand, but a
-  // contact creeps off and is lost, which fails the validator's verdict (no contact may be
-  // lost; physics::HoldThresholds::allow_contact_loss is false).
-  const GraspMetrics with = HoldScenario("detergent_c.yaml");
+  // does. Planned on the cone boundary (margin 0) the validator drops it (all 8 contacts
+  // lost); the controller's re-solves on moving contacts keep the bottle in the hand, but
+  // contacts creep off and are lost (3 measured), which fails the validator's verdict (no
+  // contact may be lost; physics::HoldThresholds::allow_contact_loss is false). (detergent_c,
+  // with its stiffer joints, Kp 2, is held by the re-solving controller even at margin 0:
+  // 0.32 mm, no contact lost; the validator, which does not re-solve, drops it.)
+  const GraspMetrics with = HoldScenario("detergent_a.yaml");
   EXPECT_EQ(with.state, ControllerState::kRunning) << with.message;
   EXPECT_EQ(with.planning_mu, 0.4 * (1.0 - 0.02));
   EXPECT_LE(with.max_translation_mm, 2.0);
   EXPECT_LE(with.max_rotation_deg, 1.0);
   EXPECT_EQ(with.contacts_lost, 0);
   EXPECT_EQ(with.friction_violation_steps, 0);
-  const GraspMetrics without = HoldScenario("detergent_c.yaml", 0.0);
+  const GraspMetrics without = HoldScenario("detergent_a.yaml", 0.0);
   EXPECT_EQ(without.planning_mu, 0.4);
   const physics::HoldThresholds limits;
   const bool held = without.max_translation_mm <= limits.max_translation_mm &&
@@ -282,7 +288,7 @@ TEST(GraspControllerFrictionMarginTest, TheBottleHoldsWithTheScenariosMarginAndN
   EXPECT_FALSE(held) << without.max_translation_mm << " mm, " << without.max_rotation_deg
                      << " deg, " << without.contacts_lost << " lost";
   std::printf(
-      "detergent_c in the controller: margin 0.02: %.6f mm / %.6f deg, lost %d, %d solves; "
+      "detergent_a in the controller: margin 0.02: %.6f mm / %.6f deg, lost %d, %d solves; "
       "margin 0: %.3f mm / %.3f deg, lost %d, %d solves\n",
       with.max_translation_mm, with.max_rotation_deg, with.contacts_lost, with.solves,
       without.max_translation_mm, without.max_rotation_deg, without.contacts_lost, without.solves);
