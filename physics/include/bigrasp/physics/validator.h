@@ -148,8 +148,9 @@ struct ValidatorOptions {
   /// answer lowers the squeeze until friction binds, so its loaded contacts sit exactly on the
   /// cone boundary (utilisation 1.000000 on rugby_symmetric and detergent_a), and Bullet's
   /// velocity-level Coulomb friction has no static anchor: a boundary contact creeps under any
-  /// perturbation. Measured (impedance, 2 s, exact fingertip contacts): detergent_a drops with
-  /// 0 and holds to 0.00035 mm with 0.01; detergent_c needs 0.02 (configs/README.md).
+  /// perturbation. Measured (impedance, 2 s, exact fingertip contacts): the three bottle grasps
+  /// drop with 0 and hold with 0.01 (detergent_a to 0.00035 mm); their files use 0.02
+  /// (configs/README.md).
   double friction_margin = 0.0;
 
   HoldThresholds thresholds;
