@@ -50,6 +50,8 @@ json HoldJson(const physics::HoldReport& h) {
            {{"max_rel", h.force_error.max_rel}, {"max_mean_rel", h.force_error.max_mean_rel}}},
           {"unplanned_contact_steps", h.unplanned_contact_steps},
           {"steps", h.steps},
+          {"solver_iterations_used",
+           {{"mean", h.solver_iterations_used.mean}, {"max", h.solver_iterations_used.max}}},
           {"simulated_s", h.simulated_s},
           {"wall_time_s", h.wall_time_s},
           {"contacts", contacts}};
@@ -90,12 +92,14 @@ std::string WriteReportJson(const physics::HoldScene& scene,
       {"mode", physics::ToString(report.mode)},
       {"gains", {{"kp", report.gains.kp}, {"kd", report.gains.kd}}},
       {"mass_kg", report.mass_kg},
+      {"planning_mu", report.planning_mu},
       {"solver", AnswerJson(scene, report.hold, report.solver)},
       {"hold", HoldJson(report.hold)},
       {"directions", directions},
       {"ramp", ramp},
       {"time_step_s", report.time_step_s},
       {"solver_iterations", report.solver_iterations},
+      {"solver_residual_threshold", report.solver_residual_threshold},
       {"deterministic", report.determinism_checked ? json(report.deterministic) : json(nullptr)},
       {"wall_time_s", report.wall_time_s}};
   return out.dump(2);

@@ -429,7 +429,7 @@ ScenarioValidate ReadValidate(const Reader& r, const YAML::Node& node, const std
   r.CheckMap(node, field,
              {"mode", "kp", "kd", "time_step_s", "solver_iterations", "settle_s", "hold_s",
               "directions", "extra_wrench", "ramp_steps", "ramp_increment_kg", "check_determinism",
-              "friction_margin", "thresholds"});
+              "friction_margin", "solver_residual_threshold", "thresholds"});
   ScenarioValidate v;
   auto f = [&](const char* key) { return Reader::Join(field, key); };
   if (node["mode"]) v.mode = r.OneOf(node["mode"], f("mode"), {"torque", "impedance", "pd_only"});
@@ -467,6 +467,11 @@ ScenarioValidate ReadValidate(const Reader& r, const YAML::Node& node, const std
   }
   if (node["check_determinism"]) {
     v.check_determinism = r.Bool(node["check_determinism"], f("check_determinism"));
+  }
+  if (node["solver_residual_threshold"]) {
+    v.solver_residual_threshold =
+        r.Bounded(node["solver_residual_threshold"], f("solver_residual_threshold"), true,
+                  Limits::kMaxSolverResidualThreshold, "(m/s)^2");
   }
   if (node["friction_margin"]) {
     const double m = r.NonNegative(node["friction_margin"], f("friction_margin"));
@@ -587,8 +592,8 @@ bool ScenarioExpect::empty() const {
 bool ScenarioValidate::empty() const {
   return !mode && !kp && !kd && !time_step_s && !solver_iterations && !settle_s && !hold_s &&
          !directions && !extra_wrench && !ramp_steps && !ramp_increment_kg && !check_determinism &&
-         !friction_margin && !max_translation_mm && !max_rotation_deg && !allow_contact_loss &&
-         !allow_friction_violation;
+         !friction_margin && !solver_residual_threshold && !max_translation_mm &&
+         !max_rotation_deg && !allow_contact_loss && !allow_friction_violation;
 }
 
 void ApplyTo(const Scenario& scenario, physics::ValidatorOptions* options) {
@@ -610,6 +615,9 @@ void ApplyTo(const Scenario& scenario, physics::ValidatorOptions* options) {
   if (v.ramp_increment_kg) options->ramp_increment_kg = *v.ramp_increment_kg;
   if (v.check_determinism) options->check_determinism = *v.check_determinism;
   if (v.friction_margin) options->friction_margin = *v.friction_margin;
+  if (v.solver_residual_threshold) {
+    options->solver_residual_threshold = *v.solver_residual_threshold;
+  }
   if (v.max_translation_mm) options->thresholds.max_translation_mm = *v.max_translation_mm;
   if (v.max_rotation_deg) options->thresholds.max_rotation_deg = *v.max_rotation_deg;
   if (v.allow_contact_loss) options->thresholds.allow_contact_loss = *v.allow_contact_loss;

@@ -204,6 +204,10 @@ TEST(ScenarioTest, DurationsAndStepsHaveUpperBounds) {
   // A margin of the whole cone would plan frictionless forces against a friction grasp.
   e = ErrorOf(Edit(ValidText(), "hold_s: 1.5", "friction_margin: 1"), &line);
   EXPECT_NE(e.find("validate.friction_margin: must be in [0, 1)"), std::string::npos) << e;
+  e = ErrorOf(Edit(ValidText(), "hold_s: 1.5", "solver_residual_threshold: 0.001"), &line);
+  EXPECT_NE(e.find("validate.solver_residual_threshold: must be <= 0.0001 (m/s)^2"),
+            std::string::npos)
+      << e;
   // The bounds themselves are accepted.
   const Scenario s = ParseScenario(
       Edit(ValidText(), "hold_s: 1.5", "hold_s: 3600\n  settle_s: 3600\n  time_step_s: 0.01"),
@@ -262,7 +266,7 @@ TEST(ScenarioTest, ValidateMapsOntoValidatorOptions) {
   Scenario s = ParseScenario(
       Edit(ValidText(), "  mode: torque\n",
            "  mode: impedance\n  kp: 20\n  kd: 0.01\n  directions: 6\n  ramp_steps: 10\n"
-           "  friction_margin: 0.02\n"),
+           "  friction_margin: 0.02\n  solver_residual_threshold: 1e-16\n"),
       "x.yaml", kSource);
   physics::ValidatorOptions options;
   const physics::JointGains torque_before = options.torque_gains;
@@ -275,6 +279,7 @@ TEST(ScenarioTest, ValidateMapsOntoValidatorOptions) {
   EXPECT_EQ(options.directions, 6);
   EXPECT_EQ(options.ramp_steps, 10);
   EXPECT_EQ(options.friction_margin, 0.02);
+  EXPECT_EQ(options.solver_residual_threshold, 1e-16);
   EXPECT_EQ(options.thresholds.max_translation_mm, 2.0);
   EXPECT_EQ(options.solve.cost, gfo::Cost::kL2);
   std::string why;

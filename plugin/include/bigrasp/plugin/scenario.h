@@ -64,6 +64,8 @@ struct ScenarioValidate {
   std::optional<bool> check_determinism;      ///< run the gravity hold twice and compare
   /// plan with mu (1 - friction_margin), Bullet keeps mu (physics::ValidatorOptions)
   std::optional<double> friction_margin;
+  /// Bullet's early exit ((m/s)^2, 0 = off: every step runs solver_iterations)
+  std::optional<double> solver_residual_threshold;
   // Verdict thresholds (physics::HoldThresholds).
   std::optional<double> max_translation_mm;
   std::optional<double> max_rotation_deg;
