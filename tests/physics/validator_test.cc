@@ -69,6 +69,14 @@ struct Pinch {
   std::unique_ptr<ArticulatedBody> left;
   std::unique_ptr<ObjectModel> object;
   HoldScene hold;
+
+  /// The load of an object of mass_kg under the scene's gravity.
+  HoldLoad Weight(double mass_kg) const {
+    HoldLoad load;
+    load.mass_kg = mass_kg;
+    load.object_gravity_W = hold.gravity_W;
+    return load;
+  }
 };
 
 std::unique_ptr<Pinch> MakePinch(double mass_kg, double mu, double effort) {
@@ -202,9 +210,7 @@ TEST(ValidatorTest, ClosedFormPinchHoldsAndMeasuredForcesMatchThePlan) {
 
 TEST(ValidatorTest, PdOnlyDropsTheObject) {
   auto pinch = MakePinch(0.1, 0.5, 5.0);
-  HoldLoad load;
-  load.mass_kg = 0.1;
-  load.object_gravity_W = pinch->hold.gravity_W;
+  HoldLoad load = pinch->Weight(0.1);
   const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.5);
   const HoldReport r = RunHold(pinch->hold, plan, load, ShortHold(ControlMode::kPdOnly));
   std::printf("pinch pd_only: translation max %.4g mm, %d contacts lost\n", r.translation_mm.max,
@@ -219,9 +225,7 @@ TEST(ValidatorTest, OverloadSaturatesAndFails) {
   // tau_max = 1 N: the pinch holds at most W = 2 mu tau_max = 1 N (0.102 kg). A 0.3 kg object
   // needs N = 1.5 * 2.94 / 1 = 4.4 N per finger; the controller clamps it to 1 N and it slides.
   auto pinch = MakePinch(0.3, 0.5, 1.0);
-  HoldLoad load;
-  load.mass_kg = 0.3;
-  load.object_gravity_W = pinch->hold.gravity_W;
+  HoldLoad load = pinch->Weight(0.3);
   const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.5);
   const HoldReport r = RunHold(pinch->hold, plan, load, ShortHold(ControlMode::kImpedance));
   std::printf("pinch overload: translation max %.4g mm, saturated %d steps\n", r.translation_mm.max,
@@ -233,9 +237,7 @@ TEST(ValidatorTest, OverloadSaturatesAndFails) {
 
 TEST(ValidatorTest, TwoRunsAreIdenticalBitForBit) {
   auto pinch = MakePinch(0.1, 0.5, 5.0);
-  HoldLoad load;
-  load.mass_kg = 0.1;
-  load.object_gravity_W = pinch->hold.gravity_W;
+  HoldLoad load = pinch->Weight(0.1);
   const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.5);
   ValidatorOptions o = ShortHold(ControlMode::kImpedance);
   o.hold_s = 0.2;
@@ -253,9 +255,7 @@ TEST(ValidatorTest, ResidualThresholdEndsIterationsEarlyAndIsDeterministic) {
   // the same hold with all 100 iterations, on the stiff (2000 N/m) closed-form pinch planned at
   // utilisation 2/3 (inside the cone).
   auto pinch = MakePinch(0.1, 0.5, 5.0);
-  HoldLoad load;
-  load.mass_kg = 0.1;
-  load.object_gravity_W = pinch->hold.gravity_W;
+  HoldLoad load = pinch->Weight(0.1);
   const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.5);
   ValidatorOptions fixed = ShortHold(ControlMode::kImpedance);
   ASSERT_EQ(fixed.solver_residual_threshold, 0.0);  // the default: every iteration
@@ -302,9 +302,7 @@ TEST(ValidatorTest, TorqueModeDriftIsMeasured) {
   // Torque mode has no stiffness about q0: nothing restores the object's position, so any
   // imbalance integrates into drift. This is a finding to report, not a failure to tune away.
   auto pinch = MakePinch(0.1, 0.5, 5.0);
-  HoldLoad load;
-  load.mass_kg = 0.1;
-  load.object_gravity_W = pinch->hold.gravity_W;
+  HoldLoad load = pinch->Weight(0.1);
   const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.5);
   ValidatorOptions o = ShortHold(ControlMode::kTorque);
   o.hold_s = 1.0;
@@ -327,9 +325,7 @@ TEST(ValidatorTest, PyramidFrictionExceedsTheConeAndIsFlagged) {
   // and the violation check fires.
   const double mass = 0.05, mu = 0.5;
   auto pinch = MakePinch(mass, mu, 5.0);
-  HoldLoad load;
-  load.mass_kg = mass;
-  load.object_gravity_W = pinch->hold.gravity_W;
+  HoldLoad load = pinch->Weight(mass);
   load.extra_wrench_W << 0, -mass * kG, 0, 0, 0, 0;  // as large as the weight, along -y
   const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.0 / 1.2);
   ValidatorOptions o = ShortHold(ControlMode::kImpedance);
@@ -361,9 +357,7 @@ TEST(ValidatorTest, PlanOnTheConeBoundaryIsMeasuredOnTheBoundary) {
   // the boundary: the measured utilisation is 1 to within the force-error of the plan, and
   // every hold step counts as a boundary step. Whether it still holds is reported, not assumed.
   auto pinch = MakePinch(0.1, 0.5, 5.0);
-  HoldLoad load;
-  load.mass_kg = 0.1;
-  load.object_gravity_W = pinch->hold.gravity_W;
+  HoldLoad load = pinch->Weight(0.1);
   const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.0);
   const ValidatorOptions o = ShortHold(ControlMode::kImpedance);
   const HoldReport r = RunHold(pinch->hold, plan, load, o);
@@ -428,9 +422,7 @@ TEST(ValidatorTest, FrictionMarginPlansInsideTheConeAndBulletMeasuresIt) {
   // two such forces, is within 2 * 2 % of 1 - m.
   const double mass = 0.1, mu = 0.5, effort = 5.0, margin = 0.2, W = mass * kG;
   auto pinch = MakePinch(mass, mu, effort);
-  HoldLoad load;
-  load.mass_kg = mass;
-  load.object_gravity_W = pinch->hold.gravity_W;
+  HoldLoad load = pinch->Weight(mass);
   const gfo::GraspProblem p = ProblemForLoad(pinch->hold, load, margin);
   EXPECT_DOUBLE_EQ(p.mu, mu * (1.0 - margin));
   EXPECT_DOUBLE_EQ(ProblemForLoad(pinch->hold, load).mu, mu);
