@@ -14,7 +14,9 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kB = kMaxConeBlockSize;
-// Iterative refinement stops at this residual relative to 1 + |rhs| (ECOS's LINSYSACC).
+// Iterative refinement stops at this residual relative to 1 + |rhs|: three decades below the
+// 1e-9 stopping tolerances (ECOS's LINSYSACC is 1e-14; 1e-12 needs 1.2 block solves per Newton
+// system instead of 2.1, with the same answers to the tolerances).
 constexpr double kRefinementTolerance = 1e-12;
 
 bool Fail(std::string* why, const std::string& message) {
@@ -68,35 +70,9 @@ void AddIdentity(double a, Eigen::VectorXd* u, const ConeLayout& K) {
 }
 
 // Largest step alpha with u + alpha d in K for u in int K (Vandenberghe 2010,
-// sec. on step length; the SOC part maps u to a multiple of e first).
-double MaxStep(const Eigen::VectorXd& u, const Eigen::VectorXd& d, const ConeLayout& K) {
-  double alpha = kInf;
-  for (int i = 0; i < K.l; ++i)
-    if (d[i] < 0) alpha = std::min(alpha, -u[i] / d[i]);
-  for (size_t j = 0; j < K.size.size(); ++j) {
-    const int o = K.offset[j], q = K.size[j];
-    const double det = SocDet(&u[o], q);
-    if (!(det > 0)) return 0.0;
-    const double w = std::sqrt(det);
-    const double ub0 = u[o] / w;
-    double dot = 0;  // ubar1' d1
-    for (int i = 1; i < q; ++i) dot += u[o + i] * d[o + i];
-    dot /= w;
-    const double rho0 = (ub0 * d[o] - dot) / w;
-    const double coef = (d[o] + w * rho0) / (1.0 + ub0);
-    double r2 = 0;
-    for (int i = 1; i < q; ++i) {
-      const double r = (d[o + i] - coef * u[o + i] / w) / w;
-      r2 += r * r;
-    }
-    const double denom = std::sqrt(r2) - rho0;
-    if (denom > 0) alpha = std::min(alpha, 1.0 / denom);
-  }
-  return alpha;
-}
-
-// MaxStep for many directions d from the same point u (the scaled point lambda
-// of one iteration): the parts that depend on u only are computed once.
+// sec. on step length; the SOC part maps u to a multiple of e first), for many
+// directions d from the same point u (the scaled point lambda of one iteration):
+// the parts that depend on u only are computed once, in Reset.
 class StepLength {
  public:
   // Returns false when u is not in int K.
@@ -146,6 +122,11 @@ class StepLength {
   const ConeLayout* K_ = nullptr;
   std::vector<double> inv_, ubar_, w_;
 };
+
+double MaxStep(const Eigen::VectorXd& u, const Eigen::VectorXd& d, const ConeLayout& K) {
+  StepLength step;
+  return step.Reset(u, K) ? step.Max(d) : 0.0;
+}
 
 // w = u o v (Jordan product).
 void ConeProduct(const Eigen::VectorXd& u, const Eigen::VectorXd& v, const ConeLayout& K,
