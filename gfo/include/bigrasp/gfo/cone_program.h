@@ -133,9 +133,10 @@ struct ConeWarmStart {
 /// - P != 0: the infeasible-start path-following method of coneqp (the
 ///   caller is responsible for feasibility; infeasible problems end as
 ///   kMaxIterations or kNumericalError).
-/// The Newton systems are solved by eliminating the per-block matrices
-/// (Cholesky per block) and factoring the small Schur complement on
-/// (globals, y); static regularisation plus iterative refinement as in ECOS.
+/// The Newton systems are solved by eliminating the per-block matrices (a
+/// Householder QR of each block's scaled rows, so the normal matrix is never
+/// formed) and factoring the small Schur complement on (globals, y); static
+/// regularisation plus iterative refinement as in ECOS.
 /// A solver object keeps its workspace between calls of the same shape.
 class ConeProgramSolver {
  public:
