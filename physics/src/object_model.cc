@@ -436,27 +436,21 @@ MeshHullShape::MeshHullShape(std::shared_ptr<const ContactQuery> query,
   if (query_ == nullptr) throw std::invalid_argument("MeshHullShape: no query");
 }
 
-SphereMeshCreateFunc::SphereMeshCreateFunc(btCollisionAlgorithmCreateFunc* fallback)
+template <class Surface>
+SphereSurfaceCreateFunc<Surface>::SphereSurfaceCreateFunc(btCollisionAlgorithmCreateFunc* fallback)
     : fallback_(fallback) {
-  if (fallback_ == nullptr) throw std::invalid_argument("SphereMeshCreateFunc: no fallback");
+  if (fallback_ == nullptr) throw std::invalid_argument("SphereSurfaceCreateFunc: no fallback");
 }
 
-btCollisionAlgorithm* SphereMeshCreateFunc::CreateCollisionAlgorithm(
+template <class Surface>
+btCollisionAlgorithm* SphereSurfaceCreateFunc<Surface>::CreateCollisionAlgorithm(
     btCollisionAlgorithmConstructionInfo& info, const btCollisionObjectWrapper* body0,
     const btCollisionObjectWrapper* body1) {
-  return CreateSphereSurfaceAlgorithm<MeshHullShape>(*fallback_, info, body0, body1);
+  return CreateSphereSurfaceAlgorithm<Surface>(*fallback_, info, body0, body1);
 }
 
-SphereEllipsoidCreateFunc::SphereEllipsoidCreateFunc(btCollisionAlgorithmCreateFunc* fallback)
-    : fallback_(fallback) {
-  if (fallback_ == nullptr) throw std::invalid_argument("SphereEllipsoidCreateFunc: no fallback");
-}
-
-btCollisionAlgorithm* SphereEllipsoidCreateFunc::CreateCollisionAlgorithm(
-    btCollisionAlgorithmConstructionInfo& info, const btCollisionObjectWrapper* body0,
-    const btCollisionObjectWrapper* body1) {
-  return CreateSphereSurfaceAlgorithm<EllipsoidShape>(*fallback_, info, body0, body1);
-}
+template class SphereSurfaceCreateFunc<EllipsoidShape>;
+template class SphereSurfaceCreateFunc<MeshHullShape>;
 
 // ---------------------------------------------------------------- ObjectModel
 

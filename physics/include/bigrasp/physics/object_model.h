@@ -59,27 +59,6 @@ class EllipsoidShape : public btConvexInternalShape {
   btVector3 full_semi_axes_;  // unscaled full semi-axes, m
 };
 
-/// Bullet collision-algorithm factory for a btSphereShape (a fingertip) against an
-/// EllipsoidShape, in either order: one contact point from the exact closest point of the
-/// ellipsoid surface to the sphere centre (ClosestPointOnEllipsoid, contact_query.h) and the
-/// analytic normal there. Why: Bullet's GJK on the smooth ellipsoid stops early; measured on
-/// rugby_symmetric's index fingertip, it put the contact 0.25 mm and its normal 1.3 deg away
-/// from the exact ones and reported a 55 um gap for a sphere 1e-7 m from the surface, enough
-/// to push a friction-bound contact out of its cone. Pairs that are not a sphere and an
-/// EllipsoidShape go to `fallback` (Bullet's own convex-convex algorithm), which must outlive
-/// this object. Register it for (SPHERE_SHAPE_PROXYTYPE, CUSTOM_CONVEX_SHAPE_TYPE) and the
-/// reverse with btCollisionDispatcher::registerCollisionCreateFunc (SimulationWorld does).
-class SphereEllipsoidCreateFunc : public btCollisionAlgorithmCreateFunc {
- public:
-  explicit SphereEllipsoidCreateFunc(btCollisionAlgorithmCreateFunc* fallback);
-  btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& info,
-                                                 const btCollisionObjectWrapper* body0,
-                                                 const btCollisionObjectWrapper* body1) override;
-
- private:
-  btCollisionAlgorithmCreateFunc* fallback_;
-};
-
 class ContactQuery;
 
 /// The Bullet shape of a mesh object: the btConvexHullShape of its hull (for every collider that
@@ -145,17 +124,24 @@ class ConvexMeshHullCreateFunc : public btCollisionAlgorithmCreateFunc {
   btCollisionConfiguration* configuration_;
 };
 
-/// Bullet collision-algorithm factory for a btSphereShape against a MeshHullShape, in either
-/// order: one contact point from the exact closest point of the MESH (not its hull) to the
-/// sphere centre, with the normal the grasp planner uses (ContactQuery::ProjectToSurface), so
-/// that Bullet pushes where and along what the GFO problem assumed. Why: GJK on the 1567-vertex
-/// hull shrunk by the margin put the detergent bottle's contacts up to 0.2 deg (0.004 rad) off
-/// the planned normals, about 1 % of friction utilisation, and the Phi_0-optimal plans have none
-/// to spare. Other pairs go to `fallback` (Bullet's convex-convex algorithm), which must outlive
-/// this object. Register for (SPHERE_SHAPE_PROXYTYPE, CONVEX_HULL_SHAPE_PROXYTYPE) and reverse.
-class SphereMeshCreateFunc : public btCollisionAlgorithmCreateFunc {
+/// Bullet collision-algorithm factory for a btSphereShape (a fingertip) against a `Surface`, an
+/// EllipsoidShape or a MeshHullShape, in either order: one contact point from the exact closest
+/// point of the surface (the ellipsoid, or the MESH, not its hull) to the sphere centre, with
+/// the normal the grasp planner uses (ClosestPointOnEllipsoid's analytic normal,
+/// ContactQuery::ProjectToSurface), so that Bullet pushes where and along what the GFO problem
+/// assumed. Why: Bullet's GJK stops early on the smooth ellipsoid (on rugby_symmetric's index
+/// fingertip it put the contact 0.25 mm and its normal 1.3 deg off, and reported a 55 um gap
+/// for a sphere 1e-7 m from the surface), and on the 1567-vertex bottle hull shrunk by the
+/// margin it put contacts up to 0.2 deg off the planned normals, about 1 % of friction
+/// utilisation that a Phi_0-optimal plan does not have to spare. Other pairs go to `fallback`
+/// (Bullet's convex-convex algorithm), which must outlive this object. Register for
+/// (SPHERE_SHAPE_PROXYTYPE, CUSTOM_CONVEX_SHAPE_TYPE) (ellipsoid) or (SPHERE_SHAPE_PROXYTYPE,
+/// CONVEX_HULL_SHAPE_PROXYTYPE) (mesh) and the reverse with
+/// btCollisionDispatcher::registerCollisionCreateFunc (SimulationWorld does both).
+template <class Surface>
+class SphereSurfaceCreateFunc : public btCollisionAlgorithmCreateFunc {
  public:
-  explicit SphereMeshCreateFunc(btCollisionAlgorithmCreateFunc* fallback);
+  explicit SphereSurfaceCreateFunc(btCollisionAlgorithmCreateFunc* fallback);
   btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& info,
                                                  const btCollisionObjectWrapper* body0,
                                                  const btCollisionObjectWrapper* body1) override;
@@ -163,6 +149,11 @@ class SphereMeshCreateFunc : public btCollisionAlgorithmCreateFunc {
  private:
   btCollisionAlgorithmCreateFunc* fallback_;
 };
+using SphereEllipsoidCreateFunc = SphereSurfaceCreateFunc<EllipsoidShape>;
+using SphereMeshCreateFunc = SphereSurfaceCreateFunc<MeshHullShape>;
+// Defined for these two surfaces in object_model.cc.
+extern template class SphereSurfaceCreateFunc<EllipsoidShape>;
+extern template class SphereSurfaceCreateFunc<MeshHullShape>;
 
 /// The grasped object: its shape (an ellipsoid or a closed triangle mesh), mass
 /// and inertia, and its Bullet collision shape.
