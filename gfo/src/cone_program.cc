@@ -213,6 +213,81 @@ void HouseholderR(double* M, int rows, int nc_dynamic, double* R) {
   }
 }
 
+// LU with partial pivoting of the small Schur complement on (globals, y) (a
+// few rows): plain loops, where a general library LU spends more on its
+// blocking and dispatch than on the arithmetic at this size. A zero pivot
+// gives a non-finite solution, which the callers reject.
+class SmallLu {
+ public:
+  void Compute(const Eigen::MatrixXd& S) {
+    n_ = static_cast<int>(S.rows());
+    lu_.resize(static_cast<size_t>(n_) * n_);
+    perm_.resize(n_);
+    for (int i = 0; i < n_; ++i) {
+      perm_[i] = i;
+      for (int j = 0; j < n_; ++j) lu_[i * n_ + j] = S(i, j);
+    }
+    for (int k = 0; k < n_; ++k) {
+      int piv = k;
+      for (int i = k + 1; i < n_; ++i)
+        if (std::abs(lu_[i * n_ + k]) > std::abs(lu_[piv * n_ + k])) piv = i;
+      if (piv != k) {
+        for (int j = 0; j < n_; ++j) std::swap(lu_[k * n_ + j], lu_[piv * n_ + j]);
+        std::swap(perm_[k], perm_[piv]);
+      }
+      const double d = lu_[k * n_ + k];
+      for (int i = k + 1; i < n_; ++i) {
+        const double l = lu_[i * n_ + k] / d;
+        lu_[i * n_ + k] = l;
+        for (int j = k + 1; j < n_; ++j) lu_[i * n_ + j] -= l * lu_[k * n_ + j];
+      }
+    }
+  }
+  // x = S^-1 b (x and b may not alias).
+  void Solve(const double* b, double* x) const {
+    for (int i = 0; i < n_; ++i) {
+      double v = b[perm_[i]];
+      for (int j = 0; j < i; ++j) v -= lu_[i * n_ + j] * x[j];
+      x[i] = v;
+    }
+    for (int i = n_ - 1; i >= 0; --i) {
+      double v = x[i];
+      for (int j = i + 1; j < n_; ++j) v -= lu_[i * n_ + j] * x[j];
+      x[i] = v / lu_[i * n_ + i];
+    }
+  }
+
+ private:
+  int n_ = 0;
+  std::vector<double> lu_;  // row-major: L (unit, below) and U
+  std::vector<int> perm_;   // row i of the factors is row perm_[i] of S
+};
+
+// out -= A'y and out -= A x for the few dense equality rows (A column-major),
+// in plain loops: a general matrix-vector kernel costs more in set-up than the
+// arithmetic of a 6-row A.
+void SubtractATransposeTimes(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
+                             Eigen::VectorXd* out) {
+  const int p = static_cast<int>(A.rows()), n = static_cast<int>(A.cols());
+  const double* a = A.data();
+  double* o = out->data();
+  for (int j = 0; j < n; ++j) {
+    double acc = 0;
+    for (int e = 0; e < p; ++e) acc += a[static_cast<size_t>(j) * p + e] * y[e];
+    o[j] -= acc;
+  }
+}
+
+void SubtractATimes(const Eigen::MatrixXd& A, const Eigen::VectorXd& x, Eigen::VectorXd* out) {
+  const int p = static_cast<int>(A.rows()), n = static_cast<int>(A.cols());
+  const double* a = A.data();
+  double* o = out->data();
+  for (int j = 0; j < n; ++j) {
+    const double xj = x[j];
+    for (int e = 0; e < p; ++e) o[e] -= a[static_cast<size_t>(j) * p + e] * xj;
+  }
+}
+
 }  // namespace
 
 const char* ToString(ConeStatus s) {
@@ -391,7 +466,7 @@ struct ConeProgramSolver::Workspace {
   Eigen::MatrixXd X;            // nbv x p: C_k = R11^-T A_k'
   Eigen::VectorXd r2, sol2;     // ns
   Eigen::MatrixXd S;            // ns x ns Schur complement on (globals, y)
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  SmallLu lu;
   // Dense path.
   Eigen::MatrixXd Kd;
   Eigen::PartialPivLU<Eigen::MatrixXd> lud;
@@ -417,20 +492,23 @@ struct ConeProgramSolver::Workspace {
   bool Factor();
   template <int NK, int NG>
   bool FactorBlock(int k, double sqd);
-  void SolveReg(const Eigen::VectorXd& r, Eigen::VectorXd* sol);
+  // (sx, sy) = K_reg^-1 (rx, ry): rx has n entries, ry p.
+  void SolveReg(const double* rx, const double* ry, double* sx, double* sy);
   template <int NK, int NG>
-  void SolveRegBlocks(const Eigen::VectorXd& r, Eigen::VectorXd* sol);
+  void SolveRegBlocks(const double* rx, const double* ry, double* sx, double* sy);
   void InnerSolve();
   // out = M x and out += M' z for the rows M = [block rows, global rows] (G or Gt),
   // looped block by block so that the block size is a compile-time constant.
   template <typename BlockRows, typename GlobalRows>
   void RowsMul(const BlockRows& Mb, const GlobalRows& Mg, const Eigen::VectorXd& xv,
                Eigen::VectorXd* out) const;
-  template <typename BlockRows, typename GlobalRows>
+  // kSubtract: out -= M' z instead.
+  template <bool kSubtract, typename BlockRows, typename GlobalRows>
   void RowsTAdd(const BlockRows& Mb, const GlobalRows& Mg, const Eigen::VectorXd& zv,
                 Eigen::VectorXd* out) const;
   void GtMul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const;   // out = Gt x
   void GtTAdd(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const;  // out += Gt' z
+  void GtTSub(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const;  // out -= Gt' z
   bool SolveKkt(const Eigen::VectorXd& bxv, const Eigen::VectorXd& byv, const Eigen::VectorXd& bzt,
                 Eigen::VectorXd* dxo, Eigen::VectorXd* dyo, Eigen::VectorXd* dzt);
   void Gmul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const;   // out = G x
@@ -500,8 +578,6 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
     P_dense = program.DenseP();
     Kd.resize(n + p + m, n + p + m);
     lud = Eigen::PartialPivLU<Eigen::MatrixXd>(n + p + m);
-  } else {
-    lu = Eigen::PartialPivLU<Eigen::MatrixXd>(ns);
   }
   for (Eigen::VectorXd* v : {&x, &dx, &x1, &x2, &rx, &bx, &ublk}) v->resize(n);
   for (Eigen::VectorXd* v : {&y, &dy, &y1, &y2, &ry, &by}) v->resize(p);
@@ -524,10 +600,12 @@ void ConeProgramSolver::Workspace::IdentityScaling() {
   for (int o : K.offset) wbar[o] = 1.0;
 }
 
-// Nesterov-Todd scaling point of (s, z), Vandenberghe (2010) sec. 4.
+// Nesterov-Todd scaling point of (s, z), Vandenberghe (2010) sec. 4, and
+// lambda = W z (= W^-1 s).
 bool ConeProgramSolver::Workspace::ComputeScaling() {
-  for (int i = 0; i < K.l; ++i) {
+  for (int i = 0; i < K.l; ++i)
     if (!(s[i] > 0 && z[i] > 0)) return false;
+  for (int i = 0; i < K.l; ++i) {
     lin_d[i] = std::sqrt(s[i] / z[i]);
     lambda[i] = std::sqrt(s[i] * z[i]);
   }
@@ -544,9 +622,13 @@ bool ConeProgramSolver::Workspace::ComputeScaling() {
     wbar[o] = (s[o] / sn + z[o] / zn) / (2 * gamma);
     for (int i = 1; i < q; ++i) wbar[o + i] = (s[o + i] / sn - z[o + i] / zn) / (2 * gamma);
     beta[j] = std::sqrt(sn / zn);
+    // lambda = W z on this cone (ApplyW's formula).
+    double w1z1 = 0;
+    for (int i = 1; i < q; ++i) w1z1 += wbar[o + i] * z[o + i];
+    const double z0 = z[o], c = z0 + w1z1 / (1.0 + wbar[o]);
+    lambda[o] = beta[j] * (wbar[o] * z0 + w1z1);
+    for (int i = 1; i < q; ++i) lambda[o + i] = beta[j] * (z[o + i] + c * wbar[o + i]);
   }
-  ApplyW(z, &lambda);  // lambda = W z (= W^-1 s); the linear part is overwritten identically
-  for (int i = 0; i < K.l; ++i) lambda[i] = std::sqrt(s[i] * z[i]);
   return true;
 }
 
@@ -722,62 +804,74 @@ bool ConeProgramSolver::Workspace::Factor() {
     for (int f = 0; f < e; ++f) S(ng + e, ng + f) = S(ng + f, ng + e);
   if (!S.allFinite()) return false;
   if (ns > 0) {
-    lu.compute(S);
+    lu.Compute(S);
     // A (numerically) singular Schur complement, e.g. identical contacts: regularise
     // it more (quasi-definite signs) and let the refinement remove the perturbation.
     if (reg_level > 0) {
       const double d2 = 1e-10 * std::max(1.0, S.cwiseAbs().maxCoeff());
       for (int g = 0; g < ng; ++g) S(g, g) += d2;
       for (int e = 0; e < p; ++e) S(ng + e, ng + e) -= d2;
-      lu.compute(S);
+      lu.Compute(S);
     }
   }
   return true;
 }
 
-// sol = K_reg^-1 r for the reduced system (r = [rx; ry], sizes n + p).
-void ConeProgramSolver::Workspace::SolveReg(const Eigen::VectorXd& r, Eigen::VectorXd* sol) {
+// (sx, sy) = K_reg^-1 (rx, ry) for the reduced system.
+void ConeProgramSolver::Workspace::SolveReg(const double* rx, const double* ry, double* sx,
+                                            double* sy) {
   if (opt.use_dense_kkt) {
-    *sol = lud.solve(r);
+    for (int i = 0; i < n; ++i) kr[i] = rx[i];
+    for (int e = 0; e < p; ++e) kr[n + e] = ry[e];
+    ksol = lud.solve(kr);
+    for (int i = 0; i < n; ++i) sx[i] = ksol[i];
+    for (int e = 0; e < p; ++e) sy[e] = ksol[n + e];
     return;
   }
-  if (uniform_block_size == 3 && ng == 1) return SolveRegBlocks<3, 1>(r, sol);
-  if (uniform_block_size == 3 && ng == 0) return SolveRegBlocks<3, 0>(r, sol);
-  SolveRegBlocks<0, 0>(r, sol);
+  if (uniform_block_size == 3 && ng == 1) return SolveRegBlocks<3, 1>(rx, ry, sx, sy);
+  if (uniform_block_size == 3 && ng == 0) return SolveRegBlocks<3, 0>(rx, ry, sx, sy);
+  SolveRegBlocks<0, 0>(rx, ry, sx, sy);
 }
 
 // SolveReg with compile-time block and global sizes (NK > 0: every block has NK variables).
 template <int NK, int NG>
-void ConeProgramSolver::Workspace::SolveRegBlocks(const Eigen::VectorXd& r, Eigen::VectorXd* sol) {
+void ConeProgramSolver::Workspace::SolveRegBlocks(const double* rx, const double* ry, double* sx,
+                                                  double* sy) {
   const ConeProgram& P = *pr;
   const int ng = NK > 0 ? NG : this->ng;
   // u_k = R11^-T r_k; rhs2 = [r_g - sum R12' u_k; r_y - sum C_k' u_k].
-  for (int i = 0; i < ng; ++i) r2[i] = r[nbv + i];
-  for (int e = 0; e < p; ++e) r2[ng + e] = r[n + e];
+  for (int i = 0; i < ng; ++i) r2[i] = rx[nbv + i];
+  for (int e = 0; e < p; ++e) r2[ng + e] = ry[e];
   for (int k = 0; k < nb; ++k) {
     const int nk = NK > 0 ? NK : P.block_sizes[k], o = boff[k];
     const double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
-    for (int i = 0; i < nk; ++i) ublk[o + i] = r[o + i];
-    SolveR11T(R, nk, &ublk[o], 1);
+    double* u = &ublk[o];
+    for (int i = 0; i < nk; ++i) u[i] = rx[o + i];
+    SolveR11T(R, nk, u, 1);
     for (int g = 0; g < ng; ++g) {
       double acc = 0;
-      for (int i = 0; i < nk; ++i) acc += R[i * kRc + nk + g] * ublk[o + i];
+      for (int i = 0; i < nk; ++i) acc += R[i * kRc + nk + g] * u[i];
       r2[g] -= acc;
     }
+    for (int e = 0; e < p; ++e) {
+      const double* Xe = &X(o, e);
+      double acc = 0;
+      for (int i = 0; i < nk; ++i) acc += Xe[i] * u[i];
+      r2[ng + e] -= acc;
+    }
   }
-  if (p > 0) r2.tail(p).noalias() -= X.transpose() * ublk.head(nbv);
-  if (ns > 0) sol2 = lu.solve(r2);
-  for (int i = 0; i < ng; ++i) (*sol)[nbv + i] = sol2[i];
-  for (int e = 0; e < p; ++e) (*sol)[n + e] = sol2[ng + e];
+  if (ns > 0) lu.Solve(r2.data(), sol2.data());
+  for (int i = 0; i < ng; ++i) sx[nbv + i] = sol2[i];
+  for (int e = 0; e < p; ++e) sy[e] = sol2[ng + e];
   // x_k = R11^-1 (u_k - R12 x_g - C_k y)
-  if (p > 0) ublk.head(nbv).noalias() -= X * sol2.tail(p);
   for (int k = 0; k < nb; ++k) {
     const int nk = NK > 0 ? NK : P.block_sizes[k], o = boff[k];
     const double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
-    double* xk = &(*sol)[o];
+    double* xk = sx + o;
     for (int i = 0; i < nk; ++i) {
       double a = ublk[o + i];
       for (int g = 0; g < ng; ++g) a -= R[i * kRc + nk + g] * sol2[g];
+      for (int e = 0; e < p; ++e) a -= X(o + i, e) * sol2[ng + e];
       xk[i] = a;
     }
     SolveR11(R, nk, xk);
@@ -795,7 +889,7 @@ void ConeProgramSolver::Workspace::Pmul(const Eigen::VectorXd& xv, Eigen::Vector
 }
 
 // out[0..nk) += sum over the block's rows r of Gt_b(r, 0..nk) z[r].
-template <int NB, typename RowMatrix>
+template <int NB, bool kSubtract, typename RowMatrix>
 inline void GtTAddBlock(const RowMatrix& Gt_b, const int* rows, int count, const double* z, int nk,
                         double* out) {
   double acc[NB] = {};
@@ -805,7 +899,7 @@ inline void GtTAddBlock(const RowMatrix& Gt_b, const int* rows, int count, const
     const double a = z[r];
     for (int i = 0; i < NB; ++i) acc[i] += gb[i] * a;
   }
-  for (int i = 0; i < nk; ++i) out[i] += acc[i];  // nk <= NB
+  for (int i = 0; i < nk; ++i) out[i] += kSubtract ? -acc[i] : acc[i];  // nk <= NB
 }
 
 // Row loops grouped by block (brow), so that the block size is a loop constant.
@@ -851,7 +945,7 @@ void ConeProgramSolver::Workspace::RowsMul(const BlockRows& Mb, const GlobalRows
   }
 }
 
-template <typename BlockRows, typename GlobalRows>
+template <bool kSubtract, typename BlockRows, typename GlobalRows>
 void ConeProgramSolver::Workspace::RowsTAdd(const BlockRows& Mb, const GlobalRows& Mg,
                                             const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
   const ConeProgram& P = *pr;
@@ -860,20 +954,27 @@ void ConeProgramSolver::Workspace::RowsTAdd(const BlockRows& Mb, const GlobalRow
   // The globals, accumulated in the order of the rows (as in every other
   // product here): the iterates are reproducible to the last bit.
   for (int g = 0; g < ng; ++g) {
-    double a = o[nbv + g];
-    for (int r = 0; r < m; ++r) a += Mg(r, g) * z[r];
-    o[nbv + g] = a;
+    if (kSubtract) {
+      double a = 0;
+      for (int r = 0; r < m; ++r) a += Mg(r, g) * z[r];
+      o[nbv + g] -= a;
+    } else {
+      double a = o[nbv + g];
+      for (int r = 0; r < m; ++r) a += Mg(r, g) * z[r];
+      o[nbv + g] = a;
+    }
   }
   for (int k = 0; k < nb; ++k) {
     const int nk = P.block_sizes[k];
     double* ok = o + boff[k];
     const int t0 = brow_ptr[k], t1 = brow_ptr[k + 1];
     if (nk == 3) {
-      GtTAddBlock<3>(Mb, brow.data() + t0, t1 - t0, z, nk, ok);
+      GtTAddBlock<3, kSubtract>(Mb, brow.data() + t0, t1 - t0, z, nk, ok);
     } else if (nk == 4) {
-      GtTAddBlock<4>(Mb, brow.data() + t0, t1 - t0, z, nk, ok);
+      GtTAddBlock<4, kSubtract>(Mb, brow.data() + t0, t1 - t0, z, nk, ok);
     } else {
-      GtTAddBlock<kB>(Mb, brow.data() + t0, t1 - t0, z, nk, ok);  // entries beyond nk are zero
+      GtTAddBlock<kB, kSubtract>(Mb, brow.data() + t0, t1 - t0, z, nk,
+                                 ok);  // entries beyond nk are zero
     }
   }
 }
@@ -883,7 +984,11 @@ void ConeProgramSolver::Workspace::GtMul(const Eigen::VectorXd& xv, Eigen::Vecto
 }
 
 void ConeProgramSolver::Workspace::GtTAdd(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
-  RowsTAdd(Gt_b, Gt_g, zv, out);
+  RowsTAdd<false>(Gt_b, Gt_g, zv, out);
+}
+
+void ConeProgramSolver::Workspace::GtTSub(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
+  RowsTAdd<true>(Gt_b, Gt_g, zv, out);
 }
 
 void ConeProgramSolver::Workspace::Gmul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const {
@@ -892,10 +997,10 @@ void ConeProgramSolver::Workspace::Gmul(const Eigen::VectorXd& xv, Eigen::Vector
 
 void ConeProgramSolver::Workspace::GTmul(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
   out->setZero();
-  RowsTAdd(pr->G_block, pr->G_global, zv, out);
+  RowsTAdd<false>(pr->G_block, pr->G_global, zv, out);
 }
 
-// One solve with the regularised factorisation: (e1, e2, e3) -> (c1, c2, c3).
+// One solve with the regularised factorisation: (re1, re2, re3) -> (c1, c2, c3).
 void ConeProgramSolver::Workspace::InnerSolve() {
   if (opt.use_dense_kkt) {
     kr.head(n) = re1;
@@ -909,10 +1014,7 @@ void ConeProgramSolver::Workspace::InnerSolve() {
   }
   kr.head(n) = re1;
   GtTAdd(re3, &kr);
-  kr.segment(n, p) = re2;
-  SolveReg(kr, &ksol);
-  c1 = ksol.head(n);
-  c2 = ksol.segment(n, p);
+  SolveReg(kr.data(), re2.data(), c1.data(), c2.data());
   GtMul(c1, &c3);
   c3 -= re3;
 }
@@ -932,9 +1034,6 @@ bool ConeProgramSolver::Workspace::SolveKkt(const Eigen::VectorXd& bxv, const Ei
   re1 = bxv;
   re2 = byv;
   re3 = bzt;
-  dxo->setZero();
-  dyo->setZero();
-  dzt->setZero();
   // err: residual of the current solution. A refinement correction is kept only
   // when it lowers the residual: near the optimum the regularised factorisation
   // can make a correction worse, and the better solution before it is the one to
@@ -942,22 +1041,35 @@ bool ConeProgramSolver::Workspace::SolveKkt(const Eigen::VectorXd& bxv, const Ei
   double err = kInf;
   for (int it = 0; it <= opt.max_refinement_steps; ++it) {
     InnerSolve();
-    tx = *dxo + c1;
-    ty = *dyo + c2;
-    tz = *dzt + c3;
+    if (it == 0) {  // the solution so far is zero: the correction is the solution
+      tx.swap(c1);
+      ty.swap(c2);
+      tz.swap(c3);
+    } else {
+      tx = *dxo + c1;
+      ty = *dyo + c2;
+      tz = *dzt + c3;
+    }
     // Residuals of the exact (unregularised) system: the next right-hand side.
-    Pmul(tx, &re1);
-    re1 = bxv - re1;
-    if (p > 0) re1.noalias() -= P.A.transpose() * ty;
-    tn.setZero();
-    GtTAdd(tz, &tn);
-    re1 -= tn;
+    re1 = bxv;
+    if (P.has_quadratic()) {
+      Pmul(tx, &tn);
+      re1 -= tn;
+    }
+    if (p > 0) SubtractATransposeTimes(P.A, ty, &re1);
+    GtTSub(tz, &re1);
     if (p > 0) {
       re2 = byv;
-      re2.noalias() -= P.A * tx;
+      SubtractATimes(P.A, tx, &re2);
     }
-    GtMul(tx, &re3);
-    re3 = bzt - re3 + tz;
+    if (it == 0 && !opt.use_dense_kkt) {
+      // tx = c1 and tz = Gt c1 - bzt with the same product Gt c1 that this
+      // residual would recompute: bzt - Gt tx + tz is exactly zero.
+      re3.setZero();
+    } else {
+      GtMul(tx, &re3);
+      re3 = bzt - re3 + tz;
+    }
     const double e =
         std::max({re1.lpNorm<Eigen::Infinity>(), p > 0 ? re2.lpNorm<Eigen::Infinity>() : 0.0,
                   re3.lpNorm<Eigen::Infinity>()});
