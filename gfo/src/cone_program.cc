@@ -14,10 +14,11 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kB = kMaxConeBlockSize;
-// Iterative refinement stops at this residual relative to 1 + |rhs|: three decades below the
-// 1e-9 stopping tolerances (ECOS's LINSYSACC is 1e-14; 1e-12 needs 1.2 block solves per Newton
-// system instead of 2.1, with the same answers to the tolerances).
-constexpr double kRefinementTolerance = 1e-12;
+// Iterative refinement stops at this residual relative to 1 + |rhs|: two decades below the
+// 1e-9 stopping tolerances (ECOS's LINSYSACC is 1e-14). Measured on the 16 benchmark problems
+// and the 10,000-problem stress test: 1e-11 needs fewer second passes than 1e-12 (3 % of the
+// solve time) with the same iterations, and the worst wrench residual stays near 1e-11 |w_e|.
+constexpr double kRefinementTolerance = 1e-11;
 
 bool Fail(std::string* why, const std::string& message) {
   if (why != nullptr) *why = message;
@@ -1417,7 +1418,8 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
       const double e = w.direction_error;
       const bool moves = alpha >= options.min_step;
       if (options.verbose)
-        std::fprintf(stderr, "  level %d: direction error %.2e, step %.3e\n", level, e, alpha);
+        std::fprintf(stderr, "  level %d: direction error %.2e, sigma %.2e, step %.3e\n", level, e,
+                     sigma, alpha);
       // 1e-6: far above the errors of a healthy factorisation (<= 1e-9 seen),
       // far below those of a broken one (>= 1e-2 seen).
       if (moves && e <= 1e-6) {
