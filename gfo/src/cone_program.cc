@@ -159,22 +159,40 @@ void ConeDivide(const Eigen::VectorXd& lambda, const Eigen::VectorXd& v, const C
 
 constexpr int kRc = kMaxConeBlockSize + kMaxConeGlobals;  // columns of a block's R
 
-// Solves R11' u = r in place (R11 = leading nb x nb of R), strided r.
-void SolveR11T(const double* R, int nb, double* r, int stride) {
+// Solves R11' u = r in place (R11 = leading nb x nb of R), strided r. dinv:
+// the reciprocals of R's diagonal (a multiplication has a third of a
+// division's latency, and these short solves are chains of them).
+void SolveR11T(const double* R, const double* dinv, int nb, double* r, int stride) {
   for (int i = 0; i < nb; ++i) {
     double v = r[i * stride];
     for (int k = 0; k < i; ++k) v -= R[k * kRc + i] * r[k * stride];
-    r[i * stride] = v / R[i * kRc + i];
+    r[i * stride] = v * dinv[i];
   }
 }
 
 // Solves R11 x = r in place.
-void SolveR11(const double* R, int nb, double* r) {
+void SolveR11(const double* R, const double* dinv, int nb, double* r) {
   for (int i = nb - 1; i >= 0; --i) {
     double v = r[i];
     for (int k = i + 1; k < nb; ++k) v -= R[i * kRc + k] * r[k];
-    r[i] = v / R[i * kRc + i];
+    r[i] = v * dinv[i];
   }
+}
+
+// sum_i a[i] b[i] with four partial sums: a single running sum is a chain of
+// dependent additions, and these loops are short enough for its latency to
+// dominate their cost.
+inline double Dot4(const double* a, const double* b, int len) {
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  int i = 0;
+  for (; i + 4 <= len; i += 4) {
+    s0 += a[i] * b[i];
+    s1 += a[i + 1] * b[i + 1];
+    s2 += a[i + 2] * b[i + 2];
+    s3 += a[i + 3] * b[i + 3];
+  }
+  for (; i < len; ++i) s0 += a[i] * b[i];
+  return (s0 + s1) + (s2 + s3);
 }
 
 // R (nc x nc, row-major, stride kRc, upper triangular, positive diagonal) of
@@ -187,9 +205,7 @@ void HouseholderR(double* M, int rows, int nc_dynamic, double* R) {
   const int nc = NC > 0 ? NC : nc_dynamic;
   for (int j = 0; j < nc; ++j) {
     double* a = M + static_cast<size_t>(j) * rows;
-    double norm2 = 0;
-    for (int i = j; i < rows; ++i) norm2 += a[i] * a[i];
-    const double norm = std::sqrt(norm2);
+    const double norm = std::sqrt(Dot4(a + j, a + j, rows - j));
     // H = I - v v' / (norm (norm + |a_j|)) with v = a + sign(a_j) norm e_j maps a to -sign(a_j)
     // norm e_j.
     const double sgn = a[j] >= 0 ? 1.0 : -1.0;
@@ -199,8 +215,7 @@ void HouseholderR(double* M, int rows, int nc_dynamic, double* R) {
       const double inv = 1.0 / (norm * (norm + std::abs(a[j])));
       for (int k = j + 1; k < nc; ++k) {
         double* b = M + static_cast<size_t>(k) * rows;
-        double dot = vj * b[j];
-        for (int i = j + 1; i < rows; ++i) dot += a[i] * b[i];
+        const double dot = vj * b[j] + Dot4(a + j + 1, b + j + 1, rows - j - 1);
         const double f = dot * inv;
         b[j] -= f * vj;
         for (int i = j + 1; i < rows; ++i) b[i] -= f * a[i];
@@ -462,6 +477,7 @@ struct ConeProgramSolver::Workspace {
 
   // Structured factorisation.
   std::vector<double> Rblk;     // per block: R of [Gt_b Gt_g; Pfactor 0; sqrt(delta) I 0]
+  std::vector<double> Rdinv;    // per block: 1 / R_ii, i < block size (kB entries)
   std::vector<double> Pfac;     // per block: rows F' with P_k = F F' (kB x kB)
   std::vector<double> qr_work;  // one block's stacked rows (column-major)
   Eigen::MatrixXd X;            // nbv x p: C_k = R11^-T A_k'
@@ -553,6 +569,7 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
   Gt_b.resize(m, kB);
   Gt_g.resize(m, ng);
   Rblk.assign(static_cast<size_t>(nb) * kRc * kRc, 0.0);
+  Rdinv.assign(static_cast<size_t>(nb) * kB, 0.0);
   size_t qr_size = 0;
   for (int k = 0; k < nb; ++k)
     qr_size = std::max(
@@ -711,8 +728,11 @@ bool ConeProgramSolver::Workspace::FactorBlock(int k, double sqd) {
     }
   }
   HouseholderR<(NK > 0 ? NK + NG : 0)>(M, rows, nc, R);
-  for (int i = 0; i < nk; ++i)
+  double* dinv = &Rdinv[static_cast<size_t>(k) * kB];
+  for (int i = 0; i < nk; ++i) {
     if (!(std::abs(R[i * kRc + i]) > 0)) return false;
+    dinv[i] = 1.0 / R[i * kRc + i];
+  }
   // S_gg += R22'R22 (R22 upper triangular, ng x ng).
   for (int a = 0; a < ng; ++a)
     for (int c = 0; c < ng; ++c) {
@@ -724,7 +744,7 @@ bool ConeProgramSolver::Workspace::FactorBlock(int k, double sqd) {
   // C_k = R11^-T A_k' (nk x p); S_gy -= R12' C_k; S_yy -= C_k' C_k.
   for (int e = 0; e < p; ++e) {
     for (int i = 0; i < nk; ++i) X(o + i, e) = P.A(e, o + i);
-    SolveR11T(R, nk, &X(o, e), 1);
+    SolveR11T(R, dinv, nk, &X(o, e), 1);
   }
   for (int g = 0; g < ng; ++g)
     for (int e = 0; e < p; ++e) {
@@ -848,7 +868,7 @@ void ConeProgramSolver::Workspace::SolveRegBlocks(const double* rx, const double
     const double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
     double* u = &ublk[o];
     for (int i = 0; i < nk; ++i) u[i] = rx[o + i];
-    SolveR11T(R, nk, u, 1);
+    SolveR11T(R, &Rdinv[static_cast<size_t>(k) * kB], nk, u, 1);
     for (int g = 0; g < ng; ++g) {
       double acc = 0;
       for (int i = 0; i < nk; ++i) acc += R[i * kRc + nk + g] * u[i];
@@ -875,7 +895,7 @@ void ConeProgramSolver::Workspace::SolveRegBlocks(const double* rx, const double
       for (int e = 0; e < p; ++e) a -= X(o + i, e) * sol2[ng + e];
       xk[i] = a;
     }
-    SolveR11(R, nk, xk);
+    SolveR11(R, &Rdinv[static_cast<size_t>(k) * kB], nk, xk);
   }
 }
 
@@ -952,18 +972,11 @@ void ConeProgramSolver::Workspace::RowsTAdd(const BlockRows& Mb, const GlobalRow
   const ConeProgram& P = *pr;
   double* o = out->data();
   const double* z = zv.data();
-  // The globals, accumulated in the order of the rows (as in every other
-  // product here): the iterates are reproducible to the last bit.
+  // The globals, accumulated in the order of the rows.
   for (int g = 0; g < ng; ++g) {
-    if (kSubtract) {
-      double a = 0;
-      for (int r = 0; r < m; ++r) a += Mg(r, g) * z[r];
-      o[nbv + g] -= a;
-    } else {
-      double a = o[nbv + g];
-      for (int r = 0; r < m; ++r) a += Mg(r, g) * z[r];
-      o[nbv + g] = a;
-    }
+    double a = 0;
+    for (int r = 0; r < m; ++r) a += Mg(r, g) * z[r];
+    o[nbv + g] += kSubtract ? -a : a;
   }
   for (int k = 0; k < nb; ++k) {
     const int nk = P.block_sizes[k];
