@@ -460,6 +460,7 @@ struct ConeProgramSolver::Workspace {
   ConeLayout K;
   int n = 0, nbv = 0, ng = 0, p = 0, m = 0, nb = 0, ns = 0;
   int uniform_block_size = 0;  // the size of every block, or 0 when they differ
+  bool h_is_zero = false;      // h = 0 (linf and capacity programs): W^-1 h = 0 needs no work
   std::vector<int> boff;       // block offsets
   std::vector<int> brow_ptr;   // CSR: rows of each block
   std::vector<int> brow;
@@ -492,6 +493,7 @@ struct ConeProgramSolver::Workspace {
   Eigen::VectorXd x, y, s, z, dx, dy, ds, ds_u, dz, x1, y1, z1, x2, y2, z2;
   Eigen::VectorXd rx, ry, rz, bx, by, bz, hs, vm, vm2, ws_s, ws_z, dsa, dza, e_m;
   Eigen::VectorXd kr, ksol, kres, kcorr, ublk, s2, re1, re2, re3, c1, c2, c3, tn, tx, ty, tz;
+  Eigen::VectorXd lambda_sq;  // lambda o lambda
   double tau = 1, kappa = 1;
   // Regularisation level of the current factorisation: 0 uses
   // static_regularization; 1 adds a regularised Schur complement; 2 uses
@@ -513,7 +515,7 @@ struct ConeProgramSolver::Workspace {
   void SolveReg(const double* rx, const double* ry, double* sx, double* sy);
   template <int NK, int NG>
   void SolveRegBlocks(const double* rx, const double* ry, double* sx, double* sy);
-  void InnerSolve();
+  void InnerSolve(bool re3_is_zero);
   // out = M x and out += M' z for the rows M = [block rows, global rows] (G or Gt),
   // looped block by block so that the block size is a compile-time constant.
   template <typename BlockRows, typename GlobalRows>
@@ -545,6 +547,7 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
   m = program.num_rows();
   nb = program.num_blocks();
   ns = ng + p;
+  h_is_zero = program.h.isZero(0.0);
   boff.assign(nb + 1, 0);
   uniform_block_size = nb > 0 ? program.block_sizes[0] : 0;
   for (int bs : program.block_sizes)
@@ -600,7 +603,7 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
   for (Eigen::VectorXd* v : {&x, &dx, &x1, &x2, &rx, &bx, &ublk}) v->resize(n);
   for (Eigen::VectorXd* v : {&y, &dy, &y1, &y2, &ry, &by}) v->resize(p);
   for (Eigen::VectorXd* v : {&s, &z, &ds, &ds_u, &dz, &z1, &z2, &rz, &bz, &hs, &vm, &vm2, &ws_s,
-                             &ws_z, &dsa, &dza, &e_m, &s2})
+                             &ws_z, &dsa, &dza, &e_m, &s2, &lambda_sq})
     v->resize(m);
   for (Eigen::VectorXd* v : {&kr, &ksol, &kres, &kcorr})
     v->resize(n + p + (options.use_dense_kkt ? m : 0));
@@ -1015,7 +1018,7 @@ void ConeProgramSolver::Workspace::GTmul(const Eigen::VectorXd& zv, Eigen::Vecto
 }
 
 // One solve with the regularised factorisation: (re1, re2, re3) -> (c1, c2, c3).
-void ConeProgramSolver::Workspace::InnerSolve() {
+void ConeProgramSolver::Workspace::InnerSolve(bool re3_is_zero) {
   if (opt.use_dense_kkt) {
     kr.head(n) = re1;
     kr.segment(n, p) = re2;
@@ -1027,10 +1030,10 @@ void ConeProgramSolver::Workspace::InnerSolve() {
     return;
   }
   kr.head(n) = re1;
-  GtTAdd(re3, &kr);
+  if (!re3_is_zero) GtTAdd(re3, &kr);
   SolveReg(kr.data(), re2.data(), c1.data(), c2.data());
   GtMul(c1, &c3);
-  c3 -= re3;
+  if (!re3_is_zero) c3 -= re3;
 }
 
 // Solves the scaled Newton system
@@ -1042,9 +1045,9 @@ bool ConeProgramSolver::Workspace::SolveKkt(const Eigen::VectorXd& bxv, const Ei
                                             const Eigen::VectorXd& bzt, Eigen::VectorXd* dxo,
                                             Eigen::VectorXd* dyo, Eigen::VectorXd* dzt) {
   const ConeProgram& P = *pr;
-  const double bnorm =
-      std::max({bxv.lpNorm<Eigen::Infinity>(), p > 0 ? byv.lpNorm<Eigen::Infinity>() : 0.0,
-                bzt.lpNorm<Eigen::Infinity>()});
+  const double bz_norm = bzt.lpNorm<Eigen::Infinity>();
+  const double bnorm = std::max(
+      {bxv.lpNorm<Eigen::Infinity>(), p > 0 ? byv.lpNorm<Eigen::Infinity>() : 0.0, bz_norm});
   re1 = bxv;
   re2 = byv;
   re3 = bzt;
@@ -1054,7 +1057,7 @@ bool ConeProgramSolver::Workspace::SolveKkt(const Eigen::VectorXd& bxv, const Ei
   // return. (The first solve is always taken: refinement may still repair it.)
   double err = kInf;
   for (int it = 0; it <= opt.max_refinement_steps; ++it) {
-    InnerSolve();
+    InnerSolve(it == 0 && bz_norm == 0.0);  // e.g. W^-1 h of a program with h = 0
     if (it == 0) {  // the solution so far is zero: the correction is the solution
       tx.swap(c1);
       ty.swap(c2);
@@ -1352,21 +1355,24 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
       double z1norm2 = 0;
       if (!qp) {
         w.bx = -P.c;
-        w.ApplyWinv(P.h, &w.hs);  // W^-1 h
+        if (w.h_is_zero)
+          w.hs.setZero();
+        else
+          w.ApplyWinv(P.h, &w.hs);  // W^-1 h
         if (!w.SolveKkt(w.bx, P.b, w.hs, &w.x1, &w.y1, &w.z1)) return false;
         z1norm2 = w.z1.squaredNorm();
       }
       w.ApplyWinv(w.rz, &w.vm2);  // W^-1 rz
+      ConeProduct(w.lambda, w.lambda, K, &w.lambda_sq);
       for (int pass = 0; pass < 2; ++pass) {
         // d_s: right-hand side of the linearised complementarity lambda o (dst + dzt) = d_s.
-        ConeProduct(w.lambda, w.lambda, K, &w.ws_s);
-        w.ws_s = -w.ws_s;
+        w.ws_s = -w.lambda_sq;
         double dtk = -tau * kappa;
         double f = 1.0;  // factor on the linear residuals: 1 - sigma for the HSD corrector
         if (pass == 1) {
           ConeProduct(w.dsa, w.dza, K, &w.ws_z);
           w.ws_s -= w.ws_z;
-          w.ws_s += (sigma * mu) * w.e_m;
+          AddIdentity(sigma * mu, &w.ws_s, K);
           dtk += -dtau * dkappa + sigma * mu;
           if (!qp) f = 1.0 - sigma;
         }
@@ -1376,8 +1382,9 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
         w.bz = -f * w.vm2 - w.ws_z;
         if (!w.SolveKkt(w.bx, w.by, w.bz, &w.x2, &w.y2, &w.z2)) return false;
         if (!qp) {
-          dtau = (f * rt + P.c.dot(w.x2) + P.b.dot(w.y2) + w.hs.dot(w.z2) + dtk / tau) /
-                 (z1norm2 + kappa / tau);
+          const double hz2 = w.h_is_zero ? 0.0 : w.hs.dot(w.z2);
+          dtau =
+              (f * rt + P.c.dot(w.x2) + P.b.dot(w.y2) + hz2 + dtk / tau) / (z1norm2 + kappa / tau);
           w.dx = w.x2 + dtau * w.x1;
           w.dy = w.y2 + dtau * w.y1;
           w.dz = w.z2 + dtau * w.z1;  // scaled: W dz
@@ -1394,7 +1401,7 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
         // complementarity rows instead, which the centring corrects.)
         w.Gmul(w.dx, &w.ds_u);
         w.ds_u = -f * w.rz - w.ds_u;
-        if (!qp) w.ds_u += dtau * P.h;
+        if (!qp && !w.h_is_zero) w.ds_u += dtau * P.h;
         w.ApplyWinv(w.ds_u, &w.ds);  // scaled: W^-1 ds
         double amax = std::min(step.Max(w.ds), step.Max(w.dz));
         if (!qp) {
@@ -1404,8 +1411,8 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
         if (pass == 0) {
           const double aa = std::min(1.0, amax);
           sigma = std::pow(1.0 - aa, 3);
-          w.dsa = w.ds;
-          w.dza = w.dz;
+          w.dsa.swap(w.ds);  // the corrector pass overwrites ds and dz
+          w.dza.swap(w.dz);
         } else {
           alpha = std::min(1.0, options.step_fraction * amax);
         }
