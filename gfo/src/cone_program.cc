@@ -467,10 +467,11 @@ struct ConeProgramSolver::Workspace {
   Eigen::MatrixXd P_dense;  // only for the dense path
 
   // NT scaling.
-  Eigen::VectorXd lin_d;   // linear rows: W = diag(d)
-  Eigen::VectorXd beta;    // per cone
-  Eigen::VectorXd wbar;    // m (linear part unused)
-  Eigen::VectorXd lambda;  // m
+  Eigen::VectorXd lin_d;     // linear rows: W = diag(d)
+  Eigen::VectorXd lin_dinv;  // 1 / d: W^-1 and the scaled rows by multiplication
+  Eigen::VectorXd beta;      // per cone
+  Eigen::VectorXd wbar;      // m (linear part unused)
+  Eigen::VectorXd lambda;    // m
 
   // Scaled rows W^-1 G.
   Eigen::Matrix<double, Eigen::Dynamic, kB, Eigen::RowMajor> Gt_b;
@@ -566,10 +567,11 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
     brow[fill[k]++] = r;
   }
   lin_d.resize(K.l);
+  lin_dinv.resize(K.l);
   beta.resize(K.size.size());
   wbar.resize(m);
   lambda.resize(m);
-  Gt_b.resize(m, kB);
+  Gt_b.setZero(m, kB);
   Gt_g.resize(m, ng);
   Rblk.assign(static_cast<size_t>(nb) * kRc * kRc, 0.0);
   Rdinv.assign(static_cast<size_t>(nb) * kB, 0.0);
@@ -616,6 +618,7 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
 
 void ConeProgramSolver::Workspace::IdentityScaling() {
   lin_d.setOnes();
+  lin_dinv.setOnes();
   beta.setOnes();
   wbar.setZero();
   for (int o : K.offset) wbar[o] = 1.0;
@@ -628,6 +631,7 @@ bool ConeProgramSolver::Workspace::ComputeScaling() {
     if (!(s[i] > 0 && z[i] > 0)) return false;
   for (int i = 0; i < K.l; ++i) {
     lin_d[i] = std::sqrt(s[i] / z[i]);
+    lin_dinv[i] = 1.0 / lin_d[i];
     lambda[i] = std::sqrt(s[i] * z[i]);
   }
   for (size_t j = 0; j < K.size.size(); ++j) {
@@ -668,7 +672,7 @@ void ConeProgramSolver::Workspace::ApplyW(const Eigen::VectorXd& v, Eigen::Vecto
 }
 
 void ConeProgramSolver::Workspace::ApplyWinv(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
-  for (int i = 0; i < K.l; ++i) (*out)[i] = v[i] / lin_d[i];
+  for (int i = 0; i < K.l; ++i) (*out)[i] = v[i] * lin_dinv[i];
   for (size_t j = 0; j < K.size.size(); ++j) {
     const int o = K.offset[j], q = K.size[j];
     double w1v1 = 0;
@@ -682,8 +686,11 @@ void ConeProgramSolver::Workspace::ApplyWinv(const Eigen::VectorXd& v, Eigen::Ve
 void ConeProgramSolver::Workspace::ScaleRows() {
   const ConeProgram& P = *pr;
   for (int r = 0; r < K.l; ++r) {
-    Gt_b.row(r) = P.G_block.row(r) / lin_d[r];
-    if (ng > 0) Gt_g.row(r) = P.G_global.row(r) / lin_d[r];
+    // Only the row's block entries: the rest of Gt_b stays zero (set in Setup).
+    const int k = P.row_block[r], used = k >= 0 ? P.block_sizes[k] : 0;
+    const double inv = lin_dinv[r];
+    for (int i = 0; i < used; ++i) Gt_b(r, i) = P.G_block(r, i) * inv;
+    for (int g = 0; g < ng; ++g) Gt_g(r, g) = P.G_global(r, g) * inv;
   }
   for (size_t j = 0; j < K.size.size(); ++j) {
     const int o = K.offset[j], q = K.size[j];
