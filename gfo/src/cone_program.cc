@@ -297,10 +297,12 @@ void SubtractATransposeTimes(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
 void SubtractATimes(const Eigen::MatrixXd& A, const Eigen::VectorXd& x, Eigen::VectorXd* out) {
   const int p = static_cast<int>(A.rows()), n = static_cast<int>(A.cols());
   const double* a = A.data();
-  double* o = out->data();
-  for (int j = 0; j < n; ++j) {
-    const double xj = x[j];
-    for (int e = 0; e < p; ++e) o[e] -= a[static_cast<size_t>(j) * p + e] * xj;
+  // Row by row, each row's sum in a register: accumulating into out[e] column by
+  // column would chain every update through memory.
+  for (int e = 0; e < p; ++e) {
+    double acc = 0;
+    for (int j = 0; j < n; ++j) acc += a[static_cast<size_t>(j) * p + e] * x[j];
+    (*out)[e] -= acc;
   }
 }
 
@@ -483,6 +485,7 @@ struct ConeProgramSolver::Workspace {
   std::vector<double> Pfac;     // per block: rows F' with P_k = F F' (kB x kB)
   std::vector<double> qr_work;  // one block's stacked rows (column-major)
   Eigen::MatrixXd X;            // nbv x p: C_k = R11^-T A_k'
+  Eigen::MatrixXd Y;            // nbv x ng: R12 of every block, stacked
   Eigen::VectorXd r2, sol2;     // ns
   Eigen::MatrixXd S;            // ns x ns Schur complement on (globals, y)
   SmallLu lu;
@@ -582,6 +585,7 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
                      (program.block_sizes[k] + ng));
   qr_work.assign(qr_size, 0.0);
   X.resize(nbv, p);
+  Y.resize(nbv, ng);
   Pfac.assign(static_cast<size_t>(nb) * kB * kB, 0.0);
   if (!program.P_blocks.empty()) {
     for (int k = 0; k < nb; ++k) {
@@ -756,21 +760,10 @@ bool ConeProgramSolver::Workspace::FactorBlock(int k, double sqd) {
     for (int i = 0; i < nk; ++i) X(o + i, e) = P.A(e, o + i);
     SolveR11T(R, dinv, nk, &X(o, e), 1);
   }
+  // R12 into the stacked Y; Factor() forms S_gy -= Y'X and S_yy -= X'X once
+  // for all blocks (long contiguous columns instead of 3-element pieces).
   for (int g = 0; g < ng; ++g)
-    for (int e = 0; e < p; ++e) {
-      double acc = 0;
-      for (int i = 0; i < nk; ++i) acc += R[i * kRc + nk + g] * X(o + i, e);
-      S(g, ng + e) -= acc;
-      S(ng + e, g) -= acc;
-    }
-  // S_yy -= C_k' C_k, by hand: a dynamic-size product per block costs more
-  // than the few dozen multiplications it does.
-  for (int e = 0; e < p; ++e)
-    for (int f = e; f < p; ++f) {
-      double acc = 0;
-      for (int i = 0; i < nk; ++i) acc += X(o + i, e) * X(o + i, f);
-      S(ng + e, ng + f) -= acc;
-    }
+    for (int i = 0; i < nk; ++i) Y(o + i, g) = R[i * kRc + nk + g];
   return true;
 }
 
@@ -831,8 +824,17 @@ bool ConeProgramSolver::Workspace::Factor() {
       ok = FactorBlock<0, 0>(k, sqd);
     if (!ok) return false;
   }
+  for (int g = 0; g < ng; ++g)
+    for (int e = 0; e < p; ++e) {
+      const double yx = Dot4(&Y(0, g), &X(0, e), nbv);
+      S(g, ng + e) -= yx;
+      S(ng + e, g) -= yx;
+    }
   for (int e = 0; e < p; ++e)
-    for (int f = 0; f < e; ++f) S(ng + e, ng + f) = S(ng + f, ng + e);
+    for (int f = e; f < p; ++f) {
+      S(ng + e, ng + f) -= Dot4(&X(0, e), &X(0, f), nbv);
+      S(ng + f, ng + e) = S(ng + e, ng + f);
+    }
   if (!S.allFinite()) return false;
   if (ns > 0) {
     lu.Compute(S);
@@ -870,42 +872,37 @@ void ConeProgramSolver::Workspace::SolveRegBlocks(const double* rx, const double
                                                   double* sy) {
   const ConeProgram& P = *pr;
   const int ng = NK > 0 ? NG : this->ng;
-  // u_k = R11^-T r_k; rhs2 = [r_g - sum R12' u_k; r_y - sum C_k' u_k].
-  for (int i = 0; i < ng; ++i) r2[i] = rx[nbv + i];
-  for (int e = 0; e < p; ++e) r2[ng + e] = ry[e];
+  // u_k = R11^-T r_k; rhs2 = [r_g - Y'u; r_y - X'u] (Y, X: R12 and C_k of every block, stacked).
   for (int k = 0; k < nb; ++k) {
     const int nk = NK > 0 ? NK : P.block_sizes[k], o = boff[k];
     const double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
     double* u = &ublk[o];
     for (int i = 0; i < nk; ++i) u[i] = rx[o + i];
     SolveR11T(R, &Rdinv[static_cast<size_t>(k) * kB], nk, u, 1);
-    for (int g = 0; g < ng; ++g) {
-      double acc = 0;
-      for (int i = 0; i < nk; ++i) acc += R[i * kRc + nk + g] * u[i];
-      r2[g] -= acc;
-    }
-    for (int e = 0; e < p; ++e) {
-      const double* Xe = &X(o, e);
-      double acc = 0;
-      for (int i = 0; i < nk; ++i) acc += Xe[i] * u[i];
-      r2[ng + e] -= acc;
-    }
   }
+  for (int g = 0; g < ng; ++g) r2[g] = rx[nbv + g] - Dot4(&Y(0, g), ublk.data(), nbv);
+  for (int e = 0; e < p; ++e) r2[ng + e] = ry[e] - Dot4(&X(0, e), ublk.data(), nbv);
   if (ns > 0) lu.Solve(r2.data(), sol2.data());
   for (int i = 0; i < ng; ++i) sx[nbv + i] = sol2[i];
   for (int e = 0; e < p; ++e) sy[e] = sol2[ng + e];
   // x_k = R11^-1 (u_k - R12 x_g - C_k y)
+  double* u = ublk.data();
+  for (int g = 0; g < ng; ++g) {
+    const double* Yg = &Y(0, g);
+    const double v = sol2[g];
+    for (int i = 0; i < nbv; ++i) u[i] -= Yg[i] * v;
+  }
+  for (int e = 0; e < p; ++e) {
+    const double* Xe = &X(0, e);
+    const double v = sol2[ng + e];
+    for (int i = 0; i < nbv; ++i) u[i] -= Xe[i] * v;
+  }
   for (int k = 0; k < nb; ++k) {
     const int nk = NK > 0 ? NK : P.block_sizes[k], o = boff[k];
-    const double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
     double* xk = sx + o;
-    for (int i = 0; i < nk; ++i) {
-      double a = ublk[o + i];
-      for (int g = 0; g < ng; ++g) a -= R[i * kRc + nk + g] * sol2[g];
-      for (int e = 0; e < p; ++e) a -= X(o + i, e) * sol2[ng + e];
-      xk[i] = a;
-    }
-    SolveR11(R, &Rdinv[static_cast<size_t>(k) * kB], nk, xk);
+    for (int i = 0; i < nk; ++i) xk[i] = u[o + i];
+    SolveR11(&Rblk[static_cast<size_t>(k) * kRc * kRc], &Rdinv[static_cast<size_t>(k) * kB], nk,
+             xk);
   }
 }
 
