@@ -8,6 +8,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 namespace bigrasp::gfo {
 namespace {
@@ -179,20 +180,12 @@ void SolveR11(const double* R, const double* dinv, int nb, double* r) {
   }
 }
 
-// sum_i a[i] b[i] with four partial sums: a single running sum is a chain of
-// dependent additions, and these loops are short enough for its latency to
-// dominate their cost.
-inline double Dot4(const double* a, const double* b, int len) {
-  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-  int i = 0;
-  for (; i + 4 <= len; i += 4) {
-    s0 += a[i] * b[i];
-    s1 += a[i + 1] * b[i + 1];
-    s2 += a[i + 2] * b[i + 2];
-    s3 += a[i + 3] * b[i + 3];
-  }
-  for (; i < len; ++i) s0 += a[i] * b[i];
-  return (s0 + s1) + (s2 + s3);
+// sum_i a[i] b[i] through Eigen's vectorised dot product (packets of the
+// instruction set, several partial sums): a single running sum would be a chain
+// of dependent scalar additions.
+inline double Dot(const double* a, const double* b, int len) {
+  using ConstMap = Eigen::Map<const Eigen::VectorXd>;
+  return ConstMap(a, len).dot(ConstMap(b, len));
 }
 
 // R (nc x nc, row-major, stride kRc, upper triangular, positive diagonal) of
@@ -205,7 +198,7 @@ void HouseholderR(double* M, int rows, int nc_dynamic, double* R) {
   const int nc = NC > 0 ? NC : nc_dynamic;
   for (int j = 0; j < nc; ++j) {
     double* a = M + static_cast<size_t>(j) * rows;
-    const double norm = std::sqrt(Dot4(a + j, a + j, rows - j));
+    const double norm = std::sqrt(Dot(a + j, a + j, rows - j));
     // H = I - v v' / (norm (norm + |a_j|)) with v = a + sign(a_j) norm e_j maps a to -sign(a_j)
     // norm e_j.
     const double sgn = a[j] >= 0 ? 1.0 : -1.0;
@@ -215,7 +208,7 @@ void HouseholderR(double* M, int rows, int nc_dynamic, double* R) {
       const double inv = 1.0 / (norm * (norm + std::abs(a[j])));
       for (int k = j + 1; k < nc; ++k) {
         double* b = M + static_cast<size_t>(k) * rows;
-        const double dot = vj * b[j] + Dot4(a + j + 1, b + j + 1, rows - j - 1);
+        const double dot = vj * b[j] + Dot(a + j + 1, b + j + 1, rows - j - 1);
         const double f = dot * inv;
         b[j] -= f * vj;
         for (int i = j + 1; i < rows; ++i) b[i] -= f * a[i];
@@ -281,10 +274,12 @@ class SmallLu {
 
 // out -= A'y and out -= A x for the few dense equality rows (A column-major),
 // in plain loops: a general matrix-vector kernel costs more in set-up than the
-// arithmetic of a 6-row A.
-void SubtractATransposeTimes(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
-                             Eigen::VectorXd* out) {
-  const int p = static_cast<int>(A.rows()), n = static_cast<int>(A.cols());
+// arithmetic of a 6-row A. NP > 0: p as a compile-time constant (a full-rank
+// grasp matrix has 6 rows), so that a column's sum stays in registers.
+template <int NP>
+void SubtractATransposeTimesP(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
+                              Eigen::VectorXd* out) {
+  const int p = NP > 0 ? NP : static_cast<int>(A.rows()), n = static_cast<int>(A.cols());
   const double* a = A.data();
   double* o = out->data();
   for (int j = 0; j < n; ++j) {
@@ -294,9 +289,18 @@ void SubtractATransposeTimes(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
   }
 }
 
-void SubtractATimes(const Eigen::MatrixXd& A, const Eigen::VectorXd& x, Eigen::VectorXd* out) {
-  const int p = static_cast<int>(A.rows()), n = static_cast<int>(A.cols());
+template <int NP>
+void SubtractATimesP(const Eigen::MatrixXd& A, const Eigen::VectorXd& x, Eigen::VectorXd* out) {
+  const int p = NP > 0 ? NP : static_cast<int>(A.rows()), n = static_cast<int>(A.cols());
   const double* a = A.data();
+  if (NP > 0) {
+    // Column by column into p register accumulators.
+    double acc[NP > 0 ? NP : 1] = {};
+    for (int j = 0; j < n; ++j)
+      for (int e = 0; e < NP; ++e) acc[e] += a[static_cast<size_t>(j) * NP + e] * x[j];
+    for (int e = 0; e < NP; ++e) (*out)[e] -= acc[e];
+    return;
+  }
   // Row by row, each row's sum in a register: accumulating into out[e] column by
   // column would chain every update through memory.
   for (int e = 0; e < p; ++e) {
@@ -304,6 +308,17 @@ void SubtractATimes(const Eigen::MatrixXd& A, const Eigen::VectorXd& x, Eigen::V
     for (int j = 0; j < n; ++j) acc += a[static_cast<size_t>(j) * p + e] * x[j];
     (*out)[e] -= acc;
   }
+}
+
+void SubtractATransposeTimes(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
+                             Eigen::VectorXd* out) {
+  if (A.rows() == 6) return SubtractATransposeTimesP<6>(A, y, out);
+  SubtractATransposeTimesP<0>(A, y, out);
+}
+
+void SubtractATimes(const Eigen::MatrixXd& A, const Eigen::VectorXd& x, Eigen::VectorXd* out) {
+  if (A.rows() == 6) return SubtractATimesP<6>(A, x, out);
+  SubtractATimesP<0>(A, x, out);
 }
 
 }  // namespace
@@ -472,6 +487,7 @@ struct ConeProgramSolver::Workspace {
   Eigen::VectorXd lin_d;     // linear rows: W = diag(d)
   Eigen::VectorXd lin_dinv;  // 1 / d: W^-1 and the scaled rows by multiplication
   Eigen::VectorXd beta;      // per cone
+  Eigen::VectorXd beta_inv;  // 1 / beta
   Eigen::VectorXd wbar;      // m (linear part unused)
   Eigen::VectorXd lambda;    // m
 
@@ -572,6 +588,7 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
   lin_d.resize(K.l);
   lin_dinv.resize(K.l);
   beta.resize(K.size.size());
+  beta_inv.resize(K.size.size());
   wbar.resize(m);
   lambda.resize(m);
   Gt_b.setZero(m, kB);
@@ -624,6 +641,7 @@ void ConeProgramSolver::Workspace::IdentityScaling() {
   lin_d.setOnes();
   lin_dinv.setOnes();
   beta.setOnes();
+  beta_inv.setOnes();
   wbar.setZero();
   for (int o : K.offset) wbar[o] = 1.0;
 }
@@ -651,6 +669,7 @@ bool ConeProgramSolver::Workspace::ComputeScaling() {
     wbar[o] = (s[o] / sn + z[o] / zn) / (2 * gamma);
     for (int i = 1; i < q; ++i) wbar[o + i] = (s[o + i] / sn - z[o + i] / zn) / (2 * gamma);
     beta[j] = std::sqrt(sn / zn);
+    beta_inv[j] = 1.0 / beta[j];
     // lambda = W z on this cone (ApplyW's formula).
     double w1z1 = 0;
     for (int i = 1; i < q; ++i) w1z1 += wbar[o + i] * z[o + i];
@@ -682,8 +701,9 @@ void ConeProgramSolver::Workspace::ApplyWinv(const Eigen::VectorXd& v, Eigen::Ve
     double w1v1 = 0;
     for (int i = 1; i < q; ++i) w1v1 += wbar[o + i] * v[o + i];
     const double v0 = v[o], c = -v0 + w1v1 / (1.0 + wbar[o]);
-    (*out)[o] = (wbar[o] * v0 - w1v1) / beta[j];
-    for (int i = 1; i < q; ++i) (*out)[o + i] = (v[o + i] + c * wbar[o + i]) / beta[j];
+    const double ib = beta_inv[j];
+    (*out)[o] = (wbar[o] * v0 - w1v1) * ib;
+    for (int i = 1; i < q; ++i) (*out)[o + i] = (v[o + i] + c * wbar[o + i]) * ib;
   }
 }
 
@@ -698,7 +718,7 @@ void ConeProgramSolver::Workspace::ScaleRows() {
   }
   for (size_t j = 0; j < K.size.size(); ++j) {
     const int o = K.offset[j], q = K.size[j];
-    const double ib = 1.0 / beta[j], w0 = wbar[o];
+    const double ib = beta_inv[j], w0 = wbar[o];
     // Columns of G are transformed by W^-1 (see ApplyWinv).
     Eigen::Matrix<double, 1, kB> w1g1 = Eigen::Matrix<double, 1, kB>::Zero();
     for (int i = 1; i < q; ++i) w1g1 += wbar[o + i] * P.G_block.row(o + i);
@@ -826,13 +846,13 @@ bool ConeProgramSolver::Workspace::Factor() {
   }
   for (int g = 0; g < ng; ++g)
     for (int e = 0; e < p; ++e) {
-      const double yx = Dot4(&Y(0, g), &X(0, e), nbv);
+      const double yx = Dot(&Y(0, g), &X(0, e), nbv);
       S(g, ng + e) -= yx;
       S(ng + e, g) -= yx;
     }
   for (int e = 0; e < p; ++e)
     for (int f = e; f < p; ++f) {
-      S(ng + e, ng + f) -= Dot4(&X(0, e), &X(0, f), nbv);
+      S(ng + e, ng + f) -= Dot(&X(0, e), &X(0, f), nbv);
       S(ng + f, ng + e) = S(ng + e, ng + f);
     }
   if (!S.allFinite()) return false;
@@ -880,8 +900,8 @@ void ConeProgramSolver::Workspace::SolveRegBlocks(const double* rx, const double
     for (int i = 0; i < nk; ++i) u[i] = rx[o + i];
     SolveR11T(R, &Rdinv[static_cast<size_t>(k) * kB], nk, u, 1);
   }
-  for (int g = 0; g < ng; ++g) r2[g] = rx[nbv + g] - Dot4(&Y(0, g), ublk.data(), nbv);
-  for (int e = 0; e < p; ++e) r2[ng + e] = ry[e] - Dot4(&X(0, e), ublk.data(), nbv);
+  for (int g = 0; g < ng; ++g) r2[g] = rx[nbv + g] - Dot(&Y(0, g), ublk.data(), nbv);
+  for (int e = 0; e < p; ++e) r2[ng + e] = ry[e] - Dot(&X(0, e), ublk.data(), nbv);
   if (ns > 0) lu.Solve(r2.data(), sol2.data());
   for (int i = 0; i < ng; ++i) sx[nbv + i] = sol2[i];
   for (int e = 0; e < p; ++e) sy[e] = sol2[ng + e];
@@ -916,26 +936,63 @@ void ConeProgramSolver::Workspace::Pmul(const Eigen::VectorXd& xv, Eigen::Vector
   if (P.P_globals.size() > 0) out->tail(ng).noalias() = P.P_globals * xv.tail(ng);
 }
 
-// out[0..nk) += sum over the block's rows r of Gt_b(r, 0..nk) z[r].
-template <int NB, bool kSubtract, typename RowMatrix>
-inline void GtTAddBlock(const RowMatrix& Gt_b, const int* rows, int count, const double* z, int nk,
-                        double* out) {
-  double acc[NB] = {};
+// The rows of one block (or the rows without a block: nk = 0): out[r] = Mb(r, :nk) xb +
+// Mg(r, :) xg. NB, NG: nk and ng as compile-time constants when >= 0 (NB > 0), read at
+// run time otherwise.
+template <int NB, int NG, typename BlockRows, typename GlobalRows>
+inline void RowsMulBlock(const BlockRows& Mb, const GlobalRows& Mg, const int* rows, int count,
+                         const double* xb, const double* xg, int nk_dynamic, int ng_dynamic,
+                         double* out) {
+  const int nk = NB > 0 ? NB : nk_dynamic, ng = NG >= 0 ? NG : ng_dynamic;
   for (int t = 0; t < count; ++t) {
     const int r = rows[t];
-    const double* gb = &Gt_b(r, 0);
-    const double a = z[r];
-    for (int i = 0; i < NB; ++i) acc[i] += gb[i] * a;
+    const double* gb = &Mb(r, 0);
+    double a = 0;
+    for (int i = 0; i < nk; ++i) a += gb[i] * xb[i];
+    for (int g = 0; g < ng; ++g) a += Mg(r, g) * xg[g];
+    out[r] = a;
   }
-  for (int i = 0; i < nk; ++i) out[i] += kSubtract ? -acc[i] : acc[i];  // nk <= NB
 }
 
-// Row loops grouped by block (brow), so that the block size is a loop constant.
-template <int NB>
-inline void GtMulBlock(const double* gb, const double* xb, double* out) {
-  double a = 0;
-  for (int i = 0; i < NB; ++i) a += gb[i] * xb[i];
-  *out += a;
+// The same rows, transposed: ob[0..nk) += Mb(rows, :nk)' z and og[0..ng) += Mg(rows, :)' z
+// (-= for kSubtract on ob; og collects the block's part of the global sums).
+template <int NB, int NG, bool kSubtract, typename BlockRows, typename GlobalRows>
+inline void RowsTAddBlock(const BlockRows& Mb, const GlobalRows& Mg, const int* rows, int count,
+                          const double* z, int nk_dynamic, int ng_dynamic, double* ob, double* og) {
+  const int nk = NB > 0 ? NB : nk_dynamic, ng = NG >= 0 ? NG : ng_dynamic;
+  double acc[NB > 0 ? NB : kB] = {};
+  double accg[NG > 0 ? NG : kMaxConeGlobals] = {};
+  for (int t = 0; t < count; ++t) {
+    const int r = rows[t];
+    const double* gb = &Mb(r, 0);
+    const double a = z[r];
+    for (int i = 0; i < nk; ++i) acc[i] += gb[i] * a;
+    for (int g = 0; g < ng; ++g) accg[g] += Mg(r, g) * a;
+  }
+  for (int i = 0; i < nk; ++i) ob[i] += kSubtract ? -acc[i] : acc[i];
+  for (int g = 0; g < ng; ++g) og[g] += accg[g];
+}
+
+// Dispatches f<NB, NG>() on the block size nk (3, 4, or run time) and the
+// number of globals ng (0, 1, or run time): the shapes of the GFO programs get
+// loops of constant length.
+template <typename F>
+inline void DispatchShape(int nk, int ng, F&& f) {
+  auto with_nb = [&](auto nb_tag) {
+    constexpr int NB = decltype(nb_tag)::value;
+    if (ng == 1)
+      f(std::integral_constant<int, NB>(), std::integral_constant<int, 1>());
+    else if (ng == 0)
+      f(std::integral_constant<int, NB>(), std::integral_constant<int, 0>());
+    else
+      f(std::integral_constant<int, NB>(), std::integral_constant<int, -1>());
+  };
+  if (nk == 3)
+    with_nb(std::integral_constant<int, 3>());
+  else if (nk == 4)
+    with_nb(std::integral_constant<int, 4>());
+  else
+    with_nb(std::integral_constant<int, 0>());
 }
 
 template <typename BlockRows, typename GlobalRows>
@@ -944,32 +1001,16 @@ void ConeProgramSolver::Workspace::RowsMul(const BlockRows& Mb, const GlobalRows
   const ConeProgram& P = *pr;
   double* o = out->data();
   const double* xg = xv.data() + nbv;
-  if (ng == 1) {
-    const double x0 = xg[0];
-    for (int r = 0; r < m; ++r) o[r] = Mg(r, 0) * x0;
-  } else {
-    for (int r = 0; r < m; ++r) {
-      double a = 0;
-      for (int g = 0; g < ng; ++g) a += Mg(r, g) * xg[g];
-      o[r] = a;
-    }
-  }
-  for (int k = 0; k < nb; ++k) {
-    const int nk = P.block_sizes[k];
-    const double* xb = xv.data() + boff[k];
-    for (int t = brow_ptr[k]; t < brow_ptr[k + 1]; ++t) {
-      const int r = brow[t];
-      const double* gb = &Mb(r, 0);
-      if (nk == 3) {
-        GtMulBlock<3>(gb, xb, o + r);
-      } else if (nk == 4) {
-        GtMulBlock<4>(gb, xb, o + r);
-      } else {
-        double a = 0;
-        for (int i = 0; i < nk; ++i) a += gb[i] * xb[i];
-        o[r] += a;
-      }
-    }
+  for (int k = 0; k <= nb; ++k) {  // k = nb: the rows without a block
+    const int nk = k < nb ? P.block_sizes[k] : 0;
+    const double* xb = xv.data() + (k < nb ? boff[k] : 0);
+    const int* rows = brow.data() + brow_ptr[k];
+    const int count = brow_ptr[k + 1] - brow_ptr[k];
+    if (count == 0) continue;
+    DispatchShape(nk, ng, [&](auto nb_c, auto ng_c) {
+      RowsMulBlock<decltype(nb_c)::value, decltype(ng_c)::value>(Mb, Mg, rows, count, xb, xg, nk,
+                                                                 ng, o);
+    });
   }
 }
 
@@ -979,25 +1020,20 @@ void ConeProgramSolver::Workspace::RowsTAdd(const BlockRows& Mb, const GlobalRow
   const ConeProgram& P = *pr;
   double* o = out->data();
   const double* z = zv.data();
-  // The globals, accumulated in the order of the rows.
-  for (int g = 0; g < ng; ++g) {
-    double a = 0;
-    for (int r = 0; r < m; ++r) a += Mg(r, g) * z[r];
-    o[nbv + g] += kSubtract ? -a : a;
+  double og[kMaxConeGlobals] = {};
+  double unused[kB];
+  for (int k = 0; k <= nb; ++k) {  // k = nb: the rows without a block
+    const int nk = k < nb ? P.block_sizes[k] : 0;
+    double* ob = k < nb ? o + boff[k] : unused;
+    const int* rows = brow.data() + brow_ptr[k];
+    const int count = brow_ptr[k + 1] - brow_ptr[k];
+    if (count == 0) continue;
+    DispatchShape(nk, ng, [&](auto nb_c, auto ng_c) {
+      RowsTAddBlock<decltype(nb_c)::value, decltype(ng_c)::value, kSubtract>(Mb, Mg, rows, count, z,
+                                                                             nk, ng, ob, og);
+    });
   }
-  for (int k = 0; k < nb; ++k) {
-    const int nk = P.block_sizes[k];
-    double* ok = o + boff[k];
-    const int t0 = brow_ptr[k], t1 = brow_ptr[k + 1];
-    if (nk == 3) {
-      GtTAddBlock<3, kSubtract>(Mb, brow.data() + t0, t1 - t0, z, nk, ok);
-    } else if (nk == 4) {
-      GtTAddBlock<4, kSubtract>(Mb, brow.data() + t0, t1 - t0, z, nk, ok);
-    } else {
-      GtTAddBlock<kB, kSubtract>(Mb, brow.data() + t0, t1 - t0, z, nk,
-                                 ok);  // entries beyond nk are zero
-    }
-  }
+  for (int g = 0; g < ng; ++g) o[nbv + g] += kSubtract ? -og[g] : og[g];
 }
 
 void ConeProgramSolver::Workspace::GtMul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const {
