@@ -492,11 +492,17 @@ struct ConeProgramSolver::Workspace {
   Eigen::VectorXd lambda;    // m
 
   // Scaled rows W^-1 G.
-  Eigen::Matrix<double, Eigen::Dynamic, kB, Eigen::RowMajor> Gt_b;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Gt_g;
+  // G and the scaled rows W^-1 G, stored block by block: the rows of block k (in
+  // brow order) as a column-major cnt_k x (n_k + ng) matrix at gc_off[k] (its
+  // block columns, then the globals); k = nb holds the rows without a block
+  // (globals only). Column-major so that a block's columns are contiguous: the
+  // products run down them, and the factorisation copies them whole.
+  std::vector<double> Gc0, Gc;
+  std::vector<size_t> gc_off;
+  std::vector<int> row_cone;  // cone of row r, or -1 for a linear row
 
   // Structured factorisation.
-  std::vector<double> Rblk;     // per block: R of [Gt_b Gt_g; Pfactor 0; sqrt(delta) I 0]
+  std::vector<double> Rblk;     // per block: R of [W^-1 G_k; Pfactor 0; sqrt(delta) I 0]
   std::vector<double> Rdinv;    // per block: 1 / R_ii, i < block size (kB entries)
   std::vector<double> Pfac;     // per block: rows F' with P_k = F F' (kB x kB)
   std::vector<double> qr_work;  // one block's stacked rows (column-major)
@@ -536,14 +542,12 @@ struct ConeProgramSolver::Workspace {
   template <int NK, int NG>
   void SolveRegBlocks(const double* rx, const double* ry, double* sx, double* sy);
   void InnerSolve(bool re3_is_zero);
-  // out = M x and out += M' z for the rows M = [block rows, global rows] (G or Gt),
-  // looped block by block so that the block size is a compile-time constant.
-  template <typename BlockRows, typename GlobalRows>
-  void RowsMul(const BlockRows& Mb, const GlobalRows& Mg, const Eigen::VectorXd& xv,
-               Eigen::VectorXd* out) const;
+  // out = M x and out += M' z for M = Gc0 (G) or Gc (W^-1 G), block by block
+  // (loops of constant length for the GFO shapes).
+  void RowsMul(const std::vector<double>& C, const Eigen::VectorXd& xv, Eigen::VectorXd* out) const;
   // kSubtract: out -= M' z instead.
-  template <bool kSubtract, typename BlockRows, typename GlobalRows>
-  void RowsTAdd(const BlockRows& Mb, const GlobalRows& Mg, const Eigen::VectorXd& zv,
+  template <bool kSubtract>
+  void RowsTAdd(const std::vector<double>& C, const Eigen::VectorXd& zv,
                 Eigen::VectorXd* out) const;
   void GtMul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const;   // out = Gt x
   void GtTAdd(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const;  // out += Gt' z
@@ -591,8 +595,27 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
   beta_inv.resize(K.size.size());
   wbar.resize(m);
   lambda.resize(m);
-  Gt_b.setZero(m, kB);
-  Gt_g.resize(m, ng);
+  gc_off.assign(nb + 2, 0);
+  for (int k = 0; k <= nb; ++k) {
+    const int cnt = brow_ptr[k + 1] - brow_ptr[k], nk = k < nb ? program.block_sizes[k] : 0;
+    gc_off[k + 1] = gc_off[k] + static_cast<size_t>(cnt) * (nk + ng);
+  }
+  Gc0.assign(gc_off[nb + 1], 0.0);
+  for (int k = 0; k <= nb; ++k) {
+    const int t0 = brow_ptr[k], cnt = brow_ptr[k + 1] - t0;
+    const int nk = k < nb ? program.block_sizes[k] : 0;
+    double* C = Gc0.data() + gc_off[k];
+    for (int t = 0; t < cnt; ++t) {
+      const int r = brow[t0 + t];
+      for (int i = 0; i < nk; ++i) C[static_cast<size_t>(i) * cnt + t] = program.G_block(r, i);
+      for (int g = 0; g < ng; ++g)
+        C[static_cast<size_t>(nk + g) * cnt + t] = program.G_global(r, g);
+    }
+  }
+  Gc = Gc0;
+  row_cone.assign(m, -1);
+  for (size_t j = 0; j < K.size.size(); ++j)
+    for (int i = 0; i < K.size[j]; ++i) row_cone[K.offset[j] + i] = static_cast<int>(j);
   Rblk.assign(static_cast<size_t>(nb) * kRc * kRc, 0.0);
   Rdinv.assign(static_cast<size_t>(nb) * kB, 0.0);
   size_t qr_size = 0;
@@ -707,30 +730,37 @@ void ConeProgramSolver::Workspace::ApplyWinv(const Eigen::VectorXd& v, Eigen::Ve
   }
 }
 
+// Gc = W^-1 G, block by block. A cone's rows share one block and are
+// consecutive in its row list (brow is ascending), so each cone is transformed
+// as one piece of every column (ApplyWinv's formula).
 void ConeProgramSolver::Workspace::ScaleRows() {
   const ConeProgram& P = *pr;
-  for (int r = 0; r < K.l; ++r) {
-    // Only the row's block entries: the rest of Gt_b stays zero (set in Setup).
-    const int k = P.row_block[r], used = k >= 0 ? P.block_sizes[k] : 0;
-    const double inv = lin_dinv[r];
-    for (int i = 0; i < used; ++i) Gt_b(r, i) = P.G_block(r, i) * inv;
-    for (int g = 0; g < ng; ++g) Gt_g(r, g) = P.G_global(r, g) * inv;
-  }
-  for (size_t j = 0; j < K.size.size(); ++j) {
-    const int o = K.offset[j], q = K.size[j];
-    const double ib = beta_inv[j], w0 = wbar[o];
-    // Columns of G are transformed by W^-1 (see ApplyWinv).
-    Eigen::Matrix<double, 1, kB> w1g1 = Eigen::Matrix<double, 1, kB>::Zero();
-    for (int i = 1; i < q; ++i) w1g1 += wbar[o + i] * P.G_block.row(o + i);
-    const Eigen::Matrix<double, 1, kB> cb = -P.G_block.row(o) + w1g1 / (1.0 + w0);
-    Gt_b.row(o) = ib * (w0 * P.G_block.row(o) - w1g1);
-    for (int i = 1; i < q; ++i) Gt_b.row(o + i) = ib * (P.G_block.row(o + i) + wbar[o + i] * cb);
-    for (int g = 0; g < ng; ++g) {
-      double w1g = 0;
-      for (int i = 1; i < q; ++i) w1g += wbar[o + i] * P.G_global(o + i, g);
-      const double cg = -P.G_global(o, g) + w1g / (1.0 + w0);
-      Gt_g(o, g) = ib * (w0 * P.G_global(o, g) - w1g);
-      for (int i = 1; i < q; ++i) Gt_g(o + i, g) = ib * (P.G_global(o + i, g) + wbar[o + i] * cg);
+  for (int k = 0; k <= nb; ++k) {
+    const int t0 = brow_ptr[k], cnt = brow_ptr[k + 1] - t0;
+    const int nc = (k < nb ? P.block_sizes[k] : 0) + ng;
+    const double* C0 = Gc0.data() + gc_off[k];
+    double* C = Gc.data() + gc_off[k];
+    for (int t = 0; t < cnt;) {
+      const int r = brow[t0 + t], j = row_cone[r];
+      if (j < 0) {
+        const double inv = lin_dinv[r];
+        for (int c = 0; c < nc; ++c)
+          C[static_cast<size_t>(c) * cnt + t] = C0[static_cast<size_t>(c) * cnt + t] * inv;
+        ++t;
+        continue;
+      }
+      const int o = K.offset[j], q = K.size[j];
+      const double ib = beta_inv[j], w0 = wbar[o], w1 = 1.0 / (1.0 + w0);
+      for (int c = 0; c < nc; ++c) {
+        const double* g0 = C0 + static_cast<size_t>(c) * cnt + t;
+        double* gt = C + static_cast<size_t>(c) * cnt + t;
+        double w1g = 0;
+        for (int i = 1; i < q; ++i) w1g += wbar[o + i] * g0[i];
+        const double cg = -g0[0] + w1g * w1;
+        gt[0] = ib * (w0 * g0[0] - w1g);
+        for (int i = 1; i < q; ++i) gt[i] = ib * (g0[i] + wbar[o + i] * cg);
+      }
+      t += q;
     }
   }
 }
@@ -744,17 +774,16 @@ bool ConeProgramSolver::Workspace::FactorBlock(int k, double sqd) {
   const int nk = NK > 0 ? NK : P.block_sizes[k], ng = NK > 0 ? NG : this->ng;
   const int o = boff[k], nc = nk + ng;
   double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
-  // The stacked rows [Gt_b Gt_g; F' 0; sqrt(delta) I 0] of the block, column-major.
-  const int t0 = brow_ptr[k], nrows_g = brow_ptr[k + 1] - t0;
+  // The stacked rows [W^-1 G_k; F' 0; sqrt(delta) I 0] of the block, column-major.
+  const int nrows_g = brow_ptr[k + 1] - brow_ptr[k];
   const bool has_p = !P.P_blocks.empty();
   const int rows = nrows_g + nk + (has_p ? nk : 0);
   double* M = qr_work.data();
+  const double* C = Gc.data() + gc_off[k];
   for (int j = 0; j < nc; ++j) {
     double* col = M + static_cast<size_t>(j) * rows;
-    for (int t = 0; t < nrows_g; ++t) {
-      const int r = brow[t0 + t];
-      col[t] = j < nk ? Gt_b(r, j) : Gt_g(r, j - nk);
-    }
+    const double* src = C + static_cast<size_t>(j) * nrows_g;
+    for (int t = 0; t < nrows_g; ++t) col[t] = src[t];
     for (int i = 0; i < nk; ++i) col[nrows_g + i] = i == j ? sqd : 0.0;
     if (has_p) {
       const double* F = &Pfac[static_cast<size_t>(k) * kB * kB];
@@ -795,11 +824,15 @@ bool ConeProgramSolver::Workspace::Factor() {
   if (opt.use_dense_kkt) {
     // Reference path: assemble the whole reduced matrix densely.
     Eigen::MatrixXd Gt = Eigen::MatrixXd::Zero(m, n);
-    for (int r = 0; r < m; ++r) {
-      const int k = P.row_block[r];
-      if (k >= 0)
-        for (int i = 0; i < P.block_sizes[k]; ++i) Gt(r, boff[k] + i) = Gt_b(r, i);
-      for (int g = 0; g < ng; ++g) Gt(r, nbv + g) = Gt_g(r, g);
+    for (int k = 0; k <= nb; ++k) {
+      const int t0 = brow_ptr[k], cnt = brow_ptr[k + 1] - t0;
+      const int nk = k < nb ? P.block_sizes[k] : 0;
+      const double* C = Gc.data() + gc_off[k];
+      for (int t = 0; t < cnt; ++t) {
+        const int r = brow[t0 + t];
+        for (int i = 0; i < nk; ++i) Gt(r, boff[k] + i) = C[static_cast<size_t>(i) * cnt + t];
+        for (int g = 0; g < ng; ++g) Gt(r, nbv + g) = C[static_cast<size_t>(nk + g) * cnt + t];
+      }
     }
     // [P + dI, A', Gt'; A, -dI, 0; Gt, 0, -I]
     Kd.setZero();
@@ -824,11 +857,13 @@ bool ConeProgramSolver::Workspace::Factor() {
     S.block(ng, 0, p, ng) = P.A.rightCols(ng);
     S.block(0, ng, ng, p) = P.A.rightCols(ng).transpose();
   }
-  // Rows without a block add Gt_g' Gt_g; block rows enter through R22 below.
-  for (int t = brow_ptr[nb]; t < brow_ptr[nb + 1]; ++t) {
-    const int r = brow[t];
+  // Rows without a block add their (W^-1 G_g)'(W^-1 G_g); block rows enter through R22 below.
+  {
+    const int cnt = brow_ptr[nb + 1] - brow_ptr[nb];
+    const double* C = Gc.data() + gc_off[nb];
     for (int a = 0; a < ng; ++a)
-      for (int c = 0; c < ng; ++c) S(a, c) += Gt_g(r, a) * Gt_g(r, c);
+      for (int c = 0; c < ng; ++c)
+        S(a, c) += Dot(C + static_cast<size_t>(a) * cnt, C + static_cast<size_t>(c) * cnt, cnt);
   }
   const double sqd = std::sqrt(delta);
   for (int k = 0; k < nb; ++k) {
@@ -936,38 +971,35 @@ void ConeProgramSolver::Workspace::Pmul(const Eigen::VectorXd& xv, Eigen::Vector
   if (P.P_globals.size() > 0) out->tail(ng).noalias() = P.P_globals * xv.tail(ng);
 }
 
-// The rows of one block (or the rows without a block: nk = 0): out[r] = Mb(r, :nk) xb +
-// Mg(r, :) xg. NB, NG: nk and ng as compile-time constants when >= 0 (NB > 0), read at
-// run time otherwise.
-template <int NB, int NG, typename BlockRows, typename GlobalRows>
-inline void RowsMulBlock(const BlockRows& Mb, const GlobalRows& Mg, const int* rows, int count,
-                         const double* xb, const double* xg, int nk_dynamic, int ng_dynamic,
-                         double* out) {
+// The rows of one block (or the rows without a block: nk = 0), stored as the
+// column-major cnt x (nk + ng) matrix C: out[rows[t]] = C(t, :) [xb; xg]. NB,
+// NG: nk and ng as compile-time constants when NB > 0 and NG >= 0, read at run
+// time otherwise. Row by row (a block has a dozen rows: loops down its short
+// columns would spend more on their set-up than on the sums).
+template <int NB, int NG>
+inline void ColumnsMulBlock(const double* C, int cnt, const int* rows, const double* xb,
+                            const double* xg, int nk_dynamic, int ng_dynamic, double* out) {
   const int nk = NB > 0 ? NB : nk_dynamic, ng = NG >= 0 ? NG : ng_dynamic;
-  for (int t = 0; t < count; ++t) {
-    const int r = rows[t];
-    const double* gb = &Mb(r, 0);
+  for (int t = 0; t < cnt; ++t) {
     double a = 0;
-    for (int i = 0; i < nk; ++i) a += gb[i] * xb[i];
-    for (int g = 0; g < ng; ++g) a += Mg(r, g) * xg[g];
-    out[r] = a;
+    for (int i = 0; i < nk; ++i) a += C[static_cast<size_t>(i) * cnt + t] * xb[i];
+    for (int g = 0; g < ng; ++g) a += C[static_cast<size_t>(nk + g) * cnt + t] * xg[g];
+    out[rows[t]] = a;
   }
 }
 
-// The same rows, transposed: ob[0..nk) += Mb(rows, :nk)' z and og[0..ng) += Mg(rows, :)' z
-// (-= for kSubtract on ob; og collects the block's part of the global sums).
-template <int NB, int NG, bool kSubtract, typename BlockRows, typename GlobalRows>
-inline void RowsTAddBlock(const BlockRows& Mb, const GlobalRows& Mg, const int* rows, int count,
-                          const double* z, int nk_dynamic, int ng_dynamic, double* ob, double* og) {
+// The same rows, transposed: ob[0..nk) += C(:, :nk)' z[rows] (-= for kSubtract)
+// and og[0..ng) += C(:, nk:)' z[rows] (the block's part of the global sums).
+template <int NB, int NG, bool kSubtract>
+inline void ColumnsTAddBlock(const double* C, int cnt, const int* rows, const double* z,
+                             int nk_dynamic, int ng_dynamic, double* ob, double* og) {
   const int nk = NB > 0 ? NB : nk_dynamic, ng = NG >= 0 ? NG : ng_dynamic;
   double acc[NB > 0 ? NB : kB] = {};
   double accg[NG > 0 ? NG : kMaxConeGlobals] = {};
-  for (int t = 0; t < count; ++t) {
-    const int r = rows[t];
-    const double* gb = &Mb(r, 0);
-    const double a = z[r];
-    for (int i = 0; i < nk; ++i) acc[i] += gb[i] * a;
-    for (int g = 0; g < ng; ++g) accg[g] += Mg(r, g) * a;
+  for (int t = 0; t < cnt; ++t) {
+    const double a = z[rows[t]];
+    for (int i = 0; i < nk; ++i) acc[i] += C[static_cast<size_t>(i) * cnt + t] * a;
+    for (int g = 0; g < ng; ++g) accg[g] += C[static_cast<size_t>(nk + g) * cnt + t] * a;
   }
   for (int i = 0; i < nk; ++i) ob[i] += kSubtract ? -acc[i] : acc[i];
   for (int g = 0; g < ng; ++g) og[g] += accg[g];
@@ -995,9 +1027,8 @@ inline void DispatchShape(int nk, int ng, F&& f) {
     with_nb(std::integral_constant<int, 0>());
 }
 
-template <typename BlockRows, typename GlobalRows>
-void ConeProgramSolver::Workspace::RowsMul(const BlockRows& Mb, const GlobalRows& Mg,
-                                           const Eigen::VectorXd& xv, Eigen::VectorXd* out) const {
+void ConeProgramSolver::Workspace::RowsMul(const std::vector<double>& C, const Eigen::VectorXd& xv,
+                                           Eigen::VectorXd* out) const {
   const ConeProgram& P = *pr;
   double* o = out->data();
   const double* xg = xv.data() + nbv;
@@ -1005,18 +1036,19 @@ void ConeProgramSolver::Workspace::RowsMul(const BlockRows& Mb, const GlobalRows
     const int nk = k < nb ? P.block_sizes[k] : 0;
     const double* xb = xv.data() + (k < nb ? boff[k] : 0);
     const int* rows = brow.data() + brow_ptr[k];
-    const int count = brow_ptr[k + 1] - brow_ptr[k];
-    if (count == 0) continue;
+    const int cnt = brow_ptr[k + 1] - brow_ptr[k];
+    if (cnt == 0) continue;
+    const double* Ck = C.data() + gc_off[k];
     DispatchShape(nk, ng, [&](auto nb_c, auto ng_c) {
-      RowsMulBlock<decltype(nb_c)::value, decltype(ng_c)::value>(Mb, Mg, rows, count, xb, xg, nk,
-                                                                 ng, o);
+      ColumnsMulBlock<decltype(nb_c)::value, decltype(ng_c)::value>(Ck, cnt, rows, xb, xg, nk, ng,
+                                                                    o);
     });
   }
 }
 
-template <bool kSubtract, typename BlockRows, typename GlobalRows>
-void ConeProgramSolver::Workspace::RowsTAdd(const BlockRows& Mb, const GlobalRows& Mg,
-                                            const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
+template <bool kSubtract>
+void ConeProgramSolver::Workspace::RowsTAdd(const std::vector<double>& C, const Eigen::VectorXd& zv,
+                                            Eigen::VectorXd* out) const {
   const ConeProgram& P = *pr;
   double* o = out->data();
   const double* z = zv.data();
@@ -1026,35 +1058,36 @@ void ConeProgramSolver::Workspace::RowsTAdd(const BlockRows& Mb, const GlobalRow
     const int nk = k < nb ? P.block_sizes[k] : 0;
     double* ob = k < nb ? o + boff[k] : unused;
     const int* rows = brow.data() + brow_ptr[k];
-    const int count = brow_ptr[k + 1] - brow_ptr[k];
-    if (count == 0) continue;
+    const int cnt = brow_ptr[k + 1] - brow_ptr[k];
+    if (cnt == 0) continue;
+    const double* Ck = C.data() + gc_off[k];
     DispatchShape(nk, ng, [&](auto nb_c, auto ng_c) {
-      RowsTAddBlock<decltype(nb_c)::value, decltype(ng_c)::value, kSubtract>(Mb, Mg, rows, count, z,
-                                                                             nk, ng, ob, og);
+      ColumnsTAddBlock<decltype(nb_c)::value, decltype(ng_c)::value, kSubtract>(Ck, cnt, rows, z,
+                                                                                nk, ng, ob, og);
     });
   }
   for (int g = 0; g < ng; ++g) o[nbv + g] += kSubtract ? -og[g] : og[g];
 }
 
 void ConeProgramSolver::Workspace::GtMul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const {
-  RowsMul(Gt_b, Gt_g, xv, out);
+  RowsMul(Gc, xv, out);
 }
 
 void ConeProgramSolver::Workspace::GtTAdd(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
-  RowsTAdd<false>(Gt_b, Gt_g, zv, out);
+  RowsTAdd<false>(Gc, zv, out);
 }
 
 void ConeProgramSolver::Workspace::GtTSub(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
-  RowsTAdd<true>(Gt_b, Gt_g, zv, out);
+  RowsTAdd<true>(Gc, zv, out);
 }
 
 void ConeProgramSolver::Workspace::Gmul(const Eigen::VectorXd& xv, Eigen::VectorXd* out) const {
-  RowsMul(pr->G_block, pr->G_global, xv, out);
+  RowsMul(Gc0, xv, out);
 }
 
 void ConeProgramSolver::Workspace::GTmul(const Eigen::VectorXd& zv, Eigen::VectorXd* out) const {
   out->setZero();
-  RowsTAdd<false>(pr->G_block, pr->G_global, zv, out);
+  RowsTAdd<false>(Gc0, zv, out);
 }
 
 // One solve with the regularised factorisation: (re1, re2, re3) -> (c1, c2, c3).
