@@ -222,6 +222,71 @@ void HouseholderR(double* M, int rows, int nc_dynamic, double* R) {
   }
 }
 
+// HouseholderR for a ROWS x NC matrix of compile-time shape: the same
+// reflections on whole columns (the reflector's entries above its pivot are
+// zero, so the sums and updates may run over every row), which Eigen unrolls
+// into vector instructions. The caller pads M with zero rows to an even ROWS;
+// zero rows leave R unchanged.
+template <int NC, int ROWS>
+void HouseholderFixed(double* M, double* R) {
+  using Column = Eigen::Matrix<double, ROWS, 1>;
+  Eigen::Map<Eigen::Matrix<double, ROWS, NC>> A(M);
+  for (int j = 0; j < NC; ++j) {
+    Column v = A.col(j);
+    for (int i = 0; i < j; ++i) v[i] = 0.0;
+    const double norm = v.norm();
+    const double aj = v[j];
+    const double sgn = aj >= 0 ? 1.0 : -1.0;
+    const double diag = -sgn * norm;
+    if (norm > 0) {
+      v[j] += sgn * norm;
+      const double inv = 1.0 / (norm * (norm + std::abs(aj)));
+      for (int k = j + 1; k < NC; ++k) A.col(k) -= (v.dot(A.col(k)) * inv) * v;
+    }
+    const double flip = diag < 0 ? -1.0 : 1.0;
+    for (int c = 0; c < j; ++c) R[j * kRc + c] = 0.0;
+    R[j * kRc + j] = flip * diag;
+    for (int k = j + 1; k < NC; ++k) R[j * kRc + k] = flip * A(j, k);
+  }
+}
+
+// HouseholderFixed for the even row counts 8 .. 24 (a block of up to 10 rows of
+// its own); false for other counts (the caller uses HouseholderR).
+template <int NC>
+bool HouseholderFixedRows(double* M, int rows, double* R) {
+  switch (rows) {
+    case 8:
+      HouseholderFixed<NC, 8>(M, R);
+      return true;
+    case 10:
+      HouseholderFixed<NC, 10>(M, R);
+      return true;
+    case 12:
+      HouseholderFixed<NC, 12>(M, R);
+      return true;
+    case 14:
+      HouseholderFixed<NC, 14>(M, R);
+      return true;
+    case 16:
+      HouseholderFixed<NC, 16>(M, R);
+      return true;
+    case 18:
+      HouseholderFixed<NC, 18>(M, R);
+      return true;
+    case 20:
+      HouseholderFixed<NC, 20>(M, R);
+      return true;
+    case 22:
+      HouseholderFixed<NC, 22>(M, R);
+      return true;
+    case 24:
+      HouseholderFixed<NC, 24>(M, R);
+      return true;
+    default:
+      return false;
+  }
+}
+
 // LU with partial pivoting of the small Schur complement on (globals, y) (a
 // few rows): plain loops, where a general library LU spends more on its
 // blocking and dispatch than on the arithmetic at this size. A zero pivot
@@ -777,7 +842,12 @@ bool ConeProgramSolver::Workspace::FactorBlock(int k, double sqd) {
   // The stacked rows [W^-1 G_k; F' 0; sqrt(delta) I 0] of the block, column-major.
   const int nrows_g = brow_ptr[k + 1] - brow_ptr[k];
   const bool has_p = !P.P_blocks.empty();
-  const int rows = nrows_g + nk + (has_p ? nk : 0);
+  const int rows_used = nrows_g + nk + (has_p ? nk : 0);
+  // An even row count (one zero row at most) for HouseholderFixed; Setup sized
+  // qr_work for it (rows_used + 1 <= nrows_g + 2 nk).
+  constexpr int kNc = NK > 0 ? NK + NG : 0;
+  const bool fixed = (kNc == 3 || kNc == 4) && rows_used + (rows_used & 1) <= 24;
+  const int rows = fixed ? rows_used + (rows_used & 1) : rows_used;
   double* M = qr_work.data();
   const double* C = Gc.data() + gc_off[k];
   for (int j = 0; j < nc; ++j) {
@@ -789,8 +859,10 @@ bool ConeProgramSolver::Workspace::FactorBlock(int k, double sqd) {
       const double* F = &Pfac[static_cast<size_t>(k) * kB * kB];
       for (int i = 0; i < nk; ++i) col[nrows_g + nk + i] = j < nk ? F[i * kB + j] : 0.0;
     }
+    for (int i = rows_used; i < rows; ++i) col[i] = 0.0;
   }
-  HouseholderR<(NK > 0 ? NK + NG : 0)>(M, rows, nc, R);
+  if (!(fixed && HouseholderFixedRows<(kNc == 3 || kNc == 4 ? kNc : 3)>(M, rows, R)))
+    HouseholderR<kNc>(M, rows, nc, R);
   double* dinv = &Rdinv[static_cast<size_t>(k) * kB];
   for (int i = 0; i < nk; ++i) {
     if (!(std::abs(R[i * kRc + i]) > 0)) return false;
