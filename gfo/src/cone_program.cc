@@ -564,6 +564,8 @@ struct ConeProgramSolver::Workspace {
   // products run down them, and the factorisation copies them whole.
   std::vector<double> Gc0, Gc;
   std::vector<size_t> gc_off;
+  std::vector<int> gc_ld;     // column stride of block k: its row count rounded up to even
+  std::vector<int> gc_lin;    // linear rows of block k (they precede its cone rows)
   std::vector<int> row_cone;  // cone of row r, or -1 for a linear row
 
   // Structured factorisation.
@@ -660,21 +662,27 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
   beta_inv.resize(K.size.size());
   wbar.resize(m);
   lambda.resize(m);
+  // Columns of even length (a zero row pads an odd count) so that the row
+  // products can take the rows two at a time.
   gc_off.assign(nb + 2, 0);
+  gc_ld.assign(nb + 1, 0);
+  gc_lin.assign(nb + 1, 0);
   for (int k = 0; k <= nb; ++k) {
     const int cnt = brow_ptr[k + 1] - brow_ptr[k], nk = k < nb ? program.block_sizes[k] : 0;
-    gc_off[k + 1] = gc_off[k] + static_cast<size_t>(cnt) * (nk + ng);
+    gc_ld[k] = cnt + (cnt & 1);
+    gc_off[k + 1] = gc_off[k] + static_cast<size_t>(gc_ld[k]) * (nk + ng);
+    for (int t = brow_ptr[k]; t < brow_ptr[k + 1]; ++t)
+      if (brow[t] < K.l) ++gc_lin[k];
   }
   Gc0.assign(gc_off[nb + 1], 0.0);
   for (int k = 0; k <= nb; ++k) {
-    const int t0 = brow_ptr[k], cnt = brow_ptr[k + 1] - t0;
+    const int t0 = brow_ptr[k], cnt = brow_ptr[k + 1] - t0, ld = gc_ld[k];
     const int nk = k < nb ? program.block_sizes[k] : 0;
     double* C = Gc0.data() + gc_off[k];
     for (int t = 0; t < cnt; ++t) {
       const int r = brow[t0 + t];
-      for (int i = 0; i < nk; ++i) C[static_cast<size_t>(i) * cnt + t] = program.G_block(r, i);
-      for (int g = 0; g < ng; ++g)
-        C[static_cast<size_t>(nk + g) * cnt + t] = program.G_global(r, g);
+      for (int i = 0; i < nk; ++i) C[static_cast<size_t>(i) * ld + t] = program.G_block(r, i);
+      for (int g = 0; g < ng; ++g) C[static_cast<size_t>(nk + g) * ld + t] = program.G_global(r, g);
     }
   }
   Gc = Gc0;
@@ -795,30 +803,28 @@ void ConeProgramSolver::Workspace::ApplyWinv(const Eigen::VectorXd& v, Eigen::Ve
   }
 }
 
-// Gc = W^-1 G, block by block. A cone's rows share one block and are
-// consecutive in its row list (brow is ascending), so each cone is transformed
-// as one piece of every column (ApplyWinv's formula).
+// Gc = W^-1 G, block by block: a block's linear rows (they come first, brow
+// being ascending) scaled by 1/d; each cone's rows, consecutive in the block,
+// transformed as one piece of every column (ApplyWinv's formula).
 void ConeProgramSolver::Workspace::ScaleRows() {
   const ConeProgram& P = *pr;
   for (int k = 0; k <= nb; ++k) {
-    const int t0 = brow_ptr[k], cnt = brow_ptr[k + 1] - t0;
+    const int t0 = brow_ptr[k], cnt = brow_ptr[k + 1] - t0, ld = gc_ld[k], nl = gc_lin[k];
     const int nc = (k < nb ? P.block_sizes[k] : 0) + ng;
     const double* C0 = Gc0.data() + gc_off[k];
     double* C = Gc.data() + gc_off[k];
-    for (int t = 0; t < cnt;) {
-      const int r = brow[t0 + t], j = row_cone[r];
-      if (j < 0) {
-        const double inv = lin_dinv[r];
-        for (int c = 0; c < nc; ++c)
-          C[static_cast<size_t>(c) * cnt + t] = C0[static_cast<size_t>(c) * cnt + t] * inv;
-        ++t;
-        continue;
-      }
+    for (int t = 0; t < nl; ++t) {
+      const double inv = lin_dinv[brow[t0 + t]];
+      for (int c = 0; c < nc; ++c)
+        C[static_cast<size_t>(c) * ld + t] = C0[static_cast<size_t>(c) * ld + t] * inv;
+    }
+    for (int t = nl; t < cnt;) {
+      const int j = row_cone[brow[t0 + t]];
       const int o = K.offset[j], q = K.size[j];
       const double ib = beta_inv[j], w0 = wbar[o], w1 = 1.0 / (1.0 + w0);
       for (int c = 0; c < nc; ++c) {
-        const double* g0 = C0 + static_cast<size_t>(c) * cnt + t;
-        double* gt = C + static_cast<size_t>(c) * cnt + t;
+        const double* g0 = C0 + static_cast<size_t>(c) * ld + t;
+        double* gt = C + static_cast<size_t>(c) * ld + t;
         double w1g = 0;
         for (int i = 1; i < q; ++i) w1g += wbar[o + i] * g0[i];
         const double cg = -g0[0] + w1g * w1;
@@ -852,7 +858,7 @@ bool ConeProgramSolver::Workspace::FactorBlock(int k, double sqd) {
   const double* C = Gc.data() + gc_off[k];
   for (int j = 0; j < nc; ++j) {
     double* col = M + static_cast<size_t>(j) * rows;
-    const double* src = C + static_cast<size_t>(j) * nrows_g;
+    const double* src = C + static_cast<size_t>(j) * gc_ld[k];
     for (int t = 0; t < nrows_g; ++t) col[t] = src[t];
     for (int i = 0; i < nk; ++i) col[nrows_g + i] = i == j ? sqd : 0.0;
     if (has_p) {
@@ -897,13 +903,13 @@ bool ConeProgramSolver::Workspace::Factor() {
     // Reference path: assemble the whole reduced matrix densely.
     Eigen::MatrixXd Gt = Eigen::MatrixXd::Zero(m, n);
     for (int k = 0; k <= nb; ++k) {
-      const int t0 = brow_ptr[k], cnt = brow_ptr[k + 1] - t0;
+      const int t0 = brow_ptr[k], cnt = brow_ptr[k + 1] - t0, ld = gc_ld[k];
       const int nk = k < nb ? P.block_sizes[k] : 0;
       const double* C = Gc.data() + gc_off[k];
       for (int t = 0; t < cnt; ++t) {
         const int r = brow[t0 + t];
-        for (int i = 0; i < nk; ++i) Gt(r, boff[k] + i) = C[static_cast<size_t>(i) * cnt + t];
-        for (int g = 0; g < ng; ++g) Gt(r, nbv + g) = C[static_cast<size_t>(nk + g) * cnt + t];
+        for (int i = 0; i < nk; ++i) Gt(r, boff[k] + i) = C[static_cast<size_t>(i) * ld + t];
+        for (int g = 0; g < ng; ++g) Gt(r, nbv + g) = C[static_cast<size_t>(nk + g) * ld + t];
       }
     }
     // [P + dI, A', Gt'; A, -dI, 0; Gt, 0, -I]
@@ -931,11 +937,11 @@ bool ConeProgramSolver::Workspace::Factor() {
   }
   // Rows without a block add their (W^-1 G_g)'(W^-1 G_g); block rows enter through R22 below.
   {
-    const int cnt = brow_ptr[nb + 1] - brow_ptr[nb];
+    const int cnt = brow_ptr[nb + 1] - brow_ptr[nb], ld = gc_ld[nb];
     const double* C = Gc.data() + gc_off[nb];
     for (int a = 0; a < ng; ++a)
       for (int c = 0; c < ng; ++c)
-        S(a, c) += Dot(C + static_cast<size_t>(a) * cnt, C + static_cast<size_t>(c) * cnt, cnt);
+        S(a, c) += Dot(C + static_cast<size_t>(a) * ld, C + static_cast<size_t>(c) * ld, cnt);
   }
   const double sqd = std::sqrt(delta);
   for (int k = 0; k < nb; ++k) {
@@ -1044,18 +1050,35 @@ void ConeProgramSolver::Workspace::Pmul(const Eigen::VectorXd& xv, Eigen::Vector
 }
 
 // The rows of one block (or the rows without a block: nk = 0), stored as the
-// column-major cnt x (nk + ng) matrix C: out[rows[t]] = C(t, :) [xb; xg]. NB,
-// NG: nk and ng as compile-time constants when NB > 0 and NG >= 0, read at run
-// time otherwise. Row by row (a block has a dozen rows: loops down its short
-// columns would spend more on their set-up than on the sums).
+// column-major matrix C (cnt rows, column stride ld even, zero pad row):
+// out[rows[t]] = C(t, :) [xb; xg]. Two rows at a time, as one vector of two
+// (the pad row makes the count even; its result is not stored). NB, NG: nk and
+// ng as compile-time constants when NB > 0 and NG >= 0, read at run time otherwise.
 template <int NB, int NG>
-inline void ColumnsMulBlock(const double* C, int cnt, const int* rows, const double* xb,
+inline void ColumnsMulBlock(const double* C, int cnt, int ld, const int* rows, const double* xb,
                             const double* xg, int nk_dynamic, int ng_dynamic, double* out) {
+  using Pair = Eigen::Vector2d;
+  using PairMap = Eigen::Map<const Pair>;
   const int nk = NB > 0 ? NB : nk_dynamic, ng = NG >= 0 ? NG : ng_dynamic;
-  for (int t = 0; t < cnt; ++t) {
+  Pair xbp[NB > 0 ? NB : kB], xgp[NG > 0 ? NG : kMaxConeGlobals];
+  for (int i = 0; i < nk; ++i) xbp[i].setConstant(xb[i]);
+  for (int g = 0; g < ng; ++g) xgp[g].setConstant(xg[g]);
+  const int pairs = cnt / 2;
+  for (int t = 0; t < 2 * pairs; t += 2) {
+    // (The first product starts the sum: no addition to zero.)
+    Pair a = nk > 0 ? Pair(PairMap(C + t).cwiseProduct(xbp[0])) : Pair::Zero();
+    for (int i = 1; i < nk; ++i)
+      a += PairMap(C + static_cast<size_t>(i) * ld + t).cwiseProduct(xbp[i]);
+    for (int g = 0; g < ng; ++g)
+      a += PairMap(C + static_cast<size_t>(nk + g) * ld + t).cwiseProduct(xgp[g]);
+    out[rows[t]] = a[0];
+    out[rows[t + 1]] = a[1];
+  }
+  if (cnt & 1) {  // the last row (its pair is the pad row)
+    const int t = cnt - 1;
     double a = 0;
-    for (int i = 0; i < nk; ++i) a += C[static_cast<size_t>(i) * cnt + t] * xb[i];
-    for (int g = 0; g < ng; ++g) a += C[static_cast<size_t>(nk + g) * cnt + t] * xg[g];
+    for (int i = 0; i < nk; ++i) a += C[static_cast<size_t>(i) * ld + t] * xb[i];
+    for (int g = 0; g < ng; ++g) a += C[static_cast<size_t>(nk + g) * ld + t] * xg[g];
     out[rows[t]] = a;
   }
 }
@@ -1063,18 +1086,24 @@ inline void ColumnsMulBlock(const double* C, int cnt, const int* rows, const dou
 // The same rows, transposed: ob[0..nk) += C(:, :nk)' z[rows] (-= for kSubtract)
 // and og[0..ng) += C(:, nk:)' z[rows] (the block's part of the global sums).
 template <int NB, int NG, bool kSubtract>
-inline void ColumnsTAddBlock(const double* C, int cnt, const int* rows, const double* z,
+inline void ColumnsTAddBlock(const double* C, int cnt, int ld, const int* rows, const double* z,
                              int nk_dynamic, int ng_dynamic, double* ob, double* og) {
+  using Pair = Eigen::Vector2d;
+  using PairMap = Eigen::Map<const Pair>;
   const int nk = NB > 0 ? NB : nk_dynamic, ng = NG >= 0 ? NG : ng_dynamic;
-  double acc[NB > 0 ? NB : kB] = {};
-  double accg[NG > 0 ? NG : kMaxConeGlobals] = {};
-  for (int t = 0; t < cnt; ++t) {
-    const double a = z[rows[t]];
-    for (int i = 0; i < nk; ++i) acc[i] += C[static_cast<size_t>(i) * cnt + t] * a;
-    for (int g = 0; g < ng; ++g) accg[g] += C[static_cast<size_t>(nk + g) * cnt + t] * a;
+  Pair acc[NB > 0 ? NB : kB], accg[NG > 0 ? NG : kMaxConeGlobals];
+  for (int i = 0; i < nk; ++i) acc[i].setZero();
+  for (int g = 0; g < ng; ++g) accg[g].setZero();
+  for (int t = 0; t < cnt; t += 2) {
+    // The pad row's C entries are zero; its z must be finite, so 0.
+    const Pair zt(z[rows[t]], t + 1 < cnt ? z[rows[t + 1]] : 0.0);
+    for (int i = 0; i < nk; ++i)
+      acc[i] += PairMap(C + static_cast<size_t>(i) * ld + t).cwiseProduct(zt);
+    for (int g = 0; g < ng; ++g)
+      accg[g] += PairMap(C + static_cast<size_t>(nk + g) * ld + t).cwiseProduct(zt);
   }
-  for (int i = 0; i < nk; ++i) ob[i] += kSubtract ? -acc[i] : acc[i];
-  for (int g = 0; g < ng; ++g) og[g] += accg[g];
+  for (int i = 0; i < nk; ++i) ob[i] += kSubtract ? -acc[i].sum() : acc[i].sum();
+  for (int g = 0; g < ng; ++g) og[g] += accg[g].sum();
 }
 
 // Dispatches f<NB, NG>() on the block size nk (3, 4, or run time) and the
@@ -1112,8 +1141,8 @@ void ConeProgramSolver::Workspace::RowsMul(const std::vector<double>& C, const E
     if (cnt == 0) continue;
     const double* Ck = C.data() + gc_off[k];
     DispatchShape(nk, ng, [&](auto nb_c, auto ng_c) {
-      ColumnsMulBlock<decltype(nb_c)::value, decltype(ng_c)::value>(Ck, cnt, rows, xb, xg, nk, ng,
-                                                                    o);
+      ColumnsMulBlock<decltype(nb_c)::value, decltype(ng_c)::value>(Ck, cnt, gc_ld[k], rows, xb, xg,
+                                                                    nk, ng, o);
     });
   }
 }
@@ -1134,8 +1163,8 @@ void ConeProgramSolver::Workspace::RowsTAdd(const std::vector<double>& C, const 
     if (cnt == 0) continue;
     const double* Ck = C.data() + gc_off[k];
     DispatchShape(nk, ng, [&](auto nb_c, auto ng_c) {
-      ColumnsTAddBlock<decltype(nb_c)::value, decltype(ng_c)::value, kSubtract>(Ck, cnt, rows, z,
-                                                                                nk, ng, ob, og);
+      ColumnsTAddBlock<decltype(nb_c)::value, decltype(ng_c)::value, kSubtract>(
+          Ck, cnt, gc_ld[k], rows, z, nk, ng, ob, og);
     });
   }
   for (int g = 0; g < ng; ++g) o[nbv + g] += kSubtract ? -og[g] : og[g];
