@@ -222,65 +222,75 @@ void HouseholderR(double* M, int rows, int nc_dynamic, double* R) {
   }
 }
 
-// HouseholderR for a ROWS x NC matrix of compile-time shape: the same
-// reflections on whole columns (the reflector's entries above its pivot are
-// zero, so the sums and updates may run over every row), which Eigen unrolls
-// into vector instructions. The caller pads M with zero rows to an even ROWS;
-// zero rows leave R unchanged.
-template <int NC, int ROWS>
-void HouseholderFixed(double* M, double* R) {
+// HouseholderR for NM matrices of compile-time shape ROWS x NC, in lockstep:
+// the same reflections on whole columns (the reflector's entries above its
+// pivot are zero, so the sums and updates may run over every row), which Eigen
+// unrolls into vector instructions. Two blocks at once: each column's square
+// root and division wait on the column before, and the other block's work
+// fills that wait. The caller pads each M with zero rows to an even ROWS; zero
+// rows leave R unchanged.
+template <int NC, int ROWS, int NM>
+void HouseholderFixed(double* const* Ms, double* const* Rs) {
   using Column = Eigen::Matrix<double, ROWS, 1>;
-  Eigen::Map<Eigen::Matrix<double, ROWS, NC>> A(M);
+  using Block = Eigen::Map<Eigen::Matrix<double, ROWS, NC>>;
   for (int j = 0; j < NC; ++j) {
-    Column v = A.col(j);
-    for (int i = 0; i < j; ++i) v[i] = 0.0;
-    const double norm = v.norm();
-    const double aj = v[j];
-    const double sgn = aj >= 0 ? 1.0 : -1.0;
-    const double diag = -sgn * norm;
-    if (norm > 0) {
-      v[j] += sgn * norm;
-      const double inv = 1.0 / (norm * (norm + std::abs(aj)));
-      for (int k = j + 1; k < NC; ++k) A.col(k) -= (v.dot(A.col(k)) * inv) * v;
+    Column v[NM];
+    double norm[NM], aj[NM], diag[NM];
+    for (int q = 0; q < NM; ++q) {
+      v[q] = Block(Ms[q]).col(j);
+      for (int i = 0; i < j; ++i) v[q][i] = 0.0;
+      norm[q] = v[q].norm();
+      aj[q] = v[q][j];
+      const double sgn = aj[q] >= 0 ? 1.0 : -1.0;
+      diag[q] = -sgn * norm[q];
+      v[q][j] += sgn * norm[q];
     }
-    const double flip = diag < 0 ? -1.0 : 1.0;
-    for (int c = 0; c < j; ++c) R[j * kRc + c] = 0.0;
-    R[j * kRc + j] = flip * diag;
-    for (int k = j + 1; k < NC; ++k) R[j * kRc + k] = flip * A(j, k);
+    for (int q = 0; q < NM; ++q) {
+      Block A(Ms[q]);
+      if (norm[q] > 0) {
+        const double inv = 1.0 / (norm[q] * (norm[q] + std::abs(aj[q])));
+        for (int k = j + 1; k < NC; ++k) A.col(k) -= (v[q].dot(A.col(k)) * inv) * v[q];
+      }
+      double* R = Rs[q];
+      const double flip = diag[q] < 0 ? -1.0 : 1.0;
+      for (int c = 0; c < j; ++c) R[j * kRc + c] = 0.0;
+      R[j * kRc + j] = flip * diag[q];
+      for (int k = j + 1; k < NC; ++k) R[j * kRc + k] = flip * A(j, k);
+    }
   }
 }
 
 // HouseholderFixed for the even row counts 8 .. 24 (a block of up to 10 rows of
 // its own); false for other counts (the caller uses HouseholderR).
-template <int NC>
-bool HouseholderFixedRows(double* M, int rows, double* R) {
+template <int NC, int NM>
+bool HouseholderFixedRows(double* const* Ms, int rows, double* const* Rs) {
   switch (rows) {
     case 8:
-      HouseholderFixed<NC, 8>(M, R);
+      HouseholderFixed<NC, 8, NM>(Ms, Rs);
       return true;
     case 10:
-      HouseholderFixed<NC, 10>(M, R);
+      HouseholderFixed<NC, 10, NM>(Ms, Rs);
       return true;
     case 12:
-      HouseholderFixed<NC, 12>(M, R);
+      HouseholderFixed<NC, 12, NM>(Ms, Rs);
       return true;
     case 14:
-      HouseholderFixed<NC, 14>(M, R);
+      HouseholderFixed<NC, 14, NM>(Ms, Rs);
       return true;
     case 16:
-      HouseholderFixed<NC, 16>(M, R);
+      HouseholderFixed<NC, 16, NM>(Ms, Rs);
       return true;
     case 18:
-      HouseholderFixed<NC, 18>(M, R);
+      HouseholderFixed<NC, 18, NM>(Ms, Rs);
       return true;
     case 20:
-      HouseholderFixed<NC, 20>(M, R);
+      HouseholderFixed<NC, 20, NM>(Ms, Rs);
       return true;
     case 22:
-      HouseholderFixed<NC, 22>(M, R);
+      HouseholderFixed<NC, 22, NM>(Ms, Rs);
       return true;
     case 24:
-      HouseholderFixed<NC, 24>(M, R);
+      HouseholderFixed<NC, 24, NM>(Ms, Rs);
       return true;
     default:
       return false;
@@ -602,8 +612,11 @@ struct ConeProgramSolver::Workspace {
   void ApplyWinv(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;  // out = W^-1 v
   void ScaleRows();
   bool Factor();
+  bool FactorBlocks(int k, int count, double sqd);
   template <int NK, int NG>
-  bool FactorBlock(int k, double sqd);
+  int StackBlockRows(int k, double sqd, double* M);
+  template <int NK, int NG>
+  bool FinishBlock(int k);
   // (sx, sy) = K_reg^-1 (rx, ry): rx has n entries, ry p.
   void SolveReg(const double* rx, const double* ry, double* sx, double* sy);
   template <int NK, int NG>
@@ -694,9 +707,10 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
   size_t qr_size = 0;
   for (int k = 0; k < nb; ++k)
     qr_size = std::max(
-        qr_size, static_cast<size_t>(brow_ptr[k + 1] - brow_ptr[k] + 2 * program.block_sizes[k]) *
-                     (program.block_sizes[k] + ng));
-  qr_work.assign(qr_size, 0.0);
+        qr_size,
+        static_cast<size_t>(brow_ptr[k + 1] - brow_ptr[k] + 2 * program.block_sizes[k] + 1) *
+            (program.block_sizes[k] + ng));  // + 1: HouseholderFixed's pad row
+  qr_work.assign(2 * qr_size, 0.0);          // two blocks at once (FactorBlocks)
   X.resize(nbv, p);
   Y.resize(nbv, ng);
   Pfac.assign(static_cast<size_t>(nb) * kB * kB, 0.0);
@@ -836,25 +850,26 @@ void ConeProgramSolver::Workspace::ScaleRows() {
   }
 }
 
-// One block of Factor(): R of the block's stacked rows, and its part of the
-// Schur complement S. NK, NG > 0: the block and global sizes as compile-time
-// constants (the common shapes); 0: read at run time.
+// Row count at which HouseholderFixed takes a block's stacked rows (rows_used
+// rounded up to even), or 0 when the generic HouseholderR does.
+inline int FixedRows(int nc, int rows_used) {
+  const int rows = rows_used + (rows_used & 1);
+  return (nc == 3 || nc == 4) && rows >= 8 && rows <= 24 ? rows : 0;
+}
+
+// The stacked rows [W^-1 G_k; F' 0; sqrt(delta) I 0] of block k into M,
+// column-major, padded with a zero row for HouseholderFixed; returns the row
+// count. Setup sized qr_work for two of them (each nrows_g + 2 nk + 1 rows).
 template <int NK, int NG>
-bool ConeProgramSolver::Workspace::FactorBlock(int k, double sqd) {
+int ConeProgramSolver::Workspace::StackBlockRows(int k, double sqd, double* M) {
   const ConeProgram& P = *pr;
   const int nk = NK > 0 ? NK : P.block_sizes[k], ng = NK > 0 ? NG : this->ng;
-  const int o = boff[k], nc = nk + ng;
-  double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
-  // The stacked rows [W^-1 G_k; F' 0; sqrt(delta) I 0] of the block, column-major.
+  const int nc = nk + ng;
   const int nrows_g = brow_ptr[k + 1] - brow_ptr[k];
   const bool has_p = !P.P_blocks.empty();
   const int rows_used = nrows_g + nk + (has_p ? nk : 0);
-  // An even row count (one zero row at most) for HouseholderFixed; Setup sized
-  // qr_work for it (rows_used + 1 <= nrows_g + 2 nk).
-  constexpr int kNc = NK > 0 ? NK + NG : 0;
-  const bool fixed = (kNc == 3 || kNc == 4) && rows_used + (rows_used & 1) <= 24;
-  const int rows = fixed ? rows_used + (rows_used & 1) : rows_used;
-  double* M = qr_work.data();
+  const int fixed = FixedRows(nc, rows_used);
+  const int rows = fixed > 0 ? fixed : rows_used;
   const double* C = Gc.data() + gc_off[k];
   for (int j = 0; j < nc; ++j) {
     double* col = M + static_cast<size_t>(j) * rows;
@@ -867,8 +882,62 @@ bool ConeProgramSolver::Workspace::FactorBlock(int k, double sqd) {
     }
     for (int i = rows_used; i < rows; ++i) col[i] = 0.0;
   }
-  if (!(fixed && HouseholderFixedRows<(kNc == 3 || kNc == 4 ? kNc : 3)>(M, rows, R)))
-    HouseholderR<kNc>(M, rows, nc, R);
+  return rows;
+}
+
+// Blocks k .. k + count - 1 (count 1, or 2 blocks of one shape) of Factor():
+// R of each block's stacked rows, then each block's part of the Schur
+// complement S (FinishBlock).
+bool ConeProgramSolver::Workspace::FactorBlocks(int k, int count, double sqd) {
+  const ConeProgram& P = *pr;
+  const int nk = P.block_sizes[k], nc = nk + ng;
+  double* Ms[2] = {qr_work.data(), qr_work.data() + qr_work.size() / 2};
+  double* Rs[2] = {&Rblk[static_cast<size_t>(k) * kRc * kRc], nullptr};
+  if (count == 2) Rs[1] = &Rblk[static_cast<size_t>(k + 1) * kRc * kRc];
+  int rows[2] = {0, 0};
+  for (int q = 0; q < count; ++q) {
+    if (nk == 3 && ng == 1)
+      rows[q] = StackBlockRows<3, 1>(k + q, sqd, Ms[q]);
+    else if (nk == 3 && ng == 0)
+      rows[q] = StackBlockRows<3, 0>(k + q, sqd, Ms[q]);
+    else
+      rows[q] = StackBlockRows<0, 0>(k + q, sqd, Ms[q]);
+  }
+  const bool fixed = FixedRows(nc, rows[0]) == rows[0] && (count == 1 || rows[1] == rows[0]);
+  bool done = false;
+  if (fixed && nc == 4)
+    done = count == 2 ? HouseholderFixedRows<4, 2>(Ms, rows[0], Rs)
+                      : HouseholderFixedRows<4, 1>(Ms, rows[0], Rs);
+  else if (fixed && nc == 3)
+    done = count == 2 ? HouseholderFixedRows<3, 2>(Ms, rows[0], Rs)
+                      : HouseholderFixedRows<3, 1>(Ms, rows[0], Rs);
+  if (!done)
+    for (int q = 0; q < count; ++q) HouseholderR<0>(Ms[q], rows[q], nc, Rs[q]);
+  for (int q = 0; q < count; ++q) {
+    bool ok;
+    if (nk == 3 && ng == 1)
+      ok = FinishBlock<3, 1>(k + q);
+    else if (nk == 3 && ng == 0)
+      ok = FinishBlock<3, 0>(k + q);
+    else if (nk == 4 && ng == 1)
+      ok = FinishBlock<4, 1>(k + q);
+    else
+      ok = FinishBlock<0, 0>(k + q);
+    if (!ok) return false;
+  }
+  return true;
+}
+
+// The rest of block k's part of Factor() once its R is complete: the
+// reciprocal diagonal, the checks, and the block's part of the Schur
+// complement. NK, NG > 0: the block and global sizes as compile-time constants
+// (the common shapes); 0: read at run time.
+template <int NK, int NG>
+bool ConeProgramSolver::Workspace::FinishBlock(int k) {
+  const ConeProgram& P = *pr;
+  const int nk = NK > 0 ? NK : P.block_sizes[k], ng = NK > 0 ? NG : this->ng;
+  const int o = boff[k];
+  const double* R = &Rblk[static_cast<size_t>(k) * kRc * kRc];
   double* dinv = &Rdinv[static_cast<size_t>(k) * kB];
   for (int i = 0; i < nk; ++i) {
     if (!(std::abs(R[i * kRc + i]) > 0)) return false;
@@ -944,18 +1013,13 @@ bool ConeProgramSolver::Workspace::Factor() {
         S(a, c) += Dot(C + static_cast<size_t>(a) * ld, C + static_cast<size_t>(c) * ld, cnt);
   }
   const double sqd = std::sqrt(delta);
-  for (int k = 0; k < nb; ++k) {
-    const int nk = P.block_sizes[k];
-    bool ok;
-    if (nk == 3 && ng == 1)
-      ok = FactorBlock<3, 1>(k, sqd);
-    else if (nk == 3 && ng == 0)
-      ok = FactorBlock<3, 0>(k, sqd);
-    else if (nk == 4 && ng == 1)
-      ok = FactorBlock<4, 1>(k, sqd);
-    else
-      ok = FactorBlock<0, 0>(k, sqd);
-    if (!ok) return false;
+  for (int k = 0; k < nb;) {
+    // Two blocks of one shape together (HouseholderFixed's lockstep).
+    const bool pair = k + 1 < nb && P.block_sizes[k + 1] == P.block_sizes[k] &&
+                      brow_ptr[k + 2] - brow_ptr[k + 1] == brow_ptr[k + 1] - brow_ptr[k];
+    const int count = pair ? 2 : 1;
+    if (!FactorBlocks(k, count, sqd)) return false;
+    k += count;
   }
   for (int g = 0; g < ng; ++g)
     for (int e = 0; e < p; ++e) {
