@@ -307,6 +307,7 @@ class SmallLu {
     n_ = static_cast<int>(S.rows());
     lu_.resize(static_cast<size_t>(n_) * n_);
     perm_.resize(n_);
+    dinv_.resize(n_);
     for (int i = 0; i < n_; ++i) {
       perm_[i] = i;
       for (int j = 0; j < n_; ++j) lu_[i * n_ + j] = S(i, j);
@@ -319,9 +320,12 @@ class SmallLu {
         for (int j = 0; j < n_; ++j) std::swap(lu_[k * n_ + j], lu_[piv * n_ + j]);
         std::swap(perm_[k], perm_[piv]);
       }
-      const double d = lu_[k * n_ + k];
+      // The reciprocal once: multiplications instead of a division per row
+      // (a zero pivot gives inf, and a non-finite solution).
+      const double dinv = 1.0 / lu_[k * n_ + k];
+      dinv_[k] = dinv;
       for (int i = k + 1; i < n_; ++i) {
-        const double l = lu_[i * n_ + k] / d;
+        const double l = lu_[i * n_ + k] * dinv;
         lu_[i * n_ + k] = l;
         for (int j = k + 1; j < n_; ++j) lu_[i * n_ + j] -= l * lu_[k * n_ + j];
       }
@@ -337,14 +341,15 @@ class SmallLu {
     for (int i = n_ - 1; i >= 0; --i) {
       double v = x[i];
       for (int j = i + 1; j < n_; ++j) v -= lu_[i * n_ + j] * x[j];
-      x[i] = v / lu_[i * n_ + i];
+      x[i] = v * dinv_[i];
     }
   }
 
  private:
   int n_ = 0;
-  std::vector<double> lu_;  // row-major: L (unit, below) and U
-  std::vector<int> perm_;   // row i of the factors is row perm_[i] of S
+  std::vector<double> lu_;    // row-major: L (unit, below) and U
+  std::vector<int> perm_;     // row i of the factors is row perm_[i] of S
+  std::vector<double> dinv_;  // 1 / U_ii
 };
 
 // out -= A'y and out -= A x for the few dense equality rows (A column-major),
