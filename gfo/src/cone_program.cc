@@ -159,6 +159,7 @@ void ConeDivide(const Eigen::VectorXd& lambda, const Eigen::VectorXd& v, const C
 }
 
 constexpr int kRc = kMaxConeBlockSize + kMaxConeGlobals;  // columns of a block's R
+constexpr int kLockstep = 4;                              // blocks factored together (FactorBlocks)
 
 // Solves R11' u = r in place (R11 = leading nb x nb of R), strided r. dinv:
 // the reciprocals of R's diagonal (a multiplication has a third of a
@@ -225,9 +226,9 @@ void HouseholderR(double* M, int rows, int nc_dynamic, double* R) {
 // HouseholderR for NM matrices of compile-time shape ROWS x NC, in lockstep:
 // the same reflections on whole columns (the reflector's entries above its
 // pivot are zero, so the sums and updates may run over every row), which Eigen
-// unrolls into vector instructions. Two blocks at once: each column's square
-// root and division wait on the column before, and the other block's work
-// fills that wait. The caller pads each M with zero rows to an even ROWS; zero
+// unrolls into vector instructions. Several blocks at once: each column's
+// square root and division wait on the column before, and the other blocks'
+// work fills that wait. The caller pads each M with zero rows to an even ROWS; zero
 // rows leave R unchanged.
 template <int NC, int ROWS, int NM>
 void HouseholderFixed(double* const* Ms, double* const* Rs) {
@@ -352,6 +353,11 @@ class SmallLu {
   std::vector<double> dinv_;  // 1 / U_ii
 };
 
+// True when every entry of v is finite: v * 0 sums to 0 then, and to NaN when an
+// entry is infinite or NaN (a vectorised sum, where Eigen's allFinite() tests
+// entry by entry).
+inline bool AllFinite(const Eigen::VectorXd& v) { return (v.array() * 0.0).sum() == 0.0; }
+
 // out -= A'y and out -= A x for the few dense equality rows (A column-major),
 // in plain loops: a general matrix-vector kernel costs more in set-up than the
 // arithmetic of a 6-row A. NP > 0: p as a compile-time constant (a full-rank
@@ -363,9 +369,16 @@ void SubtractATransposeTimesP(const Eigen::MatrixXd& A, const Eigen::VectorXd& y
   const double* a = A.data();
   double* o = out->data();
   for (int j = 0; j < n; ++j) {
-    double acc = 0;
-    for (int e = 0; e < p; ++e) acc += a[static_cast<size_t>(j) * p + e] * y[e];
-    o[j] -= acc;
+    // Two partial sums: half the chain of dependent additions per column.
+    const double* aj = a + static_cast<size_t>(j) * p;
+    double acc0 = 0, acc1 = 0;
+    int e = 0;
+    for (; e + 2 <= p; e += 2) {
+      acc0 += aj[e] * y[e];
+      acc1 += aj[e + 1] * y[e + 1];
+    }
+    if (e < p) acc0 += aj[e] * y[e];
+    o[j] -= acc0 + acc1;
   }
 }
 
@@ -587,6 +600,7 @@ struct ConeProgramSolver::Workspace {
   std::vector<double> Rblk;     // per block: R of [W^-1 G_k; Pfactor 0; sqrt(delta) I 0]
   std::vector<double> Rdinv;    // per block: 1 / R_ii, i < block size (kB entries)
   std::vector<double> Pfac;     // per block: rows F' with P_k = F F' (kB x kB)
+  size_t qr_stride = 0;         // qr_work per block of a FactorBlocks group
   std::vector<double> qr_work;  // one block's stacked rows (column-major)
   Eigen::MatrixXd X;            // nbv x p: C_k = R11^-T A_k'
   Eigen::MatrixXd Y;            // nbv x ng: R12 of every block, stacked
@@ -715,7 +729,8 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
         qr_size,
         static_cast<size_t>(brow_ptr[k + 1] - brow_ptr[k] + 2 * program.block_sizes[k] + 1) *
             (program.block_sizes[k] + ng));  // + 1: HouseholderFixed's pad row
-  qr_work.assign(2 * qr_size, 0.0);          // two blocks at once (FactorBlocks)
+  qr_work.assign(kLockstep * qr_size, 0.0);  // kLockstep blocks at once (FactorBlocks)
+  qr_stride = qr_size;
   X.resize(nbv, p);
   Y.resize(nbv, ng);
   Pfac.assign(static_cast<size_t>(nb) * kB * kB, 0.0);
@@ -890,16 +905,19 @@ int ConeProgramSolver::Workspace::StackBlockRows(int k, double sqd, double* M) {
   return rows;
 }
 
-// Blocks k .. k + count - 1 (count 1, or 2 blocks of one shape) of Factor():
-// R of each block's stacked rows, then each block's part of the Schur
-// complement S (FinishBlock).
+// Blocks k .. k + count - 1 (count 1, 2 or kLockstep blocks of one shape) of
+// Factor(): R of each block's stacked rows, then each block's part of the
+// Schur complement S (FinishBlock).
 bool ConeProgramSolver::Workspace::FactorBlocks(int k, int count, double sqd) {
   const ConeProgram& P = *pr;
   const int nk = P.block_sizes[k], nc = nk + ng;
-  double* Ms[2] = {qr_work.data(), qr_work.data() + qr_work.size() / 2};
-  double* Rs[2] = {&Rblk[static_cast<size_t>(k) * kRc * kRc], nullptr};
-  if (count == 2) Rs[1] = &Rblk[static_cast<size_t>(k + 1) * kRc * kRc];
-  int rows[2] = {0, 0};
+  double* Ms[kLockstep];
+  double* Rs[kLockstep];
+  int rows[kLockstep] = {};
+  for (int q = 0; q < count; ++q) {
+    Ms[q] = qr_work.data() + q * qr_stride;
+    Rs[q] = &Rblk[static_cast<size_t>(k + q) * kRc * kRc];
+  }
   for (int q = 0; q < count; ++q) {
     if (nk == 3 && ng == 1)
       rows[q] = StackBlockRows<3, 1>(k + q, sqd, Ms[q]);
@@ -908,14 +926,19 @@ bool ConeProgramSolver::Workspace::FactorBlocks(int k, int count, double sqd) {
     else
       rows[q] = StackBlockRows<0, 0>(k + q, sqd, Ms[q]);
   }
-  const bool fixed = FixedRows(nc, rows[0]) == rows[0] && (count == 1 || rows[1] == rows[0]);
+  bool fixed = FixedRows(nc, rows[0]) == rows[0];
+  for (int q = 1; q < count; ++q) fixed = fixed && rows[q] == rows[0];
   bool done = false;
+  auto run = [&](auto nc_c) {
+    constexpr int NC = decltype(nc_c)::value;
+    if (count == kLockstep) return HouseholderFixedRows<NC, kLockstep>(Ms, rows[0], Rs);
+    if (count == 2) return HouseholderFixedRows<NC, 2>(Ms, rows[0], Rs);
+    return HouseholderFixedRows<NC, 1>(Ms, rows[0], Rs);
+  };
   if (fixed && nc == 4)
-    done = count == 2 ? HouseholderFixedRows<4, 2>(Ms, rows[0], Rs)
-                      : HouseholderFixedRows<4, 1>(Ms, rows[0], Rs);
+    done = run(std::integral_constant<int, 4>());
   else if (fixed && nc == 3)
-    done = count == 2 ? HouseholderFixedRows<3, 2>(Ms, rows[0], Rs)
-                      : HouseholderFixedRows<3, 1>(Ms, rows[0], Rs);
+    done = run(std::integral_constant<int, 3>());
   if (!done)
     for (int q = 0; q < count; ++q) HouseholderR<0>(Ms[q], rows[q], nc, Rs[q]);
   for (int q = 0; q < count; ++q) {
@@ -1019,10 +1042,14 @@ bool ConeProgramSolver::Workspace::Factor() {
   }
   const double sqd = std::sqrt(delta);
   for (int k = 0; k < nb;) {
-    // Two blocks of one shape together (HouseholderFixed's lockstep).
-    const bool pair = k + 1 < nb && P.block_sizes[k + 1] == P.block_sizes[k] &&
-                      brow_ptr[k + 2] - brow_ptr[k + 1] == brow_ptr[k + 1] - brow_ptr[k];
-    const int count = pair ? 2 : 1;
+    // Blocks of one shape together (HouseholderFixed's lockstep): kLockstep, 2 or 1.
+    const auto same = [&](int a) {
+      return P.block_sizes[a] == P.block_sizes[k] &&
+             brow_ptr[a + 1] - brow_ptr[a] == brow_ptr[k + 1] - brow_ptr[k];
+    };
+    int run = 1;
+    while (run < kLockstep && k + run < nb && same(k + run)) ++run;
+    const int count = run == kLockstep ? kLockstep : (run >= 2 ? 2 : 1);
     if (!FactorBlocks(k, count, sqd)) return false;
     k += count;
   }
@@ -1349,7 +1376,7 @@ bool ConeProgramSolver::Workspace::SolveKkt(const Eigen::VectorXd& bxv, const Ei
   // Failure: a non-finite solution, or a residual no smaller than that of the
   // zero solution (the factorisation has broken down: residuals of 1e19 were
   // seen with a nearly singular Schur complement).
-  return dxo->allFinite() && dyo->allFinite() && dzt->allFinite() &&
+  return AllFinite(*dxo) && AllFinite(*dyo) && AllFinite(*dzt) &&
          (err < bnorm || err <= kRefinementTolerance * (1.0 + bnorm));
 }
 
