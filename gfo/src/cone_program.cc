@@ -87,42 +87,48 @@ class StepLength {
     }
     ubar_.resize(K.m);
     w_.resize(K.size.size());
+    winv_.resize(K.size.size());
+    c1_.resize(K.size.size());
     for (size_t j = 0; j < K.size.size(); ++j) {
       const int o = K.offset[j], q = K.size[j];
       const double det = SocDet(&u[o], q);
       if (!(det > 0)) return false;
       w_[j] = std::sqrt(det);
-      for (int i = 0; i < q; ++i) ubar_[o + i] = u[o + i] / w_[j];
+      winv_[j] = 1.0 / w_[j];
+      for (int i = 0; i < q; ++i) ubar_[o + i] = u[o + i] * winv_[j];
+      c1_[j] = 1.0 / (1.0 + ubar_[o]);
     }
     return true;
   }
-  // Largest alpha with u + alpha d in K (+inf when d is a direction of K).
+  // Largest alpha with u + alpha d in K (+inf when d is a direction of K): the
+  // reciprocal of the largest rate at which a piece of K is left (-d_i / u_i
+  // for a linear row), so one division per call.
   double Max(const Eigen::VectorXd& d) const {
     const ConeLayout& K = *K_;
-    double rate = 0;  // max over the linear rows of -d_i / u_i
+    double rate = 0;
     for (int i = 0; i < K.l; ++i) rate = std::max(rate, -d[i] * inv_[i]);
-    double alpha = rate > 0 ? 1.0 / rate : kInf;
     for (size_t j = 0; j < K.size.size(); ++j) {
       const int o = K.offset[j], q = K.size[j];
       const double w = w_[j], ub0 = ubar_[o];
       double dot = 0;
       for (int i = 1; i < q; ++i) dot += ubar_[o + i] * d[o + i];
-      const double rho0 = (ub0 * d[o] - dot) / w;
-      const double coef = (d[o] + w * rho0) / (1.0 + ub0);
+      const double rho0 = (ub0 * d[o] - dot) * winv_[j];
+      const double coef = (d[o] + w * rho0) * c1_[j];
       double r2 = 0;
       for (int i = 1; i < q; ++i) {
         const double r = d[o + i] - coef * ubar_[o + i];
         r2 += r * r;
       }
-      const double denom = std::sqrt(r2) / w - rho0;
-      if (denom > 0) alpha = std::min(alpha, 1.0 / denom);
+      rate = std::max(rate, std::sqrt(r2) * winv_[j] - rho0);
     }
-    return alpha;
+    return rate > 0 ? 1.0 / rate : kInf;
   }
+  // 1 / u_i for the linear rows.
+  const double* linear_reciprocals() const { return inv_.data(); }
 
  private:
   const ConeLayout* K_ = nullptr;
-  std::vector<double> inv_, ubar_, w_;
+  std::vector<double> inv_, ubar_, w_, winv_, c1_;
 };
 
 double MaxStep(const Eigen::VectorXd& u, const Eigen::VectorXd& d, const ConeLayout& K) {
@@ -143,10 +149,12 @@ void ConeProduct(const Eigen::VectorXd& u, const Eigen::VectorXd& v, const ConeL
   }
 }
 
-// x = lambda \ v, i.e. lambda o x = v, for lambda in int K.
-void ConeDivide(const Eigen::VectorXd& lambda, const Eigen::VectorXd& v, const ConeLayout& K,
-                Eigen::VectorXd* x) {
-  for (int i = 0; i < K.l; ++i) (*x)[i] = v[i] / lambda[i];
+// x = lambda \ v, i.e. lambda o x = v, for lambda in int K. lin_inv: the
+// reciprocals of lambda's linear entries (StepLength has them), so that those
+// rows multiply.
+void ConeDivide(const Eigen::VectorXd& lambda, const double* lin_inv, const Eigen::VectorXd& v,
+                const ConeLayout& K, Eigen::VectorXd* x) {
+  for (int i = 0; i < K.l; ++i) (*x)[i] = v[i] * lin_inv[i];
   for (size_t j = 0; j < K.size.size(); ++j) {
     const int o = K.offset[j], q = K.size[j];
     const double det = SocDet(&lambda[o], q);
@@ -1646,7 +1654,7 @@ ConeSolverSummary ConeProgramSolver::Solve(const ConeProgram& program,
           dtk += -dtau * dkappa + sigma * mu;
           if (!qp) f = 1.0 - sigma;
         }
-        ConeDivide(w.lambda, w.ws_s, K, &w.ws_z);  // lambda \ d_s
+        ConeDivide(w.lambda, step.linear_reciprocals(), w.ws_s, K, &w.ws_z);  // lambda \ d_s
         w.bx = -f * w.rx;
         w.by = -f * w.ry;
         w.bz = -f * w.vm2 - w.ws_z;
