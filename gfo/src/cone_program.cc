@@ -648,7 +648,9 @@ struct ConeProgramSolver::Workspace {
   void SolveReg(const double* rx, const double* ry, double* sx, double* sy);
   template <int NK, int NG>
   void SolveRegBlocks(const double* rx, const double* ry, double* sx, double* sy);
-  void InnerSolve(bool re3_is_zero);
+  // (c1, c2, c3) = K_reg^-1 (e1, e2, e3); e3_is_zero: e3 = 0 (its products skipped).
+  void InnerSolve(const Eigen::VectorXd& e1, const Eigen::VectorXd& e2, const Eigen::VectorXd& e3,
+                  bool e3_is_zero);
   // out = M x and out += M' z for M = Gc0 (G) or Gc (W^-1 G), block by block
   // (loops of constant length for the GFO shapes).
   void RowsMul(const std::vector<double>& C, const Eigen::VectorXd& xv, Eigen::VectorXd* out) const;
@@ -1295,23 +1297,24 @@ void ConeProgramSolver::Workspace::GTmul(const Eigen::VectorXd& zv, Eigen::Vecto
   RowsTAdd<false>(Gc0, zv, out);
 }
 
-// One solve with the regularised factorisation: (re1, re2, re3) -> (c1, c2, c3).
-void ConeProgramSolver::Workspace::InnerSolve(bool re3_is_zero) {
+// One solve with the regularised factorisation: (e1, e2, e3) -> (c1, c2, c3).
+void ConeProgramSolver::Workspace::InnerSolve(const Eigen::VectorXd& e1, const Eigen::VectorXd& e2,
+                                              const Eigen::VectorXd& e3, bool e3_is_zero) {
   if (opt.use_dense_kkt) {
-    kr.head(n) = re1;
-    kr.segment(n, p) = re2;
-    kr.tail(m) = re3;
+    kr.head(n) = e1;
+    kr.segment(n, p) = e2;
+    kr.tail(m) = e3;
     ksol = lud.solve(kr);
     c1 = ksol.head(n);
     c2 = ksol.segment(n, p);
     c3 = ksol.tail(m);
     return;
   }
-  kr.head(n) = re1;
-  if (!re3_is_zero) GtTAdd(re3, &kr);
-  SolveReg(kr.data(), re2.data(), c1.data(), c2.data());
+  kr.head(n) = e1;
+  if (!e3_is_zero) GtTAdd(e3, &kr);
+  SolveReg(kr.data(), e2.data(), c1.data(), c2.data());
   GtMul(c1, &c3);
-  if (!re3_is_zero) c3 -= re3;
+  if (!e3_is_zero) c3 -= e3;
 }
 
 // Solves the scaled Newton system
@@ -1326,16 +1329,17 @@ bool ConeProgramSolver::Workspace::SolveKkt(const Eigen::VectorXd& bxv, const Ei
   const double bz_norm = bzt.lpNorm<Eigen::Infinity>();
   const double bnorm = std::max(
       {bxv.lpNorm<Eigen::Infinity>(), p > 0 ? byv.lpNorm<Eigen::Infinity>() : 0.0, bz_norm});
-  re1 = bxv;
-  re2 = byv;
-  re3 = bzt;
   // err: residual of the current solution. A refinement correction is kept only
   // when it lowers the residual: near the optimum the regularised factorisation
   // can make a correction worse, and the better solution before it is the one to
   // return. (The first solve is always taken: refinement may still repair it.)
   double err = kInf;
   for (int it = 0; it <= opt.max_refinement_steps; ++it) {
-    InnerSolve(it == 0 && bz_norm == 0.0);  // e.g. W^-1 h of a program with h = 0
+    // The first solve takes the right-hand side itself, the later ones the residuals.
+    if (it == 0)
+      InnerSolve(bxv, byv, bzt, bz_norm == 0.0);  // e.g. W^-1 h of a program with h = 0
+    else
+      InnerSolve(re1, re2, re3, false);
     if (it == 0) {  // the solution so far is zero: the correction is the solution
       tx.swap(c1);
       ty.swap(c2);
