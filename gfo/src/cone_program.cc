@@ -269,8 +269,9 @@ void HouseholderFixed(double* const* Ms, double* const* Rs) {
   }
 }
 
-// HouseholderFixed for the even row counts 8 .. 24 (a block of up to 10 rows of
-// its own); false for other counts (the caller uses HouseholderR).
+// HouseholderFixed for the even row counts 8 .. 24 of a stacked block (for linf,
+// up to 20 rows of the block's own: ten joints); false for other counts (the
+// caller uses HouseholderR).
 template <int NC, int NM>
 bool HouseholderFixedRows(double* const* Ms, int rows, double* const* Rs) {
   switch (rows) {
@@ -592,12 +593,12 @@ struct ConeProgramSolver::Workspace {
   Eigen::VectorXd wbar;      // m (linear part unused)
   Eigen::VectorXd lambda;    // m
 
-  // Scaled rows W^-1 G.
   // G and the scaled rows W^-1 G, stored block by block: the rows of block k (in
   // brow order) as a column-major cnt_k x (n_k + ng) matrix at gc_off[k] (its
-  // block columns, then the globals); k = nb holds the rows without a block
-  // (globals only). Column-major so that a block's columns are contiguous: the
-  // products run down them, and the factorisation copies them whole.
+  // block columns, then the globals; column stride gc_ld[k], a zero pad row when
+  // cnt_k is odd); k = nb holds the rows without a block (globals only).
+  // Column-major so that a block's columns are contiguous: the products run down
+  // them two rows at a time, and the factorisation copies them whole.
   std::vector<double> Gc0, Gc;
   std::vector<size_t> gc_off;
   std::vector<int> gc_ld;     // column stride of block k: its row count rounded up to even
@@ -609,7 +610,7 @@ struct ConeProgramSolver::Workspace {
   std::vector<double> Rdinv;    // per block: 1 / R_ii, i < block size (kB entries)
   std::vector<double> Pfac;     // per block: rows F' with P_k = F F' (kB x kB)
   size_t qr_stride = 0;         // qr_work per block of a FactorBlocks group
-  std::vector<double> qr_work;  // one block's stacked rows (column-major)
+  std::vector<double> qr_work;  // kLockstep blocks' stacked rows (column-major)
   Eigen::MatrixXd X;            // nbv x p: C_k = R11^-T A_k'
   Eigen::MatrixXd Y;            // nbv x ng: R12 of every block, stacked
   Eigen::VectorXd r2, sol2;     // ns
@@ -889,7 +890,7 @@ inline int FixedRows(int nc, int rows_used) {
 
 // The stacked rows [W^-1 G_k; F' 0; sqrt(delta) I 0] of block k into M,
 // column-major, padded with a zero row for HouseholderFixed; returns the row
-// count. Setup sized qr_work for two of them (each nrows_g + 2 nk + 1 rows).
+// count. Setup sized qr_work for kLockstep of them (each nrows_g + 2 nk + 1 rows).
 template <int NK, int NG>
 int ConeProgramSolver::Workspace::StackBlockRows(int k, double sqd, double* M) {
   const ConeProgram& P = *pr;
@@ -989,13 +990,13 @@ bool ConeProgramSolver::Workspace::FinishBlock(int k) {
         acc += R[(nk + t) * kRc + nk + a] * R[(nk + t) * kRc + nk + c];
       S(a, c) += acc;
     }
-  // C_k = R11^-T A_k' (nk x p); S_gy -= R12' C_k; S_yy -= C_k' C_k.
+  // C_k = R11^-T A_k' (nk x p) into the stacked X, R12 into the stacked Y;
+  // Factor() forms S_gy -= Y'X and S_yy -= X'X once for all blocks (long
+  // contiguous columns instead of 3-element pieces).
   for (int e = 0; e < p; ++e) {
     for (int i = 0; i < nk; ++i) X(o + i, e) = P.A(e, o + i);
     SolveR11T(R, dinv, nk, &X(o, e), 1);
   }
-  // R12 into the stacked Y; Factor() forms S_gy -= Y'X and S_yy -= X'X once
-  // for all blocks (long contiguous columns instead of 3-element pieces).
   for (int g = 0; g < ng; ++g)
     for (int i = 0; i < nk; ++i) Y(o + i, g) = R[i * kRc + nk + g];
   return true;
@@ -1157,9 +1158,9 @@ void ConeProgramSolver::Workspace::Pmul(const Eigen::VectorXd& xv, Eigen::Vector
 
 // The rows of one block (or the rows without a block: nk = 0), stored as the
 // column-major matrix C (cnt rows, column stride ld even, zero pad row):
-// out[rows[t]] = C(t, :) [xb; xg]. Two rows at a time, as one vector of two
-// (the pad row makes the count even; its result is not stored). NB, NG: nk and
-// ng as compile-time constants when NB > 0 and NG >= 0, read at run time otherwise.
+// out[rows[t]] = C(t, :) [xb; xg]. Two rows at a time, as one vector of two;
+// an odd last row on its own. NB, NG: nk and ng as compile-time constants when
+// NB > 0 and NG >= 0, read at run time otherwise.
 template <int NB, int NG>
 inline void ColumnsMulBlock(const double* C, int cnt, int ld, const int* rows, const double* xb,
                             const double* xg, int nk_dynamic, int ng_dynamic, double* out) {
