@@ -147,10 +147,10 @@ TEST(SolverStress, TenThousandSeededProblems) {
   std::printf("  worst no_equilibrium certificate violation %.2e; worst torque_limits KKT %.2e\n",
               worst_cert, worst_kkt);
   // numerical_error is an honest answer, never a false claim; it must stay rare.
-  // Measured: 16 of 10,000 (7 barely_enough: l2 with the limits at 1 +- 1e-7 of the
-  // need, a feasible set with almost no interior; 7 low_mu: mu ~1e-5 cones, mostly
-  // infeasible grasps whose certificate needs f_n ~ |w_e| / mu; 1 bad_jacobian with
-  // columns dependent to 1e-9; 1 weak_joints). 20 bounds a regression.
+  // Measured: 8 of 10,000 (6 barely_enough: l2 with the limits at 1 +- 1e-7 of the
+  // need, a feasible set with almost no interior; 2 low_mu: mu ~1e-5 cones, mostly
+  // infeasible grasps whose certificate needs f_n ~ |w_e| / mu); it was 16 before the
+  // slack step came from the linearised primal rows. 20 bounds a regression.
   EXPECT_LE(counts["numerical_error"], 20);
 }
 
