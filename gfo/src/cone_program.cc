@@ -269,42 +269,17 @@ void HouseholderFixed(double* const* Ms, double* const* Rs) {
   }
 }
 
-// HouseholderFixed for the even row counts 8 .. 24 of a stacked block (for linf,
-// up to 20 rows of the block's own: ten joints); false for other counts (the
-// caller uses HouseholderR).
-template <int NC, int NM>
+// HouseholderFixed for the even row counts ROWS .. 24 of a stacked block (for
+// linf, up to 20 rows of the block's own: ten joints), from 8 up; false for
+// other counts (the caller uses HouseholderR).
+template <int NC, int NM, int ROWS = 8>
 bool HouseholderFixedRows(double* const* Ms, int rows, double* const* Rs) {
-  switch (rows) {
-    case 8:
-      HouseholderFixed<NC, 8, NM>(Ms, Rs);
-      return true;
-    case 10:
-      HouseholderFixed<NC, 10, NM>(Ms, Rs);
-      return true;
-    case 12:
-      HouseholderFixed<NC, 12, NM>(Ms, Rs);
-      return true;
-    case 14:
-      HouseholderFixed<NC, 14, NM>(Ms, Rs);
-      return true;
-    case 16:
-      HouseholderFixed<NC, 16, NM>(Ms, Rs);
-      return true;
-    case 18:
-      HouseholderFixed<NC, 18, NM>(Ms, Rs);
-      return true;
-    case 20:
-      HouseholderFixed<NC, 20, NM>(Ms, Rs);
-      return true;
-    case 22:
-      HouseholderFixed<NC, 22, NM>(Ms, Rs);
-      return true;
-    case 24:
-      HouseholderFixed<NC, 24, NM>(Ms, Rs);
-      return true;
-    default:
-      return false;
+  if (rows == ROWS) {
+    HouseholderFixed<NC, ROWS, NM>(Ms, Rs);
+    return true;
   }
+  if constexpr (ROWS < 24) return HouseholderFixedRows<NC, NM, ROWS + 2>(Ms, rows, Rs);
+  return false;
 }
 
 // LU with partial pivoting of the small Schur complement on (globals, y) (a
