@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 namespace bigrasp::gfo {
 namespace {
@@ -226,6 +227,118 @@ TEST(ConeProgram, StructuredAndDenseKktAgree) {
     // The two paths solve the same Newton systems up to rounding, so they
     // follow the same iterates (equal iteration counts, within one).
     EXPECT_NEAR(a.iterations, b.iterations, 1);
+  }
+}
+
+// A random program of the general shape the structured solver accepts beyond the
+// grasp programs: blocks of 1 to 6 variables, 0 to 2 globals, rows without a
+// block, cones of 2 to 4 rows (one per block, and one on the globals alone),
+// 0 to 2 dense equalities, and in half the trials a quadratic term. Every
+// variable is boxed (|x_i| <= 10) and x0 is strictly feasible, so an optimum
+// exists.
+ConeProgram RandomGeneralProgram(int trial, std::mt19937* rng) {
+  std::normal_distribution<double> g;
+  std::uniform_int_distribution<int> size(1, 6), qsize(2, 4);
+  const int nb = 1 + trial % 5, ng = trial % 3, p = (trial / 3) % 3;
+  std::vector<int> blocks(nb);
+  for (int& b : blocks) b = size(*rng);
+  std::vector<int> cone_q(nb);
+  for (int& q : cone_q) q = qsize(*rng);
+  int lin = 2 * ng, cone_rows = ng > 0 ? 2 : 0;
+  for (int k = 0; k < nb; ++k) {
+    lin += 2 * blocks[k] + 2;
+    cone_rows += cone_q[k];
+  }
+  ConeProgram pr = MakeEmpty(blocks, ng, lin + cone_rows);
+  const int n = pr.num_vars();
+  Eigen::VectorXd x0(n);
+  for (int i = 0; i < n; ++i) x0[i] = 0.5 * g(*rng);
+  pr.num_linear = lin;
+  int r = 0, o = 0;
+  auto random_globals = [&](int row) {
+    for (int j = 0; j < ng; ++j) pr.G_global(row, j) = 0.5 * g(*rng);
+  };
+  for (int k = 0; k < nb; ++k, o += blocks[k - 1]) {
+    for (int i = 0; i < blocks[k]; ++i)
+      for (double sgn : {1.0, -1.0}) {
+        pr.G_block(r, i) = sgn;
+        pr.h[r] = 10.0;
+        pr.row_block[r++] = k;
+      }
+    for (int j = 0; j < 2; ++j) {
+      for (int i = 0; i < blocks[k]; ++i) pr.G_block(r, i) = g(*rng);
+      random_globals(r);
+      pr.row_block[r++] = k;
+    }
+  }
+  for (int j = 0; j < ng; ++j)
+    for (double sgn : {1.0, -1.0}) {
+      pr.G_global(r, j) = sgn;
+      pr.h[r] = 10.0;
+      pr.row_block[r++] = -1;
+    }
+  for (int k = 0; k < nb; ++k) {
+    pr.cone_sizes.push_back(cone_q[k]);
+    for (int i = 0; i < cone_q[k]; ++i) {
+      for (int c = 0; c < blocks[k]; ++c) pr.G_block(r + i, c) = g(*rng);
+      random_globals(r + i);
+      pr.row_block[r + i] = k;
+    }
+    r += cone_q[k];
+  }
+  if (ng > 0) {
+    pr.cone_sizes.push_back(2);
+    for (int i = 0; i < 2; ++i) {
+      random_globals(r + i);
+      pr.row_block[r + i] = -1;
+    }
+    r += 2;
+  }
+  // h = G x0 + s0 with s0 strictly inside K: 1 on the linear rows that are not
+  // boxes, (2, 0.3 g, ...) on each cone.
+  const Eigen::VectorXd gx = pr.DenseG() * x0;
+  for (int i = 0; i < pr.num_rows(); ++i) {
+    if (i < lin && pr.h[i] == 10.0) continue;  // boxes: |x0_i| < 10 already
+    pr.h[i] = gx[i] + (i < lin ? 1.0 : 0.0);
+  }
+  for (int j = 0, q0 = lin; j < static_cast<int>(pr.cone_sizes.size()); q0 += pr.cone_sizes[j++]) {
+    pr.h[q0] += 2.0;
+    for (int i = 1; i < pr.cone_sizes[j]; ++i) pr.h[q0 + i] += 0.3 * g(*rng);
+  }
+  pr.A = Eigen::MatrixXd::Zero(p, n);
+  for (int e = 0; e < p; ++e)
+    for (int i = 0; i < n; ++i) pr.A(e, i) = g(*rng);
+  pr.b = pr.A * x0;
+  for (int i = 0; i < n; ++i) pr.c[i] = g(*rng);
+  if (trial % 2 == 1) {
+    for (int k = 0; k < nb; ++k) {
+      const Eigen::MatrixXd B = Eigen::MatrixXd::Random(blocks[k], blocks[k]);
+      pr.P_blocks.push_back(B * B.transpose());
+    }
+    if (ng > 0) pr.P_globals = 0.5 * Eigen::MatrixXd::Identity(ng, ng);
+  }
+  return pr;
+}
+
+// The structured solve (block QR, lockstep groups, column-major row storage) on
+// general shapes against the dense reference KKT path.
+TEST(ConeProgram, StructuredAndDenseKktAgreeOnGeneralShapes) {
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 60; ++trial) {
+    const ConeProgram pr = RandomGeneralProgram(trial, &rng);
+    std::string why;
+    ASSERT_TRUE(pr.IsValid(&why)) << why;
+    ConeSolverOptions structured, dense;
+    dense.use_dense_kkt = true;
+    const ConeSolverSummary a = SolveConeProgram(pr, structured);
+    const ConeSolverSummary b = SolveConeProgram(pr, dense);
+    ASSERT_EQ(a.status, ConeStatus::kOptimal) << "trial " << trial << ": " << a.BriefReport();
+    ASSERT_EQ(b.status, ConeStatus::kOptimal) << "trial " << trial << ": " << b.BriefReport();
+    // Both end with residuals <= 1e-9 relative to the data (|h| <= ~30, |x| <= 10
+    // boxed) and gap <= 1e-9 (absolute or relative): each objective is within
+    // ~1e-8 (1 + |f*|) of the optimum, so they agree to 1e-7 (1 + |f|).
+    EXPECT_NEAR(a.primal_objective, b.primal_objective, 1e-7 * (1 + std::abs(b.primal_objective)))
+        << "trial " << trial;
   }
 }
 
