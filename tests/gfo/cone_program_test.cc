@@ -254,11 +254,11 @@ ConeProgram RandomGeneralProgram(int trial, std::mt19937* rng) {
   Eigen::VectorXd x0(n);
   for (int i = 0; i < n; ++i) x0[i] = 0.5 * g(*rng);
   pr.num_linear = lin;
-  int r = 0, o = 0;
+  int r = 0;
   auto random_globals = [&](int row) {
     for (int j = 0; j < ng; ++j) pr.G_global(row, j) = 0.5 * g(*rng);
   };
-  for (int k = 0; k < nb; ++k, o += blocks[k - 1]) {
+  for (int k = 0; k < nb; ++k) {
     for (int i = 0; i < blocks[k]; ++i)
       for (double sgn : {1.0, -1.0}) {
         pr.G_block(r, i) = sgn;
