@@ -202,9 +202,7 @@ inline double Dot(const double* a, const double* b, int len) {
 // R'R = M'M. Householder reflections: one square root per column, where adding
 // the rows one by one with Givens rotations takes one (and two divisions) per
 // row and column; the two R agree to rounding.
-template <int NC>
-void HouseholderR(double* M, int rows, int nc_dynamic, double* R) {
-  const int nc = NC > 0 ? NC : nc_dynamic;
+void HouseholderR(double* M, int rows, int nc, double* R) {
   for (int j = 0; j < nc; ++j) {
     double* a = M + static_cast<size_t>(j) * rows;
     const double norm = std::sqrt(Dot(a + j, a + j, rows - j));
@@ -598,7 +596,7 @@ struct ConeProgramSolver::Workspace {
   // Vectors.
   Eigen::VectorXd x, y, s, z, dx, dy, ds, ds_u, dz, x1, y1, z1, x2, y2, z2;
   Eigen::VectorXd rx, ry, rz, bx, by, bz, hs, vm, vm2, ws_s, ws_z, dsa, dza, e_m;
-  Eigen::VectorXd kr, ksol, kres, kcorr, ublk, s2, re1, re2, re3, c1, c2, c3, tn, tx, ty, tz;
+  Eigen::VectorXd kr, ksol, ublk, re1, re2, re3, c1, c2, c3, tn, tx, ty, tz;
   Eigen::VectorXd lambda_sq;  // lambda o lambda
   double tau = 1, kappa = 1;
   // Regularisation level of the current factorisation: 0 uses
@@ -742,10 +740,9 @@ void ConeProgramSolver::Workspace::Setup(const ConeProgram& program,
   for (Eigen::VectorXd* v : {&x, &dx, &x1, &x2, &rx, &bx, &ublk}) v->resize(n);
   for (Eigen::VectorXd* v : {&y, &dy, &y1, &y2, &ry, &by}) v->resize(p);
   for (Eigen::VectorXd* v : {&s, &z, &ds, &ds_u, &dz, &z1, &z2, &rz, &bz, &hs, &vm, &vm2, &ws_s,
-                             &ws_z, &dsa, &dza, &e_m, &s2, &lambda_sq})
+                             &ws_z, &dsa, &dza, &e_m, &lambda_sq})
     v->resize(m);
-  for (Eigen::VectorXd* v : {&kr, &ksol, &kres, &kcorr})
-    v->resize(n + p + (options.use_dense_kkt ? m : 0));
+  for (Eigen::VectorXd* v : {&kr, &ksol}) v->resize(n + p + (options.use_dense_kkt ? m : 0));
   for (Eigen::VectorXd* v : {&re1, &c1, &tn, &tx}) v->resize(n);
   for (Eigen::VectorXd* v : {&re2, &c2, &ty}) v->resize(p);
   for (Eigen::VectorXd* v : {&re3, &c3, &tz}) v->resize(m);
@@ -926,7 +923,7 @@ bool ConeProgramSolver::Workspace::FactorBlocks(int k, int count, double sqd) {
   else if (fixed && nc == 3)
     done = run(std::integral_constant<int, 3>());
   if (!done)
-    for (int q = 0; q < count; ++q) HouseholderR<0>(Ms[q], rows[q], nc, Rs[q]);
+    for (int q = 0; q < count; ++q) HouseholderR(Ms[q], rows[q], nc, Rs[q]);
   for (int q = 0; q < count; ++q) {
     bool ok;
     if (nk == 3 && ng == 1)
