@@ -31,8 +31,11 @@ constexpr double kTipRadius = 0.01;     // m
 constexpr double kPi = 3.14159265358979323846;
 
 std::string WriteFingerUrdf(double effort) {
-  const std::string path = std::string(BIGRASP_BINARY_DIR) + "/validator_test_finger_" +
-                           std::to_string(static_cast<int>(effort * 1000)) + ".urdf";
+  // One file per test: ctest runs the tests of this file in parallel processes, and two
+  // writing the same path let one read it half-written.
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string path = std::string(BIGRASP_BINARY_DIR) + "/validator_test_finger_" + test +
+                           "_" + std::to_string(static_cast<int>(effort * 1000)) + ".urdf";
   std::ofstream out(path);
   const std::string e = std::to_string(effort);
   out << R"(<?xml version="1.0"?>
