@@ -35,11 +35,6 @@ hands:
         ring:   {point: [-0.05, 0.052, 0.005]}
         thumb:  {point: [0.05, 0.025, -0.13]}
 solve: {method: exact, cost: linf}
-# Plan 2 % inside every friction cone (validate.friction_margin, configs/README.md): the exact
-# linf optimum itself (margin 0) puts the loaded contacts on the cone boundary, where Bullet's
-# velocity-level friction lets the thumbs creep on the bottle's faceted bottom edge and the
-# bottle drops (measured, 2 s impedance hold).
-validate: {friction_margin: 0.02}
 expect:
   # solver_status and min_capacity measured on the exported problem with the exact
   # method (gfo::SolveExact + ComputeCapacity; check with

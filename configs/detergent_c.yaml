@@ -35,17 +35,6 @@ hands:
         ring:   {point: [-0.05, 0.052, -0.012]}
         thumb:  {point: [0.05, 0.02, -0.13]}
 solve: {method: exact, cost: linf}
-# Plan 2 % inside every friction cone (validate.friction_margin, configs/README.md): the exact
-# linf optimum itself (margin 0) puts the loaded contacts on the cone boundary, where Bullet's
-# velocity-level friction lets the thumbs creep on the bottle's faceted bottom edge and the
-# bottle drops (measured, 2 s impedance hold).
-# Joint stiffness Kp = 2 N m/rad (the other scenarios use the default 1): with Kp = 1 the +100 g
-# ramp (bigrasp validate configs/detergent_c.yaml --ramp-steps 10) fails from +0.9 kg with any
-# margin. Not friction: the grasp buckles where the contact forces' negative geometric stiffness,
-# which grows with the load, cancels the joints' stiffness; the critical mass is proportional to
-# Kp (0.58 kg at 0.5, 1.17 kg at 1; configs/README.md, "detergent_c's ramp"). Kp = 2 holds the
-# paper's weight and all ten steps (to 1.30 kg).
-validate: {friction_margin: 0.02, kp: 2.0}
 expect:
   # solver_status and min_capacity measured on the exported problem with the exact
   # method (gfo::SolveExact + ComputeCapacity; check with

@@ -56,7 +56,7 @@ std::vector<ContactMap> MakeMaps(const GraspProblem& pb) {
   for (size_t i = 0; i < maps.size(); ++i) {
     const Contact& c = pb.contacts[i];
     ContactMap& m = maps[i];
-    m.ray = pb.mu == 0.0;
+    m.ray = pb.planning_mu() == 0.0;
     m.soft = c.soft.has_value();
     m.nvar = (m.ray ? 1 : 3) + (m.soft ? 1 : 0);
     m.n = c.nhat_W.normalized();
@@ -92,7 +92,9 @@ ConeProgram BuildProgram(const GraspProblem& pb, const std::vector<ContactMap>& 
   for (int i = 0; i < nc; ++i) {
     pr.block_sizes.push_back(maps[i].nvar);
     nbv += maps[i].nvar;
-    nlin += 2 * pb.contacts[i].num_joints() + (maps[i].soft ? 2 : 0) + (maps[i].ray ? 1 : 0);
+    // The ray's f_n >= 0 row also carries a minimum normal force; a cone contact needs its own.
+    const bool normal_row = maps[i].ray || pb.min_normal_force_N > 0.0;
+    nlin += 2 * pb.contacts[i].num_joints() + (maps[i].soft ? 2 : 0) + (normal_row ? 1 : 0);
     if (!maps[i].ray) ++ncone;
   }
   if (kind == ProgramKind::kCapacity) ++nlin;  // sigma >= 0
@@ -165,8 +167,15 @@ ConeProgram BuildProgram(const GraspProblem& pb, const std::vector<ContactMap>& 
         ++r;
       }
     }
+    // f_n >= f_min: -n'f <= -f_min / F.
     if (mp.ray) {
-      pr.G_block(r, 0) = -1.0;  // f_n >= 0
+      pr.G_block(r, 0) = -1.0;
+      if (pb.min_normal_force_N > 0.0) pr.h[r] = -pb.min_normal_force_N / sc.F;
+      pr.row_block[r] = i;
+      ++r;
+    } else if (pb.min_normal_force_N > 0.0) {
+      pr.G_block.row(r).head<3>() = -mp.n.transpose();
+      pr.h[r] = -pb.min_normal_force_N / sc.F;
       pr.row_block[r] = i;
       ++r;
     }
@@ -183,11 +192,13 @@ ConeProgram BuildProgram(const GraspProblem& pb, const std::vector<ContactMap>& 
   // c = 0.1 / mu keeps f_n >= -10 r (the 1e-8 of the tests) for every mu < 0.1.
   // (A scaling of a whole cone leaves the scaled Newton systems W^-1 G unchanged;
   // for mu >= 0.1, c = 1 and the program is the plain one.)
-  const double cone_scale = pb.mu < 0.1 ? 0.1 / pb.mu : 1.0;
+  // The cones are those of the planning coefficient mu (1 - friction_margin).
+  const double mu = pb.planning_mu();
+  const double cone_scale = mu < 0.1 ? 0.1 / mu : 1.0;
   for (int i = 0; i < nc; ++i) {
     const ContactMap& mp = maps[i];
     if (!mp.ray) {
-      pr.G_block.row(r).head<3>() = -(pb.mu * cone_scale) * mp.n.transpose();
+      pr.G_block.row(r).head<3>() = -(mu * cone_scale) * mp.n.transpose();
       pr.G_block.row(r + 1).head<3>() = -cone_scale * mp.t1.transpose();
       pr.G_block.row(r + 2).head<3>() = -cone_scale * mp.t2.transpose();
       for (int j = 0; j < 3; ++j) pr.row_block[r + j] = i;
@@ -450,6 +461,13 @@ CapacityResult ComputeCapacity(const GraspProblem& pb, const SolveOptions& optio
     case ConeStatus::kOptimal:
       res.status = SolveStatus::kOptimal;
       res.capacity = std::max(0.0, sum.x[pr.num_block_vars()]);
+      break;
+    case ConeStatus::kPrimalInfeasible:
+      // Only the robust constraints can make s = 0 infeasible: the torques that the minimum
+      // normal force needs exceed the limits, or the narrowed cones admit no internal forces.
+      res.status = SolveStatus::kInfeasible;
+      res.capacity = 0.0;
+      res.message = "no load can be held: the robust constraints alone exceed the limits";
       break;
     case ConeStatus::kDualInfeasible:
       res.status = SolveStatus::kOptimal;

@@ -54,6 +54,10 @@ bool GraspProblem::IsValid(std::string* why) const {
   if (mu < 0) return Fail(why, "mu: must be >= 0 (0 is a frictionless grasp)");
   if (!AllFinite(p_WRef)) return Fail(why, "reference_point: not finite");
   if (!AllFinite(w_e)) return Fail(why, "wrench: not finite");
+  if (!(friction_margin >= 0.0 && friction_margin < 1.0))
+    return Fail(why, "friction_margin: must be in [0, 1)");
+  if (!(min_normal_force_N >= 0.0 && std::isfinite(min_normal_force_N)))
+    return Fail(why, "min_normal_force: must be finite and >= 0 (N)");
   if (contacts.empty()) return Fail(why, "contacts: no contacts");
   for (int i = 0; i < num_contacts(); ++i) {
     const Contact& c = contacts[i];

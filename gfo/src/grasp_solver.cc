@@ -55,6 +55,20 @@ const char* ToString(InfeasibleReason r) {
   return "unknown";
 }
 
+const char* ToString(LimitingConstraint c) {
+  switch (c) {
+    case LimitingConstraint::kNone:
+      return "";
+    case LimitingConstraint::kFrictionMargin:
+      return "friction_margin";
+    case LimitingConstraint::kMinNormalForce:
+      return "min_normal_force";
+    case LimitingConstraint::kBoth:
+      return "friction_margin+min_normal_force";
+  }
+  return "unknown";
+}
+
 bool ParseMethod(const std::string& s, Method* m) {
   if (s == "exact") {
     *m = Method::kExact;
@@ -107,6 +121,41 @@ std::string GraspSolution::BriefReport() const {
   return out.str();
 }
 
+namespace {
+
+// Whether the exact program of `problem` has an answer within the torque limits.
+bool HeldWithinLimits(const GraspProblem& problem, const SolveOptions& options) {
+  SolveOptions quick = options;
+  quick.method = Method::kExact;
+  quick.cost = Cost::kLinf;
+  quick.warm_start = nullptr;
+  return SolveExact(problem, quick).status == SolveStatus::kOptimal;
+}
+
+// Which robust constraint makes an infeasible problem infeasible, by solving it without each.
+LimitingConstraint FindLimitingConstraint(const GraspProblem& problem,
+                                          const SolveOptions& options) {
+  GraspProblem nominal = problem;
+  nominal.friction_margin = 0.0;
+  nominal.min_normal_force_N = 0.0;
+  if (!HeldWithinLimits(nominal, options)) return LimitingConstraint::kNone;
+  const bool margin = problem.friction_margin != 0.0;
+  const bool min_force = problem.min_normal_force_N != 0.0;
+  if (margin && !min_force) return LimitingConstraint::kFrictionMargin;
+  if (min_force && !margin) return LimitingConstraint::kMinNormalForce;
+  GraspProblem margin_only = problem;
+  margin_only.min_normal_force_N = 0.0;
+  GraspProblem min_force_only = problem;
+  min_force_only.friction_margin = 0.0;
+  const bool held_with_margin = HeldWithinLimits(margin_only, options);
+  const bool held_with_min_force = HeldWithinLimits(min_force_only, options);
+  if (held_with_min_force && !held_with_margin) return LimitingConstraint::kFrictionMargin;
+  if (held_with_margin && !held_with_min_force) return LimitingConstraint::kMinNormalForce;
+  return LimitingConstraint::kBoth;
+}
+
+}  // namespace
+
 GraspSolution Solve(const GraspProblem& problem, const SolveOptions& options) {
   std::string why;
   if (!problem.IsValid(&why)) throw std::invalid_argument(why);
@@ -122,6 +171,18 @@ GraspSolution Solve(const GraspProblem& problem, const SolveOptions& options) {
                                                             : SolvePaper(problem, options);
   solution.method = options.method;
   solution.cost = options.cost;
+  if (options.method == Method::kPaper && problem.min_normal_force_N > 0.0) {
+    solution.message += (solution.message.empty() ? "" : "; ") +
+                        std::string("min_normal_force is not part of the published formulation "
+                                    "and was not imposed");
+  }
+  if (solution.status == SolveStatus::kInfeasible && problem.has_robust_constraints()) {
+    solution.limiting_constraint = FindLimitingConstraint(problem, options);
+    if (solution.limiting_constraint != LimitingConstraint::kNone) {
+      solution.message += (solution.message.empty() ? "" : "; ") + std::string("held without ") +
+                          ToString(solution.limiting_constraint);
+    }
+  }
 
   // The solver's own Phi_0 of an infeasible (torque_limits) answer is what the grasp
   // needs; keep it if the metrics cannot be computed from the contacts.
@@ -135,7 +196,9 @@ GraspSolution Solve(const GraspProblem& problem, const SolveOptions& options) {
     if (capacity.status == SolveStatus::kOptimal) {
       solution.capacity = capacity.capacity;
     } else {
-      solution.capacity = std::numeric_limits<double>::quiet_NaN();
+      solution.capacity = capacity.status == SolveStatus::kInfeasible
+                              ? 0.0
+                              : std::numeric_limits<double>::quiet_NaN();
       solution.message += (solution.message.empty() ? "" : "; ") + std::string("capacity: ") +
                           ToString(capacity.status) +
                           (capacity.message.empty() ? "" : " (" + capacity.message + ")");

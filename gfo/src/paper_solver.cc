@@ -101,7 +101,8 @@ PaperFormulation::PaperFormulation(const GraspProblem& problem) {
   tau_max_.resize(num_t);
   JpinvT_ = Eigen::MatrixXd::Zero(3 * n, num_t);
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(3 * n, 3 * n);  // I - (1 + mu^2) N
-  const double k = 1.0 + problem.mu * problem.mu;
+  const double mu = problem.planning_mu();
+  const double k = 1.0 + mu * mu;
   int col = 0;
   for (int i = 0; i < n; ++i) {
     const Contact& c = problem.contacts[i];

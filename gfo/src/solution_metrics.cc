@@ -5,6 +5,15 @@
 #include <limits>
 
 namespace bigrasp::gfo {
+namespace {
+
+// ||f_t|| / (mu f_n): 0 for a zero force, NaN when the cone has no interior to measure in.
+double FrictionUtilization(double f_t, double mu_f_n) {
+  if (mu_f_n > 0.0) return f_t / mu_f_n;
+  return f_t == 0.0 && mu_f_n == 0.0 ? 0.0 : std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
 
 void ComputeSolutionMetrics(const GraspProblem& problem, GraspSolution* solution) {
   const int n = problem.num_contacts();
@@ -20,6 +29,8 @@ void ComputeSolutionMetrics(const GraspProblem& problem, GraspSolution* solution
   int cone_violations = 0;
   int pulling = 0;
   double max_cone_violation = 0.0;
+  double max_loaded_utilization = 0.0;
+  bool any_loaded = false;
   const double load = problem.w_e.norm();
   std::map<std::string, double> hand_force;
   for (const std::string& h : problem.HandNames()) hand_force[h] = 0.0;
@@ -54,6 +65,11 @@ void ComputeSolutionMetrics(const GraspProblem& problem, GraspSolution* solution
     }
     if (outside) ++cone_violations;
     if (f_n < -tol) ++pulling;
+    solution->contacts[i].friction_utilization = FrictionUtilization(f_t, problem.mu * f_n);
+    if (f_n > tol && problem.mu > 0.0) {
+      max_loaded_utilization = std::max(max_loaded_utilization, f_t / (problem.mu * f_n));
+      any_loaded = true;
+    }
     hand_force[c.hand] += f_norm;
   }
 
@@ -65,6 +81,8 @@ void ComputeSolutionMetrics(const GraspProblem& problem, GraspSolution* solution
   solution->pulling_contacts = pulling;
   solution->max_cone_violation = max_cone_violation;
   solution->hand_force = hand_force;
+  solution->achieved_friction_margin =
+      any_loaded ? 1.0 - max_loaded_utilization : std::numeric_limits<double>::quiet_NaN();
 
   double h_min = std::numeric_limits<double>::infinity();
   double h_max = 0.0;

@@ -8,12 +8,14 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
 
 #include "bigrasp/physics/articulated_body.h"
 #include "bigrasp/physics/contact_measurement.h"
+#include "bigrasp/physics/grasp_stiffness.h"
 #include "bigrasp/physics/joint_controller.h"
 #include "bigrasp/physics/object_model.h"
 #include "bigrasp/physics/simulation_world.h"
@@ -225,9 +227,9 @@ bool ValidatorOptions::IsValid(std::string* why) const {
     return Fail(why, "friction_boundary_tolerance: must be in [0, 1)");
   if (!(force_error_floor_fraction >= 0.0 && force_error_floor_fraction <= 1.0))
     return Fail(why, "force_error_floor_fraction: must be in [0, 1]");
-  if (!(friction_margin >= 0.0 && friction_margin < 1.0))
-    return Fail(why, "friction_margin: must be in [0, 1)");
   std::string sub;
+  if (!planning.IsValid(&sub)) return Fail(why, sub);
+  if (!robustness_options.IsValid(&sub)) return Fail(why, "robustness." + sub);
   if (!thresholds.IsValid(&sub)) return Fail(why, "thresholds." + sub);
   if (!solve.IsValid(&sub)) return Fail(why, "solve." + sub);
   return true;
@@ -311,20 +313,84 @@ gfo::Vector6d HoldLoad::Wrench() const {
   return w;
 }
 
+bool RobustnessOptions::IsValid(std::string* why) const {
+  if (!(friction_scale > 0.0 && friction_scale <= 1.0))
+    return Fail(why, "friction_scale: must be in (0, 1]");
+  if (!(mass_scale > 0.0 && std::isfinite(mass_scale)))
+    return Fail(why, "mass_scale: must be finite and > 0");
+  if (!(pose_offset_m >= 0.0 && pose_offset_m <= 0.01))
+    return Fail(why, "pose_offset_m: must be in [0, 0.01] m");
+  if (!(pose_offset_deg >= 0.0 && pose_offset_deg <= 10.0))
+    return Fail(why, "pose_offset_deg: must be in [0, 10] deg");
+  if (pose_trials < 1 || pose_trials > 100) return Fail(why, "pose_trials: must be in [1, 100]");
+  if (!(disturbance_fraction >= 0.0 && disturbance_fraction <= 10.0))
+    return Fail(why, "disturbance_fraction: must be in [0, 10]");
+  return true;
+}
+
+bool PlanningOptions::IsValid(std::string* why) const {
+  if (!(friction_margin >= 0.0 && friction_margin < 1.0))
+    return Fail(why, "friction_margin: must be in [0, 1)");
+  if (!(min_normal_force_N >= 0.0 && std::isfinite(min_normal_force_N)))
+    return Fail(why, "min_normal_force_n: must be finite and >= 0 (N)");
+  return true;
+}
+
+void PlanningOptions::ApplyTo(gfo::GraspProblem* problem) const {
+  problem->friction_margin = friction_margin;
+  problem->min_normal_force_N = min_normal_force_N;
+}
+
 gfo::GraspProblem ProblemForLoad(const HoldScene& scene, const HoldLoad& load,
-                                 double friction_margin) {
-  if (!(friction_margin >= 0.0 && friction_margin < 1.0)) {
-    throw std::invalid_argument("ProblemForLoad: friction_margin must be in [0, 1)");
-  }
+                                 const PlanningOptions& planning) {
+  std::string why;
+  if (!planning.IsValid(&why)) throw std::invalid_argument("ProblemForLoad: " + why);
   gfo::GraspProblem p = scene.problem;
-  p.mu = scene.mu * (1.0 - friction_margin);
+  p.mu = scene.mu;
+  planning.ApplyTo(&p);
   p.p_WRef = scene.X_WO * scene.object->p_OCom();
   p.w_e = load.Wrench();
   return p;
 }
 
+namespace {
+
+// The object's start pose: the planned one, moved by the load's pose offset about the CoM.
+Eigen::Isometry3d OffsetPose(const HoldScene& scene, const HoldLoad& load) {
+  Eigen::Isometry3d X_WO = scene.X_WO;
+  if (load.pose_offset_p_W.isZero(0.0) && load.pose_offset_r_W.isZero(0.0)) return X_WO;
+  const Eigen::Vector3d p_WCom = scene.X_WO * scene.object->p_OCom();
+  const double angle = load.pose_offset_r_W.norm();
+  const Eigen::Matrix3d R_delta =
+      angle > 0.0 ? Eigen::AngleAxisd(angle, load.pose_offset_r_W / angle).toRotationMatrix()
+                  : Eigen::Matrix3d::Identity();
+  X_WO.linear() = R_delta * scene.X_WO.linear();
+  X_WO.translation() = p_WCom + load.pose_offset_p_W - X_WO.linear() * scene.object->p_OCom();
+  return X_WO;
+}
+
+// The gains of one hold: the mode's, with the impedance stiffness from the plan's stiffness
+// check when the options ask for it.
+JointGains HoldGains(const HoldScene& scene, const gfo::GraspSolution& solution, bool have_answer,
+                     const ValidatorOptions& options, double* critical_kp) {
+  JointGains gains = options.gains();
+  *critical_kp = std::numeric_limits<double>::quiet_NaN();
+  if (!have_answer) return gains;
+  const StiffnessCheck check = CheckGraspStiffness(scene, solution);
+  *critical_kp = check.critical_kp;
+  if (options.mode == ControlMode::kImpedance && options.stiffness_from_plan) {
+    StiffnessRule rule = options.stiffness_rule;
+    rule.nominal_kp = gains.kp;
+    gains.kp = rule.Kp(check);
+  }
+  return gains;
+}
+
+}  // namespace
+
 HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, const HoldLoad& load,
-                   const ValidatorOptions& options, const ProgressCallback& progress) {
+                   const ValidatorOptions& options, const ProgressCallback& progress,
+                   const WorldObserver& observer) {
   std::string why;
   if (!scene.IsValid(&why)) throw std::invalid_argument("validator scene: " + why);
   if (!options.IsValid(&why)) throw std::invalid_argument("validator options: " + why);
@@ -332,10 +398,16 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
       !load.extra_wrench_W.allFinite()) {
     throw std::invalid_argument("validator load '" + load.name + "': bad mass or wrench");
   }
+  if (!(load.friction_scale > 0.0 && std::isfinite(load.friction_scale)) ||
+      !load.unplanned_wrench_W.allFinite() || !load.pose_offset_p_W.allFinite() ||
+      !load.pose_offset_r_W.allFinite()) {
+    throw std::invalid_argument("validator load '" + load.name +
+                                "': bad friction scale, unplanned wrench or pose offset");
+  }
   const auto wall_start = std::chrono::steady_clock::now();
   const int n = static_cast<int>(scene.contacts.size());
   const double dt = options.time_step_s;
-  const double mu = scene.mu;
+  const double mu = scene.mu * load.friction_scale;  // Bullet's; the plan's is scene.mu
   const bool use_feedforward = options.mode != ControlMode::kPdOnly;
 
   HoldReport r;
@@ -385,13 +457,15 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   }
 
   // Declared before the guard, so that the guard takes it out of the world before it is freed.
-  std::unique_ptr<btRigidBody> object = scene.object->MakeRigidBody(scene.X_WO, 1.0);
+  std::unique_ptr<btRigidBody> object =
+      scene.object->MakeRigidBody(OffsetPose(scene, load), 1.0);
   if (load.mass_kg != scene.object->mass_kg()) {
     // Same shape, different density: the inertia scales with the mass.
     const double scale = load.mass_kg / scene.object->mass_kg();
     object->setMassProps(load.mass_kg, ToBt(scene.object->principal_moments() * scale));
     object->updateInertiaTensor();
   }
+  r.gains = HoldGains(scene, solution, have_answer, options, &r.critical_kp);
   RunGuard guard(world);
   std::vector<std::unique_ptr<JointController>> controllers;
   std::vector<std::pair<const btMultiBody*, int>> tracked_links;  // of contact i
@@ -402,8 +476,8 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
     body.SetJointVelocities(Eigen::VectorXd::Zero(body.num_dofs()));
     body.multibody().clearForcesAndTorques();
     guard.AddHand(body, mu);
-    controllers.push_back(std::make_unique<JointController>(body, hand.q0, hand.tau_max,
-                                                            options.gains(), scene.gravity_W));
+    controllers.push_back(
+        std::make_unique<JointController>(body, hand.q0, hand.tau_max, r.gains, scene.gravity_W));
   }
   std::vector<Eigen::VectorXd> tau_ff;
   for (const HoldHand& hand : scene.hands) tau_ff.push_back(Eigen::VectorXd::Zero(hand.q0.size()));
@@ -424,9 +498,10 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   guard.AddObject(object.get());
   object->setGravity(ToBt(load.object_gravity_W));
 
-  const btVector3 extra_force = ToBt(load.extra_wrench_W.head<3>());
-  const btVector3 extra_moment = ToBt(load.extra_wrench_W.tail<3>());
-  const bool apply_extra = !load.extra_wrench_W.isZero(0.0);
+  const gfo::Vector6d applied_W = load.extra_wrench_W + load.unplanned_wrench_W;
+  const btVector3 extra_force = ToBt(applied_W.head<3>());
+  const btVector3 extra_moment = ToBt(applied_W.tail<3>());
+  const bool apply_extra = !applied_W.isZero(0.0);
 
   const Eigen::Vector3d p_W0 = ToEigen(object->getWorldTransform().getOrigin());
   const Eigen::Matrix3d R_W0 = ToEigen(object->getWorldTransform().getBasis());
@@ -450,6 +525,7 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
       object->applyCentralForce(extra_force);
       object->applyTorque(extra_moment);
     }
+    if (observer && step == 0) observer(world, *object);
     sim.Step();
     const int iterations = sim.LastStepSolverIterations();
     iterations_sum += iterations;
@@ -574,6 +650,129 @@ void AddCase(const std::string& prefix, const gfo::GraspSolution& solution, bool
 
 }  // namespace
 
+namespace {
+
+constexpr const char* kDirectionNames[6] = {"+x", "-x", "+y", "-y", "+z", "-z"};
+
+// +x, -x, +y, -y, +z, -z for d = 0..5.
+Eigen::Vector3d AxisDirection(int d) {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  a[d / 2] = d % 2 == 0 ? 1.0 : -1.0;
+  return a;
+}
+
+// A unit vector uniform on the sphere from two 53-bit uniforms of `rng` (the same on every
+// platform, unlike std::uniform_real_distribution).
+Eigen::Vector3d UnitVector(std::mt19937_64& rng) {
+  const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+  const double v = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+  const double z = 2.0 * u - 1.0;
+  const double phi = 2.0 * kPi * v;
+  const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return Eigen::Vector3d(rho * std::cos(phi), rho * std::sin(phi), z);
+}
+
+// A case is worse than another when it fails and the other passes, else when it moved more.
+bool Worse(const HoldReport& a, const HoldReport& b) {
+  if ((a.verdict == Verdict::kFail) != (b.verdict == Verdict::kFail))
+    return a.verdict == Verdict::kFail;
+  return a.translation_mm.max > b.translation_mm.max;
+}
+
+void AddRobustnessCase(RobustnessCase c, ValidationReport* report) {
+  if (c.judged) {
+    ++report->robustness_judged;
+    if (c.verdict == Verdict::kPass) {
+      ++report->robustness_passed;
+    } else {
+      report->verdict = Verdict::kFail;
+      for (const std::string& why : c.hold.reasons)
+        report->reasons.push_back("robustness " + c.name + ": " + why);
+    }
+  }
+  report->robustness.push_back(std::move(c));
+}
+
+void RunRobustnessSuite(const HoldScene& scene, const ValidatorOptions& options,
+                        const HoldLoad& gravity, const gfo::GraspSolution& plan,
+                        const std::vector<LoadCaseReport>& directions,
+                        const ProgressCallback& progress, ValidationReport* report) {
+  const RobustnessOptions& ro = options.robustness_options;
+  // Holds of the nominal plan in a perturbed world. A plan that is not optimal holds nothing:
+  // its cases fail with the solver's status, as the gravity case does.
+  auto hold = [&](const std::string& name, const HoldLoad& load, const std::string& note) {
+    RobustnessCase c;
+    c.name = name;
+    c.note = note;
+    HoldLoad named = load;
+    named.name = name;
+    c.hold = RunHold(scene, plan, named, options, progress);
+    if (plan.status != gfo::SolveStatus::kOptimal) {
+      c.hold.verdict = Verdict::kFail;
+      c.hold.reasons.insert(c.hold.reasons.begin(),
+                            std::string("GFO answer is ") + gfo::ToString(plan.status));
+    }
+    c.verdict = c.hold.verdict;
+    return c;
+  };
+  HoldLoad friction = gravity;
+  friction.friction_scale = ro.friction_scale;
+  AddRobustnessCase(hold(Format("friction-%.3g%%", 100.0 * (1.0 - ro.friction_scale)), friction,
+                         Format("Bullet's mu %.4g, planned %.4g", scene.mu * ro.friction_scale,
+                                scene.mu)),
+                    report);
+  HoldLoad mass = gravity;
+  mass.mass_kg = gravity.mass_kg * ro.mass_scale;
+  AddRobustnessCase(hold(Format("mass%+.3g%%", 100.0 * (ro.mass_scale - 1.0)), mass,
+                         Format("object %.4g kg in Bullet, planned %.4g kg", mass.mass_kg,
+                                gravity.mass_kg)),
+                    report);
+  std::mt19937_64 rng(ro.seed);
+  RobustnessCase worst_pose;
+  for (int k = 0; k < ro.pose_trials; ++k) {
+    HoldLoad pose = gravity;
+    const Eigen::Vector3d p_dir = UnitVector(rng);
+    const Eigen::Vector3d r_dir = UnitVector(rng);
+    pose.pose_offset_p_W = ro.pose_offset_m * p_dir;
+    pose.pose_offset_r_W = ro.pose_offset_deg * kPi / 180.0 * r_dir;
+    char note[200];
+    std::snprintf(note, sizeof(note),
+                  "trial %d of %d: moved %.3g mm along (%.3f, %.3f, %.3f), turned %.3g deg about "
+                  "(%.3f, %.3f, %.3f)",
+                  k + 1, ro.pose_trials, 1e3 * ro.pose_offset_m, p_dir.x(), p_dir.y(), p_dir.z(),
+                  ro.pose_offset_deg, r_dir.x(), r_dir.y(), r_dir.z());
+    RobustnessCase c = hold("pose", pose, note);
+    if (k == 0 || Worse(c.hold, worst_pose.hold)) worst_pose = std::move(c);
+  }
+  AddRobustnessCase(std::move(worst_pose), report);
+  const double weight_N = gravity.mass_kg * scene.gravity_W.norm();
+  for (int d = 0; d < 6; ++d) {
+    HoldLoad push = gravity;
+    push.unplanned_wrench_W.head<3>() = ro.disturbance_fraction * weight_N * AxisDirection(d);
+    AddRobustnessCase(hold(std::string("push") + kDirectionNames[d], push,
+                           Format("unplanned %.4g N on the CoM (%.3g of the weight)",
+                                  ro.disturbance_fraction * weight_N, ro.disturbance_fraction)),
+                      report);
+  }
+  for (const LoadCaseReport& d : directions) {
+    RobustnessCase c;
+    c.name = "direction" + d.hold.load;
+    c.hold = d.hold;
+    c.judged = d.solution.status == gfo::SolveStatus::kOptimal;
+    c.verdict = c.judged ? d.hold.verdict : Verdict::kFail;
+    if (!c.judged) {
+      c.note = std::string("not held: GFO ") + gfo::ToString(d.solution.status);
+      if (d.solution.reason != gfo::InfeasibleReason::kNone)
+        c.note += std::string(" (") + gfo::ToString(d.solution.reason) + ")";
+    } else {
+      c.note = "the weight along " + d.hold.load + ", re-planned";
+    }
+    AddRobustnessCase(std::move(c), report);
+  }
+}
+
+}  // namespace
+
 ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& options,
                           const ProgressCallback& progress) {
   std::string why;
@@ -588,8 +787,9 @@ ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& option
   report.mode = options.mode;
   report.gains = options.gains();
   report.mass_kg = scene.object->mass_kg();
-  const double margin = options.friction_margin;
-  report.planning_mu = scene.mu * (1.0 - margin);
+  const PlanningOptions& planning = options.planning;
+  report.planning = planning;
+  report.planning_mu = scene.mu * (1.0 - planning.friction_margin);
   report.time_step_s = options.time_step_s;
   report.solver_iterations = options.solver_iterations;
   report.solver_residual_threshold = options.solver_residual_threshold;
@@ -601,7 +801,7 @@ ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& option
   gravity.mass_kg = report.mass_kg;
   gravity.object_gravity_W = scene.gravity_W;
   gravity.extra_wrench_W = options.extra_wrench_W;
-  report.solver = gfo::Solve(ProblemForLoad(scene, gravity, margin), options.solve);
+  report.solver = gfo::Solve(ProblemForLoad(scene, gravity, planning), options.solve);
   report.hold = RunHold(scene, report.solver, gravity, options, progress);
   if (options.check_determinism) {
     const HoldReport again = RunHold(scene, report.solver, gravity, options, progress);
@@ -612,20 +812,28 @@ ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& option
   AddCase("gravity", report.solver, judge_solver, &report.hold, &report);
   if (report.determinism_checked && !report.deterministic) report.verdict = Verdict::kFail;
 
-  if (options.directions == 6) {
+  // The six-direction test: asked for, or part of the robustness suite.
+  std::vector<LoadCaseReport> directions;
+  if (options.directions == 6 || options.robustness) {
     const double g = scene.gravity_W.norm();
-    const char* names[6] = {"+x", "-x", "+y", "-y", "+z", "-z"};
     for (int d = 0; d < 6; ++d) {
       HoldLoad load = gravity;
-      load.name = names[d];
-      load.object_gravity_W = Eigen::Vector3d::Zero();
-      load.object_gravity_W[d / 2] = (d % 2 == 0 ? g : -g);
+      load.name = kDirectionNames[d];
+      load.object_gravity_W = g * AxisDirection(d);
       LoadCaseReport c;
-      c.solution = gfo::Solve(ProblemForLoad(scene, load, margin), options.solve);
+      c.solution = gfo::Solve(ProblemForLoad(scene, load, planning), options.solve);
       c.hold = RunHold(scene, c.solution, load, options, progress);
-      AddCase(load.name, c.solution, judge_solver, &c.hold, &report);
-      report.directions.push_back(std::move(c));
+      directions.push_back(std::move(c));
     }
+  }
+  if (options.directions == 6) {
+    for (LoadCaseReport& c : directions) {
+      AddCase(c.hold.load, c.solution, judge_solver, &c.hold, &report);
+      report.directions.push_back(c);
+    }
+  }
+  if (options.robustness) {
+    RunRobustnessSuite(scene, options, gravity, report.solver, directions, progress, &report);
   }
 
   if (options.ramp_steps > 0) {
@@ -639,7 +847,7 @@ ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& option
                         previous.contacts.size() == scene.contacts.size();
       solve.warm_start = warm ? &previous : nullptr;
       LoadCaseReport c;
-      c.solution = gfo::Solve(ProblemForLoad(scene, load, margin), solve);
+      c.solution = gfo::Solve(ProblemForLoad(scene, load, planning), solve);
       c.hold = RunHold(scene, c.solution, load, options, progress);
       AddCase(load.name, c.solution, judge_solver, &c.hold, &report);
       previous = c.solution;
@@ -653,6 +861,8 @@ ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& option
 
 bool SameHold(const HoldReport& a, const HoldReport& b) {
   if (a.load != b.load || !SameMatrix(a.w_e, b.w_e) || !SameDouble(a.mass_kg, b.mass_kg) ||
+      !SameDouble(a.gains.kp, b.gains.kp) || !SameDouble(a.gains.kd, b.gains.kd) ||
+      !SameDouble(a.critical_kp, b.critical_kp) ||
       a.simulated != b.simulated || !SameDouble(a.translation_mm.max, b.translation_mm.max) ||
       !SameDouble(a.translation_mm.final, b.translation_mm.final) ||
       !SameDouble(a.rotation_deg.max, b.rotation_deg.max) ||
@@ -695,11 +905,11 @@ void SummariseHold(const HoldReport& h, std::ostringstream& out) {
   std::snprintf(line, sizeof(line),
                 "  %-14s %s  translation max %.4g mm (final %.4g)  rotation max %.4g deg  "
                 "friction max %.4f (%d over, %d at boundary)  lost %d  slip %.3g mm  "
-                "force error max %.3g (mean-force %.3g)  saturated %d steps\n",
+                "force error max %.3g (mean-force %.3g)  saturated %d steps  kp %.3g\n",
                 h.load.c_str(), ToString(h.verdict), h.translation_mm.max, h.translation_mm.final,
                 h.rotation_deg.max, h.friction.max_utilization, h.friction.violation_steps,
                 h.friction.boundary_steps, h.contacts_lost, h.max_slip_mm, h.force_error.max_rel,
-                h.force_error.max_mean_rel, h.saturation_steps);
+                h.force_error.max_mean_rel, h.saturation_steps, h.gains.kp);
   out << line;
   for (const std::string& why : h.reasons) out << "      - " << why << "\n";
 }
@@ -716,11 +926,27 @@ std::string Summary(const ValidationReport& report) {
                 ToString(report.mode), report.gains.kp, report.gains.kd, report.mass_kg);
   out << line;
   out << "  GFO: " << report.solver.BriefReport();
-  std::snprintf(line, sizeof(line), " planning_mu=%.6g\n", report.planning_mu);
+  std::snprintf(line, sizeof(line),
+                " planning_mu=%.6g (friction_margin %.3g, min_normal_force %.3g N)\n",
+                report.planning_mu, report.planning.friction_margin,
+                report.planning.min_normal_force_N);
   out << line;
   SummariseHold(report.hold, out);
   for (const LoadCaseReport& c : report.directions) SummariseHold(c.hold, out);
   for (const LoadCaseReport& c : report.ramp) SummariseHold(c.hold, out);
+  if (!report.robustness.empty()) {
+    std::snprintf(line, sizeof(line), "  robustness: %d of %d cases pass (%zu not judged)\n",
+                  report.robustness_passed, report.robustness_judged,
+                  report.robustness.size() - report.robustness_judged);
+    out << line;
+    for (const RobustnessCase& c : report.robustness) {
+      if (c.judged) {
+        SummariseHold(c.hold, out);
+      } else {
+        out << "  " << c.name << "  " << c.note << "\n";
+      }
+    }
+  }
   char iterations[120];
   if (report.solver_residual_threshold > 0.0) {
     std::snprintf(iterations, sizeof(iterations),

@@ -12,6 +12,7 @@
 #include "bigrasp/plugin/load_sweep.h"
 #include "bigrasp/plugin/scenario.h"
 #include "cli/commands.h"
+#include "cli/planning_flags.h"
 
 namespace bigrasp::cli {
 namespace {
@@ -31,6 +32,7 @@ struct SweepArgs {
   int jobs = 1;
   double max_wall_s = 0.0;  // 0: LoadSweepOptions' default
   bool quiet = false;
+  PlanningFlags planning;
 };
 
 // LoadSweepOptions::IsValid names the field ("increment_kg: ..."); the user typed a flag.
@@ -87,6 +89,7 @@ int RunSweep(const SweepArgs& args) {
     if (args.hold_s != 0.0) options.hold_s = args.hold_s;
     options.timing_repeats = args.repeats;
     options.jobs = args.jobs;
+    options.planning = args.planning.Override();
     std::string why;
     if (args.max_wall_s != 0.0) options.max_wall_s = args.max_wall_s;
     if (!options.IsValid(&why)) throw std::invalid_argument(WithFlagName(why));
@@ -96,16 +99,6 @@ int RunSweep(const SweepArgs& args) {
     return kBadInput;
   }
 
-  // The sweep checks the paper's claims on the answers for the scenario's own mu, and holds
-  // exactly those answers: a planning margin would change both, so it is not applied, and
-  // the user is told rather than left to assume it was.
-  for (const plugin::Scenario& s : scenarios) {
-    if (s.validate.friction_margin && *s.validate.friction_margin != 0.0) {
-      std::cerr << "bigrasp sweep: note: " << s.file
-                << ": validate.friction_margin = " << *s.validate.friction_margin
-                << " is not applied (the sweep solves and holds the answers for mu itself)\n";
-    }
-  }
 
   plugin::LoadSweepResult result;
   try {
@@ -165,6 +158,7 @@ void RegisterSweep(CLI::App& app, Registry& registry) {
                   "Methods to run: paper, exact (default both; repeatable)");
   sub->add_option("--csv", args->csv_file, "Write the CSV here (default: stdout)");
   sub->add_option("--json", args->json_file, "Write a JSON summary here");
+  args->planning.Register(sub);
   sub->add_flag("--no-validate", args->no_validate,
                 "Do not hold the answers in Bullet (fast; verdict columns empty)");
   sub->add_flag("--no-warm-start", args->no_warm_start,

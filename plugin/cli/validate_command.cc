@@ -23,6 +23,7 @@
 #include "bigrasp/plugin/report_json.h"
 #include "bigrasp/plugin/scenario.h"
 #include "cli/commands.h"
+#include "cli/planning_flags.h"
 
 namespace bigrasp::cli {
 namespace {
@@ -39,8 +40,8 @@ struct ValidateArgs {
   // Set only when given on the command line (then they override the scenario's keys).
   CLI::Option* ramp_steps_option = nullptr;
   int ramp_steps = 0;
-  CLI::Option* friction_margin_option = nullptr;
-  double friction_margin = 0.0;
+  PlanningFlags planning;
+  bool robustness = false;
   CLI::Option* ramp_increment_option = nullptr;
   double ramp_increment_kg = 0.0;
   CLI::Option* kp_option = nullptr;
@@ -138,14 +139,8 @@ std::unique_ptr<PreparedRun> Prepare(const std::string& path, const ValidateArgs
     }
     options.ramp_steps = args.ramp_steps;
   }
-  if (args.friction_margin_option != nullptr && args.friction_margin_option->count() > 0) {
-    if (!(args.friction_margin >= 0.0 && args.friction_margin < 1.0)) {
-      std::ostringstream out;
-      out << "--friction-margin: must be in [0, 1), got " << args.friction_margin;
-      throw std::invalid_argument(out.str());
-    }
-    options.friction_margin = args.friction_margin;
-  }
+  args.planning.Override().ApplyTo(&options.planning);
+  if (args.robustness) options.robustness = true;
   if (args.ramp_increment_option != nullptr && args.ramp_increment_option->count() > 0) {
     if (!(std::isfinite(args.ramp_increment_kg) && args.ramp_increment_kg > 0.0)) {
       std::ostringstream out;
@@ -167,6 +162,7 @@ std::unique_ptr<PreparedRun> Prepare(const std::string& path, const ValidateArgs
     if (options.mode == physics::ControlMode::kTorque) gains = &options.torque_gains;
     if (options.mode == physics::ControlMode::kPdOnly) gains = &options.pd_only_gains;
     gains->kp = args.kp;
+    options.stiffness_from_plan = false;  // the stiffness the user fixed
   }
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument(path + ": validate." + why);
@@ -285,17 +281,20 @@ void RegisterValidate(CLI::App& app, Registry& registry) {
       "load ramp: after the gravity hold, re-solve and hold with the mass raised this many "
       "times by the scenario's validate.ramp_increment_kg (default 0.1 kg); overrides "
       "validate.ramp_steps (0: no ramp)");
-  args->friction_margin_option = sub->add_option(
-      "--friction-margin", args->friction_margin,
-      "plan with mu (1 - M) while Bullet keeps mu, M in [0, 1) (dimensionless, e.g. 0.02 = "
-      "2 % inside every friction cone); overrides validate.friction_margin");
+  args->planning.Register(sub);
+  sub->add_flag("--robustness", args->robustness,
+                "also run the robustness suite: the gravity plan, not re-planned, held with "
+                "Bullet's mu 5 % low, the mass 5 % high, the object 0.5 mm / 0.5 deg off its "
+                "pose (worst of 4 seeded directions), a push of 5 % of the weight along each "
+                "axis, and the six-direction load test (sets validate.robustness)");
   args->ramp_increment_option = sub->add_option(
       "--ramp-increment-kg", args->ramp_increment_kg,
       "load ramp: mass added per step (kg, > 0); overrides validate.ramp_increment_kg");
   args->kp_option = sub->add_option(
       "--kp", args->kp,
-      "joint stiffness of the controller mode in use (N m/rad, >= 0; 0 in torque mode); "
-      "overrides validate.kp");
+      "joint stiffness of the controller mode in use (N m/rad, >= 0; 0 in torque mode), "
+      "fixed for every hold; overrides validate.kp (without either, impedance mode takes "
+      "max(1, 2 x the plan's buckling stiffness))");
   sub->add_option("--json", args->json_file, "write the report(s) as JSON to this file");
   sub->add_option("--jobs,-j", args->jobs,
                   "scenarios run in parallel on this many threads; reports do not depend on it "
@@ -307,7 +306,9 @@ void RegisterValidate(CLI::App& app, Registry& registry) {
       "  bigrasp validate configs/detergent_a.yaml --mode pd_only --duration 1\n"
       "  bigrasp validate configs/rugby_irregular.yaml --directions 6 --json report.json\n"
       "  bigrasp validate configs/rugby_symmetric.yaml --ramp-steps 10   # +100 g x 10\n"
-      "  bigrasp validate configs/rugby_symmetric.yaml --directions 6 --friction-margin 0.05\n"
+      "  bigrasp validate configs/rugby_symmetric.yaml --directions 6 --friction-margin 0\n"
+      "  bigrasp validate configs/detergent_c.yaml --min-normal-force 0.2 --json report.json\n"
+      "  bigrasp validate configs/detergent_a.yaml --robustness    # friction, mass, pose, pushes\n"
       "  bigrasp validate configs/ --jobs 2      # every scenario, one summary table at the end\n"
       "Units: mm, deg, s. Exit codes: 0 every scenario holds, 1 one fails, 2 bad input (one\n"
       "line on stderr naming the file and field).");

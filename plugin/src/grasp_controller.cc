@@ -82,9 +82,8 @@ bool ControllerOptions::IsValid(std::string* why) const {
       return Fail(why, std::string(name) + ": must be finite and >= 0");
     }
   }
-  if (!(friction_margin >= 0.0 && friction_margin < 1.0)) {
-    return Fail(why, "friction_margin: must be in [0, 1)");
-  }
+
+  if (!planning.IsValid(&sub)) return Fail(why, "planning." + sub);
   if (min_steps_between_solves < 1) return Fail(why, "min_steps_between_solves: must be >= 1");
   if (contact_lost_steps < 1) return Fail(why, "contact_lost_steps: must be >= 1");
   return true;
@@ -317,10 +316,10 @@ bool GraspController::Replan(const WorldProblem& now, const std::string& reason)
       metrics_.plan->contacts.size() == now.problem.contacts.size()) {
     solve.warm_start = &*metrics_.plan;
   }
-  // The plan leaves friction_margin of every cone unused; `now` (and so impl.planned, which the
-  // measurement reads) keeps the world's mu.
+  // The plan carries the robust-planning constraints; its mu, like `now`'s (and so
+  // impl.planned's, which the measurement reads), is the world's.
   gfo::GraspProblem problem = now.problem;
-  problem.mu = now.problem.mu * (1.0 - options_.friction_margin);
+  options_.planning.ApplyTo(&problem);
   gfo::GraspSolution solution = gfo::Solve(problem, solve);
   ++metrics_.solves;
   impl.steps_since_solve = 0;
@@ -360,7 +359,7 @@ bool GraspController::Replan(const WorldProblem& now, const std::string& reason)
     c.planned_force_W = solution.contacts[i].f_W;
   }
   metrics_.planned_contacts = static_cast<int>(now.sources.size());
-  metrics_.planning_mu = problem.mu;
+  metrics_.planning_mu = problem.planning_mu();
   metrics_.planned_problem = std::move(problem);
   metrics_.plan = std::move(solution);
   impl.planned = now;

@@ -89,6 +89,7 @@ std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
   physics::ValidatorOptions validator;
   ApplyTo(scenario, &validator);
   if (options.hold_s) validator.hold_s = *options.hold_s;
+  options.planning.ApplyTo(&validator.planning);
   validator.progress_period_s = 0.0;
 
   const double base_mass_kg = scenario.scene.object.mass_kg;
@@ -109,7 +110,11 @@ std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
       load.mass_kg = base_mass_kg + k * options.increment_kg;
       load.name = "step " + std::to_string(k);
       load.object_gravity_W = hold.gravity_W;
-      const gfo::GraspProblem problem = physics::ProblemForLoad(hold, load);
+      // The paper method is held as published (its finding is that it drops); the exact rows
+      // are planned as the validator plans them.
+      const physics::PlanningOptions planning =
+          method == gfo::Method::kPaper ? physics::PlanningOptions::None() : validator.planning;
+      const gfo::GraspProblem problem = physics::ProblemForLoad(hold, load, planning);
 
       gfo::SolveOptions solve = options.solve;
       solve.method = method;
@@ -159,6 +164,9 @@ std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
       row.null_space_torque = solution.null_space_torque;
       row.iterations = solution.paper ? solution.paper->evaluations : solution.iterations;
       row.warm_started = warm;
+      row.friction_margin = planning.friction_margin;
+      row.min_normal_force_n = planning.min_normal_force_N;
+      row.achieved_friction_margin = solution.achieved_friction_margin;
       row.solve_us = Median(times_us);
 
       if (options.validate) {
@@ -183,6 +191,7 @@ std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
         row.max_slip_mm = h.max_slip_mm;
         row.force_error_max_rel = h.force_error.max_rel;
         row.hold_wall_s = h.wall_time_s;
+        row.kp = h.gains.kp;
       }
       on_row(row);
       rows.push_back(std::move(row));
@@ -304,7 +313,11 @@ const std::vector<std::string>& LoadSweepCsvColumns() {
                                                    "contacts_lost",
                                                    "saturation_steps",
                                                    "max_slip_mm",
-                                                   "force_error_max_rel"};
+                                                   "force_error_max_rel",
+                                                   "friction_margin",
+                                                   "min_normal_force_n",
+                                                   "achieved_friction_margin",
+                                                   "kp"};
   return columns;
 }
 
@@ -372,7 +385,11 @@ std::string WriteLoadSweepCsv(const std::vector<LoadSweepRow>& rows) {
         r.validated ? std::to_string(r.contacts_lost) : "",
         r.validated ? std::to_string(r.saturation_steps) : "",
         r.validated ? Number(r.max_slip_mm) : "",
-        r.validated ? Number(r.force_error_max_rel) : ""};
+        r.validated ? Number(r.force_error_max_rel) : "",
+        Number(r.friction_margin),
+        Number(r.min_normal_force_n),
+        Number(r.achieved_friction_margin),
+        r.validated ? Number(r.kp) : ""};
     for (size_t i = 0; i < fields.size(); ++i) out << (i ? "," : "") << fields[i];
     out << "\n";
   }

@@ -342,12 +342,17 @@ JsonInputError::JsonInputError(const std::string& file, const std::string& field
 gfo::GraspProblem ParseProblemJson(const std::string& text, const std::string& file_name) {
   const FieldReader in(file_name);
   const json doc = in.Parse(text);
-  in.ExpectObject(doc, "", {"mu", "tau_max", "reference_point", "wrench", "contacts", "scene"});
+  in.ExpectObject(doc, "", {"mu", "tau_max", "reference_point", "wrench", "contacts", "scene",
+                            "friction_margin", "min_normal_force"});
 
   gfo::GraspProblem problem;
   problem.mu = in.Number(in.Required(doc, "", "mu"), "mu");
   problem.p_WRef = in.Vector3(in.Required(doc, "", "reference_point"), "reference_point");
   problem.w_e = in.Vector(in.Required(doc, "", "wrench"), "wrench", 6);
+  if (doc.contains("friction_margin"))
+    problem.friction_margin = in.Number(doc["friction_margin"], "friction_margin");
+  if (doc.contains("min_normal_force"))
+    problem.min_normal_force_N = in.Number(doc["min_normal_force"], "min_normal_force");
 
   const json& contacts = in.Array(in.Required(doc, "", "contacts"), "contacts");
   for (size_t i = 0; i < contacts.size(); ++i) {
@@ -448,6 +453,9 @@ std::string WriteProblemJson(const gfo::GraspProblem& problem) {
   doc["tau_max"] = uniform ? Num(limits(0)) : NumArray(limits);
   doc["reference_point"] = NumArray(problem.p_WRef);
   doc["wrench"] = NumArray(problem.w_e);
+  // Written only when set, so that a problem without them reads and writes as the paper's.
+  if (problem.friction_margin != 0.0) doc["friction_margin"] = Num(problem.friction_margin);
+  if (problem.min_normal_force_N != 0.0) doc["min_normal_force"] = Num(problem.min_normal_force_N);
   ordered_json contacts = ordered_json::array();
   for (const gfo::Contact& c : problem.contacts) {
     ordered_json jc;
@@ -505,6 +513,7 @@ std::string WriteAnswerJson(const gfo::GraspProblem& problem, const gfo::GraspSo
     if (i < problem.contacts.size() && !problem.contacts[i].joints.empty())
       jc["joints"] = problem.contacts[i].joints;
     if (i < problem.contacts.size() && problem.contacts[i].soft) jc["moment_n"] = Num(s.m_n);
+    jc["friction_utilization"] = Num(s.friction_utilization);
     contacts.push_back(std::move(jc));
   }
   doc["contacts"] = std::move(contacts);
@@ -533,6 +542,12 @@ std::string WriteAnswerJson(const gfo::GraspProblem& problem, const gfo::GraspSo
   doc["primal_residual"] = Num(solution.primal_residual);
   doc["dual_residual"] = Num(solution.dual_residual);
   doc["message"] = solution.message;
+  doc["friction_margin"] = Num(problem.friction_margin);
+  doc["min_normal_force"] = Num(problem.min_normal_force_N);
+  doc["achieved_friction_margin"] = Num(solution.achieved_friction_margin);
+  doc["limiting_constraint"] = solution.limiting_constraint == gfo::LimitingConstraint::kNone
+                                   ? ordered_json(nullptr)
+                                   : ordered_json(gfo::ToString(solution.limiting_constraint));
   doc["diagnostics"] = {{"cone_violations", solution.cone_violations},
                         {"pulling_contacts", solution.pulling_contacts},
                         {"max_cone_violation", Num(solution.max_cone_violation)},

@@ -1,5 +1,6 @@
 #include "bigrasp/plugin/report_json.h"
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "bigrasp/plugin/problem_json.h"
@@ -35,6 +36,8 @@ json HoldJson(const physics::HoldReport& h) {
           {"w_e", Vec(h.w_e)},
           {"mass_kg", h.mass_kg},
           {"simulated", h.simulated},
+          {"gains", {{"kp", h.gains.kp}, {"kd", h.gains.kd}}},
+          {"critical_kp", std::isfinite(h.critical_kp) ? json(h.critical_kp) : json(nullptr)},
           {"verdict", physics::ToString(h.verdict)},
           {"reasons", h.reasons},
           {"translation_mm", {{"max", h.translation_mm.max}, {"final", h.translation_mm.final}}},
@@ -58,12 +61,13 @@ json HoldJson(const physics::HoldReport& h) {
 }
 
 /// The answer JSON of one case, for the problem under that case's load.
-json AnswerJson(const physics::HoldScene& scene, const physics::HoldReport& hold,
-                const gfo::GraspSolution& solution) {
+json AnswerJson(const physics::HoldScene& scene, const physics::PlanningOptions& planning,
+                const physics::HoldReport& hold, const gfo::GraspSolution& solution) {
   gfo::GraspProblem problem = scene.problem;
   problem.mu = scene.mu;
   problem.p_WRef = scene.X_WO * scene.object->p_OCom();
   problem.w_e = hold.w_e;
+  planning.ApplyTo(&problem);
   return json::parse(WriteAnswerJson(problem, solution));
 }
 
@@ -74,15 +78,23 @@ std::string WriteReportJson(const physics::HoldScene& scene,
   json directions = json::array();
   for (const physics::LoadCaseReport& c : report.directions) {
     directions.push_back({{"load", c.hold.load},
-                          {"solver", AnswerJson(scene, c.hold, c.solution)},
+                          {"solver", AnswerJson(scene, report.planning, c.hold, c.solution)},
                           {"hold", HoldJson(c.hold)}});
   }
   json ramp = json::array();
   for (const physics::LoadCaseReport& c : report.ramp) {
     ramp.push_back({{"load", c.hold.load},
                     {"mass_kg", c.hold.mass_kg},
-                    {"solver", AnswerJson(scene, c.hold, c.solution)},
+                    {"solver", AnswerJson(scene, report.planning, c.hold, c.solution)},
                     {"hold", HoldJson(c.hold)}});
+  }
+  json robustness = json::array();
+  for (const physics::RobustnessCase& c : report.robustness) {
+    robustness.push_back({{"case", c.name},
+                          {"verdict", c.judged ? physics::ToString(c.verdict) : "not_judged"},
+                          {"judged", c.judged},
+                          {"note", c.note},
+                          {"hold", HoldJson(c.hold)}});
   }
   json out = {
       {"verdict", physics::ToString(report.verdict)},
@@ -93,10 +105,15 @@ std::string WriteReportJson(const physics::HoldScene& scene,
       {"gains", {{"kp", report.gains.kp}, {"kd", report.gains.kd}}},
       {"mass_kg", report.mass_kg},
       {"planning_mu", report.planning_mu},
-      {"solver", AnswerJson(scene, report.hold, report.solver)},
+      {"friction_margin", report.planning.friction_margin},
+      {"min_normal_force_n", report.planning.min_normal_force_N},
+      {"solver", AnswerJson(scene, report.planning, report.hold, report.solver)},
       {"hold", HoldJson(report.hold)},
       {"directions", directions},
       {"ramp", ramp},
+      {"robustness", robustness},
+      {"robustness_passed", report.robustness_passed},
+      {"robustness_judged", report.robustness_judged},
       {"time_step_s", report.time_step_s},
       {"solver_iterations", report.solver_iterations},
       {"solver_residual_threshold", report.solver_residual_threshold},

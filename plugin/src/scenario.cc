@@ -409,8 +409,16 @@ physics::HandSpec ReadHand(const Reader& r, const YAML::Node& node, const std::s
   return hand;
 }
 
+// A friction margin: a number in [0, 1).
+double ReadFrictionMargin(const Reader& r, const YAML::Node& node, const std::string& field) {
+  const double m = r.NonNegative(node, field);
+  if (!(m < 1.0)) r.Fail(node, field, "must be in [0, 1) (got " + node.Scalar() + ")");
+  return m;
+}
+
 ScenarioSolve ReadSolve(const Reader& r, const YAML::Node& node, const std::string& field) {
-  r.CheckMap(node, field, {"method", "cost", "soft_gamma_m"});
+  r.CheckMap(node, field,
+             {"method", "cost", "soft_gamma_m", "friction_margin", "min_normal_force_n"});
   ScenarioSolve solve;
   if (node["method"]) {
     gfo::ParseMethod(r.OneOf(node["method"], Reader::Join(field, "method"), {"exact", "paper"}),
@@ -422,6 +430,14 @@ ScenarioSolve ReadSolve(const Reader& r, const YAML::Node& node, const std::stri
   if (node["soft_gamma_m"]) {
     solve.soft_gamma_m = r.Positive(node["soft_gamma_m"], Reader::Join(field, "soft_gamma_m"));
   }
+  if (node["friction_margin"]) {
+    solve.planning.friction_margin =
+        ReadFrictionMargin(r, node["friction_margin"], Reader::Join(field, "friction_margin"));
+  }
+  if (node["min_normal_force_n"]) {
+    solve.planning.min_normal_force_N =
+        r.NonNegative(node["min_normal_force_n"], Reader::Join(field, "min_normal_force_n"));
+  }
   return solve;
 }
 
@@ -429,7 +445,7 @@ ScenarioValidate ReadValidate(const Reader& r, const YAML::Node& node, const std
   r.CheckMap(node, field,
              {"mode", "kp", "kd", "time_step_s", "solver_iterations", "settle_s", "hold_s",
               "directions", "extra_wrench", "ramp_steps", "ramp_increment_kg", "check_determinism",
-              "friction_margin", "solver_residual_threshold", "thresholds"});
+              "friction_margin", "solver_residual_threshold", "thresholds", "robustness"});
   ScenarioValidate v;
   auto f = [&](const char* key) { return Reader::Join(field, key); };
   if (node["mode"]) v.mode = r.OneOf(node["mode"], f("mode"), {"torque", "impedance", "pd_only"});
@@ -473,13 +489,9 @@ ScenarioValidate ReadValidate(const Reader& r, const YAML::Node& node, const std
         r.Bounded(node["solver_residual_threshold"], f("solver_residual_threshold"), true,
                   Limits::kMaxSolverResidualThreshold, "(m/s)^2");
   }
+  if (node["robustness"]) v.robustness = r.Bool(node["robustness"], f("robustness"));
   if (node["friction_margin"]) {
-    const double m = r.NonNegative(node["friction_margin"], f("friction_margin"));
-    if (!(m < 1.0)) {
-      r.Fail(node["friction_margin"], f("friction_margin"),
-             "must be in [0, 1) (got " + node["friction_margin"].Scalar() + ")");
-    }
-    v.friction_margin = m;
+    v.friction_margin = ReadFrictionMargin(r, node["friction_margin"], f("friction_margin"));
   }
   if (node["thresholds"]) {
     const YAML::Node t = node["thresholds"];
@@ -510,7 +522,8 @@ ScenarioExpect ReadExpect(const Reader& r, const YAML::Node& node, const std::st
   if (node.IsNull()) return e;  // `expect:` with nothing under it: a suite with no checks yet
   r.CheckMap(node, field,
              {"verdict", "solver_status", "max_translation_mm", "max_rotation_deg", "min_capacity",
-              "max_friction_violations"});
+              "max_friction_violations", "robustness_verdict", "max_robustness_translation_mm",
+              "max_robustness_rotation_deg"});
   auto f = [&](const char* key) { return Reader::Join(field, key); };
   if (node["verdict"]) e.verdict = r.OneOf(node["verdict"], f("verdict"), {"pass", "fail"});
   if (node["solver_status"]) {
@@ -527,6 +540,18 @@ ScenarioExpect ReadExpect(const Reader& r, const YAML::Node& node, const std::st
   if (node["max_friction_violations"]) {
     e.max_friction_violations =
         r.Integer(node["max_friction_violations"], f("max_friction_violations"), 0);
+  }
+  if (node["robustness_verdict"]) {
+    e.robustness_verdict =
+        r.OneOf(node["robustness_verdict"], f("robustness_verdict"), {"pass", "fail"});
+  }
+  if (node["max_robustness_translation_mm"]) {
+    e.max_robustness_translation_mm = r.NonNegative(node["max_robustness_translation_mm"],
+                                                    f("max_robustness_translation_mm"));
+  }
+  if (node["max_robustness_rotation_deg"]) {
+    e.max_robustness_rotation_deg =
+        r.NonNegative(node["max_robustness_rotation_deg"], f("max_robustness_rotation_deg"));
   }
   return e;
 }
@@ -564,6 +589,14 @@ Scenario ReadScenario(const Reader& r, const YAML::Node& root, const std::string
 
   if (root["solve"]) s.solve = ReadSolve(r, root["solve"], "solve");
   if (root["validate"]) s.validate = ReadValidate(r, root["validate"], "validate");
+  // validate.friction_margin is the older spelling of solve.friction_margin: one of them.
+  if (s.validate.friction_margin) {
+    if (s.solve.planning.friction_margin) {
+      r.Fail(root["validate"]["friction_margin"], "validate.friction_margin",
+             "also given as solve.friction_margin; keep only solve.friction_margin");
+    }
+    s.solve.planning.friction_margin = s.validate.friction_margin;
+  }
   if (root["expect"]) {
     s.has_expect = true;
     s.expect = ReadExpect(r, root["expect"], "expect");
@@ -586,14 +619,19 @@ ScenarioError::ScenarioError(const std::string& file, int line, const std::strin
 
 bool ScenarioExpect::empty() const {
   return !verdict && !solver_status && !max_translation_mm && !max_rotation_deg && !min_capacity &&
-         !max_friction_violations;
+         !max_friction_violations && !checks_robustness();
 }
 
 bool ScenarioValidate::empty() const {
   return !mode && !kp && !kd && !time_step_s && !solver_iterations && !settle_s && !hold_s &&
          !directions && !extra_wrench && !ramp_steps && !ramp_increment_kg && !check_determinism &&
-         !friction_margin && !solver_residual_threshold && !max_translation_mm &&
+         !friction_margin && !solver_residual_threshold && !robustness && !max_translation_mm &&
          !max_rotation_deg && !allow_contact_loss && !allow_friction_violation;
+}
+
+void PlanningOverride::ApplyTo(physics::PlanningOptions* planning) const {
+  if (friction_margin) planning->friction_margin = *friction_margin;
+  if (min_normal_force_N) planning->min_normal_force_N = *min_normal_force_N;
 }
 
 void ApplyTo(const Scenario& scenario, physics::ValidatorOptions* options) {
@@ -603,7 +641,10 @@ void ApplyTo(const Scenario& scenario, physics::ValidatorOptions* options) {
   physics::JointGains* gains = &options->impedance_gains;
   if (options->mode == physics::ControlMode::kTorque) gains = &options->torque_gains;
   if (options->mode == physics::ControlMode::kPdOnly) gains = &options->pd_only_gains;
-  if (v.kp) gains->kp = *v.kp;
+  if (v.kp) {
+    gains->kp = *v.kp;
+    options->stiffness_from_plan = false;  // a stiffness the file fixes
+  }
   if (v.kd) gains->kd = *v.kd;
   if (v.time_step_s) options->time_step_s = *v.time_step_s;
   if (v.solver_iterations) options->solver_iterations = *v.solver_iterations;
@@ -614,7 +655,8 @@ void ApplyTo(const Scenario& scenario, physics::ValidatorOptions* options) {
   if (v.ramp_steps) options->ramp_steps = *v.ramp_steps;
   if (v.ramp_increment_kg) options->ramp_increment_kg = *v.ramp_increment_kg;
   if (v.check_determinism) options->check_determinism = *v.check_determinism;
-  if (v.friction_margin) options->friction_margin = *v.friction_margin;
+  if (v.robustness) options->robustness = *v.robustness;
+  scenario.solve.planning.ApplyTo(&options->planning);
   if (v.solver_residual_threshold) {
     options->solver_residual_threshold = *v.solver_residual_threshold;
   }
@@ -642,7 +684,7 @@ void ApplyTo(const Scenario& scenario, ControllerOptions* options) {
     options->gains = gains;
   }
   if (block.settle_s) options->settle_s = *block.settle_s;
-  if (block.friction_margin) options->friction_margin = *block.friction_margin;
+  scenario.solve.planning.ApplyTo(&options->planning);
   options->solve.method = v.solve.method;
   options->solve.cost = v.solve.cost;
 }

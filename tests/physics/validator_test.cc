@@ -166,6 +166,9 @@ ValidatorOptions ShortHold(ControlMode mode) {
   o.torque_gains = {0.0, 0.05};
   o.settle_s = 0.1;
   o.hold_s = 0.4;  // short: full 2 s holds belong to scenario runs and the benchmark
+  // The paper's problem: these tests compare Bullet with the closed-form optimum, which the
+  // robust defaults would move inside the cone. Robust planning has its own tests below.
+  o.planning = PlanningOptions::None();
   return o;
 }
 
@@ -426,14 +429,20 @@ TEST(ValidatorTest, FrictionMarginPlansInsideTheConeAndBulletMeasuresIt) {
   const double mass = 0.1, mu = 0.5, effort = 5.0, margin = 0.2, W = mass * kG;
   auto pinch = MakePinch(mass, mu, effort);
   HoldLoad load = pinch->Weight(mass);
-  const gfo::GraspProblem p = ProblemForLoad(pinch->hold, load, margin);
-  EXPECT_DOUBLE_EQ(p.mu, mu * (1.0 - margin));
-  EXPECT_DOUBLE_EQ(ProblemForLoad(pinch->hold, load).mu, mu);
-  EXPECT_THROW(ProblemForLoad(pinch->hold, load, 1.0), std::invalid_argument);
+  const PlanningOptions planning{margin, 0.0};
+  const gfo::GraspProblem p = ProblemForLoad(pinch->hold, load, planning);
+  EXPECT_EQ(p.mu, mu);
+  EXPECT_EQ(p.friction_margin, margin);
+  EXPECT_DOUBLE_EQ(p.planning_mu(), mu * (1.0 - margin));
+  EXPECT_EQ(ProblemForLoad(pinch->hold, load, PlanningOptions::None()).friction_margin, 0.0);
+  EXPECT_THROW(ProblemForLoad(pinch->hold, load, PlanningOptions{1.0, 0.0}),
+               std::invalid_argument);
+  EXPECT_THROW(ProblemForLoad(pinch->hold, load, PlanningOptions{0.0, -1.0}),
+               std::invalid_argument);
 
   ValidatorOptions o = ShortHold(ControlMode::kImpedance);
   o.hold_s = 0.2;
-  o.friction_margin = margin;
+  o.planning = planning;
   const ValidationReport r = Validate(pinch->hold, o);
   std::printf("%s", Summary(r).c_str());
   ASSERT_EQ(r.solver.status, gfo::SolveStatus::kOptimal) << r.solver.message;
@@ -446,12 +455,111 @@ TEST(ValidatorTest, FrictionMarginPlansInsideTheConeAndBulletMeasuresIt) {
   EXPECT_EQ(r.hold.friction.boundary_steps, 0);
   EXPECT_EQ(r.verdict, Verdict::kPass);
 
-  o.friction_margin = 1.0;
+  o.planning.friction_margin = 1.0;
   std::string why;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("friction_margin"), std::string::npos);
-  o.friction_margin = -0.1;
+  o.planning.friction_margin = -0.1;
   EXPECT_FALSE(o.IsValid(&why));
+  o.planning = PlanningOptions{0.0, std::nan("")};
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("min_normal_force_n"), std::string::npos);
+}
+
+// What one hold's world looked like before its first step, read from Bullet.
+struct WorldSeen {
+  double object_mass_kg = 0.0;
+  Eigen::Vector3d p_WCom = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d applied_force_W = Eigen::Vector3d::Zero();  // gravity + forces on the CoM
+  double friction_product = 0.0;  // object friction x fingertip collider friction
+};
+
+WorldSeen RunAndSee(const Pinch& pinch, const gfo::GraspSolution& plan, const HoldLoad& load,
+                    const ValidatorOptions& o, HoldReport* report = nullptr) {
+  WorldSeen seen;
+  const HoldReport r = RunHold(
+      pinch.hold, plan, load, o, {},
+      [&seen, &pinch](const btMultiBodyDynamicsWorld&, const btRigidBody& object) {
+        seen.object_mass_kg = 1.0 / object.getInvMass();
+        const btVector3& p = object.getCenterOfMassPosition();
+        seen.p_WCom = Eigen::Vector3d(p.x(), p.y(), p.z());
+        const btQuaternion q = object.getOrientation();
+        seen.q_WB = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+        const btVector3 f = object.getTotalForce();
+        seen.applied_force_W = Eigen::Vector3d(f.x(), f.y(), f.z());
+        seen.friction_product = object.getFriction() *
+                                pinch.right->Collider(pinch.right->LinkIndex("tip"))->getFriction();
+      });
+  if (report != nullptr) *report = r;
+  return seen;
+}
+
+TEST(ValidatorTest, EachPerturbationChangesTheWorldAsStated) {
+  const double mass = 0.1, mu = 0.5;
+  auto pinch = MakePinch(mass, mu, 5.0);
+  const HoldLoad nominal = pinch->Weight(mass);
+  const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, nominal.Wrench().head<3>(), 1.3);
+  ValidatorOptions o = ShortHold(ControlMode::kImpedance);
+  o.settle_s = 0.0;
+  o.hold_s = 0.002;
+  const WorldSeen base = RunAndSee(*pinch, plan, nominal, o);
+  // Bullet combines frictions by product; the sphere's own friction is 1.
+  EXPECT_DOUBLE_EQ(base.friction_product, mu);
+  EXPECT_DOUBLE_EQ(base.object_mass_kg, mass);
+  EXPECT_TRUE(base.p_WCom.isZero(1e-15));
+  EXPECT_NEAR(base.applied_force_W.z(), -mass * kG, 1e-12);
+
+  HoldLoad friction = nominal;
+  friction.friction_scale = 0.95;
+  EXPECT_DOUBLE_EQ(RunAndSee(*pinch, plan, friction, o).friction_product, 0.95 * mu);
+
+  HoldLoad heavy = nominal;
+  heavy.mass_kg = 1.05 * mass;
+  EXPECT_DOUBLE_EQ(RunAndSee(*pinch, plan, heavy, o).object_mass_kg, 1.05 * mass);
+
+  HoldLoad pose = nominal;
+  pose.pose_offset_p_W = Eigen::Vector3d(0, 0.6, 0.8) * 5e-4;
+  pose.pose_offset_r_W = Eigen::Vector3d(1, 0, 0) * (0.5 * kPi / 180.0);
+  const WorldSeen moved = RunAndSee(*pinch, plan, pose, o);
+  EXPECT_NEAR((moved.p_WCom - base.p_WCom).norm(), 5e-4, 1e-15);
+  EXPECT_NEAR(moved.q_WB.angularDistance(base.q_WB), 0.5 * kPi / 180.0, 1e-12);
+
+  HoldLoad push = nominal;
+  push.unplanned_wrench_W << 0.05 * mass * kG, 0, 0, 0, 0, 0;
+  const WorldSeen pushed = RunAndSee(*pinch, plan, push, o);
+  EXPECT_NEAR(pushed.applied_force_W.x(), 0.05 * mass * kG, 1e-12);
+  EXPECT_NEAR(pushed.applied_force_W.z(), -mass * kG, 1e-12);
+  // The push is not part of the plan's load.
+  EXPECT_EQ(push.Wrench(), nominal.Wrench());
+}
+
+TEST(ValidatorTest, BoundaryPlanFailsTheFrictionPerturbationAndARobustPlanPassesIt) {
+  // Negative control. The paper's optimum of the pinch sits on the cone boundary (N = W/(2 mu));
+  // with Bullet's mu 5 % below the planned one, friction can carry only 95 % of the weight and
+  // the sphere slides out. A plan 10 % inside the cone (N = W / (2 mu 0.9)) keeps 5 % of the
+  // cone in reserve and holds.
+  const double mass = 0.1, mu = 0.5;
+  auto pinch = MakePinch(mass, mu, 5.0);
+  ValidatorOptions o = ShortHold(ControlMode::kImpedance);
+  o.robustness = true;
+  o.hold_s = 0.5;
+  const ValidationReport boundary = Validate(pinch->hold, o);
+  std::printf("%s", Summary(boundary).c_str());
+  ASSERT_EQ(boundary.solver.status, gfo::SolveStatus::kOptimal);
+  ASSERT_FALSE(boundary.robustness.empty());
+  const RobustnessCase& low_friction = boundary.robustness[0];
+  EXPECT_EQ(low_friction.name, "friction-5%");
+  EXPECT_EQ(low_friction.verdict, Verdict::kFail);
+  EXPECT_GT(low_friction.hold.translation_mm.max, o.thresholds.max_translation_mm);
+  EXPECT_EQ(boundary.verdict, Verdict::kFail);
+
+  o.planning = PlanningOptions{0.1, 0.0};
+  const ValidationReport robust = Validate(pinch->hold, o);
+  std::printf("%s", Summary(robust).c_str());
+  ASSERT_FALSE(robust.robustness.empty());
+  EXPECT_EQ(robust.robustness[0].verdict, Verdict::kPass);
+  EXPECT_LT(robust.robustness[0].hold.translation_mm.max, 0.1);
 }
 
 TEST(ValidatorTest, LoadRampFailsAboveCapacity) {

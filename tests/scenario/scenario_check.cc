@@ -3,6 +3,7 @@
 // one line per expectation. Exit 0 when every expectation holds, 1 when one does not, 2 when
 // the scenario cannot be run (bad file, URDF, mesh or option).
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <memory>
@@ -57,6 +58,7 @@ int Run(const std::string& path) {
   }
   physics::ValidatorOptions options;
   bigrasp::plugin::ApplyTo(scenario, &options);
+  if (scenario.expect.checks_robustness()) options.robustness = true;
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument(path + ": validate." + why);
   const std::unique_ptr<physics::GraspScene> scene = physics::BuildGraspScene(scenario.scene);
@@ -88,6 +90,29 @@ int Run(const std::string& path) {
                  report.hold.friction.violation_steps);
   }
   if (e.min_capacity) check.AtLeast("min_capacity", *e.min_capacity, report.solver.capacity);
+  if (e.checks_robustness()) {
+    double translation_mm = 0.0;
+    double rotation_deg = 0.0;
+    for (const physics::RobustnessCase& c : report.robustness) {
+      if (!c.judged) continue;
+      translation_mm = std::max(translation_mm, c.hold.translation_mm.max);
+      rotation_deg = std::max(rotation_deg, c.hold.rotation_deg.max);
+    }
+    std::printf("  robustness: %d of %d judged cases pass\n", report.robustness_passed,
+                report.robustness_judged);
+    if (e.robustness_verdict) {
+      const bool all = report.robustness_judged > 0 &&
+                       report.robustness_passed == report.robustness_judged;
+      check.Text("robustness_verdict", *e.robustness_verdict, all ? "pass" : "fail");
+    }
+    if (e.max_robustness_translation_mm) {
+      check.AtMost("max_robustness_translation_mm", *e.max_robustness_translation_mm,
+                   translation_mm);
+    }
+    if (e.max_robustness_rotation_deg) {
+      check.AtMost("max_robustness_rotation_deg", *e.max_robustness_rotation_deg, rotation_deg);
+    }
+  }
   std::printf("scenario %s: %d of %d expectations hold\n", scenario.name.c_str(),
               check.checked() - check.failed(), check.checked());
   return check.failed() == 0 ? 0 : 1;

@@ -44,6 +44,13 @@ struct GraspProblem {
   Eigen::Vector3d p_WRef = Eigen::Vector3d::Zero();  ///< reference point c, the object's CoM (m)
   Vector6d w_e = Vector6d::Zero();                   ///< external wrench on the object
   std::vector<Contact> contacts;
+  /// Robust planning: every planned contact force lies in the cone of mu (1 - friction_margin),
+  /// so a fraction of each cone is left for friction, mass and pose that differ from the model.
+  /// In [0, 1); 0 plans with mu itself (the paper's problem).
+  double friction_margin = 0.0;
+  /// Robust planning: every contact presses with f.n >= this (N), so that no finger is left
+  /// idle to lose its contact. >= 0; 0 imposes nothing beyond f.n >= 0.
+  double min_normal_force_N = 0.0;
   std::string scene_json;  ///< opaque "scene" object of the problem file, echoed by exporters
 
   /// Checks every field; on failure writes a message naming the offending item
@@ -56,6 +63,13 @@ struct GraspProblem {
   /// Grasp matrix G (6 x 3n): column block i is [I_3; [p_i - c]x], so that
   /// G f + w_e = 0 is equilibrium (paper eq. 1).
   Eigen::MatrixXd GraspMatrix() const;
+
+  /// The friction coefficient the forces are planned with: mu (1 - friction_margin).
+  double planning_mu() const { return mu * (1.0 - friction_margin); }
+  /// True when friction_margin or min_normal_force_N is set (the problem is not the paper's).
+  bool has_robust_constraints() const {
+    return friction_margin != 0.0 || min_normal_force_N != 0.0;
+  }
 
   /// Names of the hands, in order of first appearance in `contacts`.
   std::vector<std::string> HandNames() const;

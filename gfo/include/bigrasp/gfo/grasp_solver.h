@@ -26,7 +26,18 @@ enum class InfeasibleReason {
 const char* ToString(Method m);            ///< "exact" | "paper"
 const char* ToString(Cost c);              ///< "linf" | "l2"
 const char* ToString(SolveStatus s);       ///< "optimal" | "infeasible" | "numerical_error"
+/// Which robust-planning constraint (GraspProblem::friction_margin, min_normal_force_N) made an
+/// infeasible problem infeasible: the same problem without it is feasible.
+enum class LimitingConstraint {
+  kNone,            ///< the grasp is infeasible without the robust constraints too (or none set)
+  kFrictionMargin,  ///< feasible without the friction margin
+  kMinNormalForce,  ///< feasible without the minimum normal force
+  kBoth,            ///< feasible only without both (each alone may or may not be feasible)
+};
+
 const char* ToString(InfeasibleReason r);  ///< "" | "torque_limits" | "no_equilibrium"
+/// "" | "friction_margin" | "min_normal_force" | "friction_margin+min_normal_force"
+const char* ToString(LimitingConstraint c);
 bool ParseMethod(const std::string& s, Method* m);
 bool ParseCost(const std::string& s, Cost* c);
 
@@ -35,6 +46,10 @@ struct ContactSolution {
   Eigen::Vector3d f_W = Eigen::Vector3d::Zero();  ///< force the finger applies to the object (N)
   double m_n = 0.0;                               ///< soft finger: moment about nhat_W (N m)
   Eigen::VectorXd tau;                            ///< joint torques of the finger (N m)
+  /// ||f_t|| / (mu f_n) with the problem's mu (not the planning mu): 1 on the cone boundary,
+  /// 1 - friction_margin for a robust plan's loaded contact. 0 for a zero force; NaN when
+  /// mu f_n <= 0 with a non-zero force (a pulling or frictionless contact).
+  double friction_utilization = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct GraspSolution;
@@ -98,6 +113,12 @@ struct GraspSolution {
   double fdi =
       std::numeric_limits<double>::quiet_NaN();  ///< min_j H_j / max_j H_j; NaN for < 2 hands
   double capacity = std::numeric_limits<double>::quiet_NaN();  ///< largest s with s*w_e holdable
+  /// 1 - max friction_utilization over the loaded contacts (f.n above the cone check's
+  /// tolerance, solution_metrics.h): the fraction of the friction cone the plan leaves unused
+  /// at its tightest contact. NaN without a loaded contact.
+  double achieved_friction_margin = std::numeric_limits<double>::quiet_NaN();
+  /// For an infeasible answer of a problem with robust constraints: which of them made it so.
+  LimitingConstraint limiting_constraint = LimitingConstraint::kNone;
 
   int iterations = 0;
   double duality_gap = std::numeric_limits<double>::quiet_NaN();  ///< exact: final |gap|

@@ -16,7 +16,7 @@ inline constexpr double kConeCheckRelTol = 1e-6;
 
 /// Fills the metrics every method reports, from problem and solution->contacts:
 /// phi0, phi1, wrench_residual, hand_force, fdi, cone_violations, max_cone_violation,
-/// pulling_contacts and null_space_torque. `solution->contacts` must have one entry
+/// pulling_contacts, null_space_torque, friction utilisations and the achieved margin. `solution->contacts` must have one entry
 /// per problem contact with tau sized to the contact's joints; otherwise (e.g. a
 /// solver that returned no point) the metrics are left as they are.
 ///
@@ -32,6 +32,8 @@ inline constexpr double kConeCheckRelTol = 1e-6;
 ///   per-finger average would call a 1-finger hand carrying as much as a 4-finger hand
 ///   "unbalanced" in the wrong direction. With equal finger counts (the paper's
 ///   assumption) both readings coincide up to that constant.
+/// - contacts[i].friction_utilization = ||f_t|| / (mu f_n) with the problem's mu, and
+///   achieved_friction_margin = 1 - its maximum over the contacts with f.n > tol (loaded).
 /// - null_space_torque = ||tau - J' f - Jr' n m_n||_2 over all joints (N m): the part
 ///   of the torques that produces no modelled contact force or moment.
 void ComputeSolutionMetrics(const GraspProblem& problem, GraspSolution* solution);

@@ -5,13 +5,16 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "bigrasp/gfo/grasp_problem.h"
 #include "bigrasp/gfo/grasp_solver.h"
 #include "bigrasp/physics/grasp_scene.h"
+#include "bigrasp/physics/grasp_stiffness.h"
 #include "bigrasp/physics/simulation_world.h"
 
 namespace bigrasp::physics {
@@ -28,6 +31,23 @@ enum class ControlMode {
 };
 const char* ToString(ControlMode mode);  ///< "torque" | "impedance" | "pd_only"
 bool ParseControlMode(const std::string& s, ControlMode* mode);
+
+/// The robust-planning constraints a scenario's GFO problems carry (GraspProblem fields of the
+/// same names): the plan is made for the nominal model, and leaves room for a real hand's
+/// friction, mass and pose that differ from it. The nominal values are the smallest that hold
+/// every paper grasp through the robustness suite (docs/robust_planning.md has the study);
+/// None() is the paper's problem, exactly what `bigrasp solve` answers for a file without them.
+struct PlanningOptions {
+  /// Every planned force lies in the cone of mu (1 - friction_margin); in [0, 1).
+  double friction_margin = 0.05;
+  /// Every planned contact presses with f.n >= this (N), >= 0.
+  double min_normal_force_N = 0.0;
+
+  static PlanningOptions None() { return {0.0, 0.0}; }
+  bool IsValid(std::string* why) const;
+  /// Writes both fields onto `problem` (its mu stays the scene's).
+  void ApplyTo(gfo::GraspProblem* problem) const;
+};
 
 /// Joint-space gains of the finger controller.
 struct JointGains {
@@ -47,6 +67,27 @@ struct HoldThresholds {
   bool IsValid(std::string* why) const;
 };
 
+/// The robustness suite: the plan made for the nominal model (the gravity load's), held
+/// without re-planning in worlds that differ from that model as a real hand's would. Each case
+/// passes or fails on the hold thresholds. Nominal values: the perturbations a grasp planner
+/// should survive (5 % friction and mass, half a millimetre and half a degree of pose, a push
+/// of 5 % of the weight).
+struct RobustnessOptions {
+  double friction_scale = 0.95;  ///< Bullet's mu as a fraction of the planned mu, in (0, 1]
+  double mass_scale = 1.05;      ///< the object's mass in Bullet as a fraction of the planned
+  double pose_offset_m = 5e-4;   ///< the object starts this far from its planned pose (m)
+  double pose_offset_deg = 0.5;  ///< and turned by this much about its CoM (deg)
+  /// Pose cases: this many seeded directions (translation and rotation axis uniform on the
+  /// sphere); the worst (a failing one first, then the largest translation) is reported.
+  int pose_trials = 4;
+  std::uint64_t seed = 1;  ///< of the pose directions
+  /// Disturbance cases: an unplanned force of this fraction of the weight on the object's CoM,
+  /// along +x, -x, +y, -y, +z, -z of the world in turn.
+  double disturbance_fraction = 0.05;
+
+  bool IsValid(std::string* why) const;
+};
+
 /// Everything that defines a validation run. Defaults are what `bigrasp validate` uses.
 struct ValidatorOptions {
   ControlMode mode = ControlMode::kImpedance;
@@ -61,6 +102,11 @@ struct ValidatorOptions {
   JointGains impedance_gains{1.0, 1e-3};
   /// pd_only: the impedance gains, so that pd_only differs from impedance only by tau_gfo.
   JointGains pd_only_gains{1.0, 1e-3};
+  /// impedance: each hold's stiffness follows its plan (grasp_stiffness.h):
+  /// Kp = max(impedance_gains.kp, safety_factor * the plan's critical stiffness). false holds
+  /// every plan at impedance_gains.kp (a scenario's validate.kp, or the --kp flag, sets that).
+  bool stiffness_from_plan = true;
+  StiffnessRule stiffness_rule;  ///< its nominal_kp is impedance_gains.kp
 
   // Simulation (WorldOptions of simulation_world.h).
   double time_step_s = 1e-3;    ///< fixed step (s)
@@ -141,17 +187,13 @@ struct ValidatorOptions {
   /// error into a huge relative one (force_error.max_rel).
   double force_error_floor_fraction = 0.05;
 
-  /// Friction safety margin of the plan, in [0, 1): each run's GFO problem is solved with
-  /// mu (1 - friction_margin) while Bullet keeps the scenario's mu exactly, so the plan leaves
-  /// that fraction of every cone unused. 0 (the default) validates the optimiser's answer for
-  /// the scenario's mu as `bigrasp solve` gives it. Why it matters: a Phi_0- or Phi_1-optimal
-  /// answer lowers the squeeze until friction binds, so its loaded contacts sit exactly on the
-  /// cone boundary (utilisation 1.000000 on rugby_symmetric and detergent_a), and Bullet's
-  /// velocity-level Coulomb friction has no static anchor: a boundary contact creeps under any
-  /// perturbation. Measured (impedance, 2 s, exact fingertip contacts): the three bottle grasps
-  /// drop with 0 and hold with 0.01 (detergent_a to 0.00035 mm); their files use 0.02
-  /// (configs/README.md).
-  double friction_margin = 0.0;
+  /// The robust-planning constraints of every GFO problem the validator solves.
+  PlanningOptions planning;
+
+  /// Runs the robustness suite (RobustnessOptions) and the six-direction test after the
+  /// gravity hold (ValidationReport::robustness).
+  bool robustness = false;
+  RobustnessOptions robustness_options;
 
   HoldThresholds thresholds;
   /// Runs the gravity hold twice in fresh worlds and compares the two HoldReports bit for bit
@@ -203,6 +245,9 @@ struct HoldReport {
   gfo::Vector6d w_e = gfo::Vector6d::Zero();  ///< the load of this run (N, N m about the CoM)
   double mass_kg = 0.0;                       ///< object mass in this run
   bool simulated = false;  ///< false when there were no torques to apply (no GFO answer)
+  JointGains gains;        ///< the joint gains of this hold
+  /// The plan's buckling stiffness (StiffnessCheck::critical_kp, N m/rad); NaN without a plan.
+  double critical_kp = std::numeric_limits<double>::quiet_NaN();
 
   struct Motion {
     double max = 0.0;    ///< over settle and hold
@@ -250,6 +295,18 @@ struct LoadCaseReport {
   HoldReport hold;
 };
 
+/// One case of the robustness suite.
+struct RobustnessCase {
+  /// "friction-5%", "mass+5%", "pose", "push+x" ... "push-z", "direction+x" ... "direction-z"
+  std::string name;
+  /// False for a direction the GFO cannot hold at all (no optimal answer): it is reported, with
+  /// the solver's status in `note`, and neither passes nor fails the suite.
+  bool judged = true;
+  Verdict verdict = Verdict::kFail;
+  std::string note;  ///< what was perturbed, or why the case was not judged
+  HoldReport hold;
+};
+
 /// The whole validation.
 struct ValidationReport {
   Verdict verdict = Verdict::kFail;
@@ -259,12 +316,16 @@ struct ValidationReport {
   ControlMode mode = ControlMode::kImpedance;
   JointGains gains;  ///< the gains used
   double mass_kg = 0.0;
-  double planning_mu = 0.0;  ///< mu of the GFO problems: scene mu (1 - friction_margin)
+  double planning_mu = 0.0;  ///< mu of the GFO problems' cones: scene mu (1 - friction_margin)
+  PlanningOptions planning;  ///< the robust-planning constraints of every GFO problem
 
   gfo::GraspSolution solver;               ///< the GFO answer for the gravity load (+ extra wrench)
   HoldReport hold;                         ///< its hold
   std::vector<LoadCaseReport> directions;  ///< the six-direction test (options.directions == 6)
   std::vector<LoadCaseReport> ramp;        ///< the load ramp (options.ramp_steps > 0)
+  std::vector<RobustnessCase> robustness;  ///< the robustness suite (options.robustness)
+  int robustness_passed = 0;               ///< judged cases that pass
+  int robustness_judged = 0;               ///< cases judged
 
   double time_step_s = 0.0;
   int solver_iterations = 0;  ///< Bullet's multibody solver iterations per step (the cap)
@@ -321,23 +382,41 @@ struct HoldLoad {
   Eigen::Vector3d object_gravity_W = Eigen::Vector3d(0.0, 0.0, -9.81);
   gfo::Vector6d extra_wrench_W = gfo::Vector6d::Zero();  ///< (N; N m about the CoM)
 
-  /// w_e = [m g_obj + f_extra; m_extra] about the CoM.
+  // What the simulated world has that the plan does not know of (the robustness suite).
+  /// Bullet's fingertip-object friction is scene mu times this (> 0).
+  double friction_scale = 1.0;
+  /// A wrench applied in Bullet every step on top of the load, but left out of Wrench() and so
+  /// of the plan: [force (N); moment about the CoM (N m)], world frame.
+  gfo::Vector6d unplanned_wrench_W = gfo::Vector6d::Zero();
+  /// The object starts this far from its planned pose: its CoM moved by p (m, world), and
+  /// turned by the rotation vector r (rad, world) about its CoM.
+  Eigen::Vector3d pose_offset_p_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d pose_offset_r_W = Eigen::Vector3d::Zero();
+
+  /// w_e = [m g_obj + f_extra; m_extra] about the CoM: the load the plan is made for.
   gfo::Vector6d Wrench() const;
 };
 
 /// Called while a run progresses: the load name and the fraction of its steps done.
 using ProgressCallback = std::function<void(const std::string& load, double fraction)>;
 
+/// Sees the world of a hold once it is set up, right before its first step (the controllers'
+/// torques and the object's extra forces applied): for tests and recorders.
+using WorldObserver =
+    std::function<void(const btMultiBodyDynamicsWorld& world, const btRigidBody& object)>;
+
 /// Runs one hold of `solution` (its contacts' torques are tau_ff; ignored in pd_only mode) under
 /// `load` in a fresh SimulationWorld. Deterministic: the same arguments give the same report bit
 /// for bit (wall_time_s aside). Throws std::invalid_argument for an invalid scene or options.
 HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, const HoldLoad& load,
-                   const ValidatorOptions& options, const ProgressCallback& progress = {});
+                   const ValidatorOptions& options, const ProgressCallback& progress = {},
+                   const WorldObserver& observer = {});
 
-/// The GFO problem of `load`: scene.problem with w_e = load.Wrench() about the object's CoM,
-/// and friction coefficient scene.mu (1 - friction_margin) (ValidatorOptions::friction_margin).
+/// The GFO problem of `load`: scene.problem with w_e = load.Wrench() about the object's CoM and
+/// the robust-planning constraints of `planning` (mu stays scene.mu). Throws
+/// std::invalid_argument for invalid planning options.
 gfo::GraspProblem ProblemForLoad(const HoldScene& scene, const HoldLoad& load,
-                                 double friction_margin = 0.0);
+                                 const PlanningOptions& planning);
 
 /// The whole protocol: solve and hold the gravity load (+ extra wrench), then the six
 /// directions and the load ramp when asked, and give the verdict. A grasp that cannot be held

@@ -30,14 +30,13 @@ struct ControllerOptions {
   std::optional<physics::JointGains> gains;
   /// Method, cost and tolerances of every solve (warm_start is managed by the controller).
   gfo::SolveOptions solve;
-  /// Friction safety margin of every plan, in [0, 1) (dimensionless), as
-  /// physics::ValidatorOptions::friction_margin: each solve (the first and every re-solve) uses
-  /// mu (1 - friction_margin) while the world keeps its mu, so every planned contact force stays
-  /// that fraction inside its cone. Friction use is still measured against the world's mu.
-  /// 0 (the default) plans with the world's mu itself; an optimal plan then puts its loaded
-  /// contacts on the cone boundary, where Bullet's velocity-level friction lets them creep (the
-  /// bottle grasps of configs/ drop; they set validate.friction_margin 0.02, configs/README.md).
-  double friction_margin = 0.0;
+  /// Robust-planning constraints of every plan (the first and every re-solve), as the
+  /// validator's (physics::PlanningOptions, the same nominal values): the plan leaves
+  /// friction_margin of every cone unused and presses every contact with at least
+  /// min_normal_force_N, while the world keeps its mu. Friction use is measured against the
+  /// world's mu. PlanningOptions::None() plans the paper's optimum, whose loaded contacts sit on
+  /// the cone boundary, where Bullet's velocity-level friction lets them creep.
+  physics::PlanningOptions planning;
 
   // Re-solve triggers, checked before every internal step.
   /// Re-solve when the load's force changes by more than this (N). 0.01 N is 1 g of mass, 0.5 %
@@ -143,7 +142,7 @@ struct GraspMetrics {
   std::string last_solve_reason;  ///< "enable", "load", "contact moved", "contact set"
   std::optional<gfo::GraspSolution> plan;  ///< the answer whose torques are applied
   int planned_contacts = 0;
-  /// Friction coefficient the plan was solved with: the world's mu (1 - friction_margin).
+  /// Friction coefficient of the plan's cones: the world's mu (1 - planning.friction_margin).
   double planning_mu = 0.0;
   /// The problem `plan` answers, as it was solved (its mu is planning_mu; contacts, Jacobians
   /// and load at the moment of the solve).

@@ -39,6 +39,10 @@ struct LoadSweepOptions {
   /// Worker threads (>= 1). Each (scenario, method) pair is one unit of work with its own
   /// scene, so the rows do not depend on the thread count (only solve_us does, by load).
   int jobs = 1;
+  /// Robust planning of the exact rows, over each scenario's (its solve.friction_margin and
+  /// solve.min_normal_force_n, else physics::PlanningOptions' nominal values). The paper rows
+  /// are always planned as published (PlanningOptions::None()).
+  PlanningOverride planning;
   /// Solver settings shared by every row; method, cost, warm_start and compute_capacity are
   /// set per row (the capacity is one more cone program, solved outside the timed solve).
   gfo::SolveOptions solve;
@@ -103,6 +107,11 @@ struct LoadSweepRow {
   double max_slip_mm = std::numeric_limits<double>::quiet_NaN();
   double force_error_max_rel = std::numeric_limits<double>::quiet_NaN();
   double hold_wall_s = std::numeric_limits<double>::quiet_NaN();  ///< validation wall time (s)
+  double friction_margin = 0.0;     ///< planning friction margin of this row's problem
+  double min_normal_force_n = 0.0;  ///< planning minimum normal force of this row's problem (N)
+  /// GraspSolution::achieved_friction_margin of the answer (against the scenario's mu).
+  double achieved_friction_margin = std::numeric_limits<double>::quiet_NaN();
+  double kp = std::numeric_limits<double>::quiet_NaN();  ///< joint stiffness of the hold (N m/rad)
   std::vector<std::string> reasons;  ///< why the hold failed, one line each
 };
 
@@ -133,7 +142,7 @@ LoadSweepResult RunLoadSweep(const std::vector<Scenario>& scenarios,
 /// pulling_contacts, max_cone_violation, null_space_torque, iterations, warm_started,
 /// solve_us, verdict, translation_mm, rotation_deg, friction_violations,
 /// friction_boundary_steps, contacts_lost, saturation_steps, max_slip_mm,
-/// force_error_max_rel.
+/// force_error_max_rel, friction_margin, min_normal_force_n, achieved_friction_margin, kp.
 const std::vector<std::string>& LoadSweepCsvColumns();
 
 /// The rows as CSV: a header line of LoadSweepCsvColumns(), then one line per row. Numbers

@@ -43,6 +43,15 @@ struct ScenarioExpect {
   std::optional<double> max_rotation_deg;      ///< hold: object rotation max <= this (deg)
   std::optional<double> min_capacity;          ///< GFO load capacity >= this (x the weight)
   std::optional<int> max_friction_violations;  ///< hold: friction violation steps <= this
+  /// The robustness suite (checking any of these runs it): "pass" when every judged case
+  /// passes, and the largest object translation / rotation over its judged cases.
+  std::optional<std::string> robustness_verdict;
+  std::optional<double> max_robustness_translation_mm;
+  std::optional<double> max_robustness_rotation_deg;
+
+  bool checks_robustness() const {
+    return robustness_verdict || max_robustness_translation_mm || max_robustness_rotation_deg;
+  }
 
   bool empty() const;
 };
@@ -62,7 +71,9 @@ struct ScenarioValidate {
   std::optional<int> ramp_steps;              ///< load ramp: number of added-mass steps
   std::optional<double> ramp_increment_kg;    ///< load ramp: mass added per step (kg)
   std::optional<bool> check_determinism;      ///< run the gravity hold twice and compare
-  /// plan with mu (1 - friction_margin), Bullet keeps mu (physics::ValidatorOptions)
+  std::optional<bool> robustness;             ///< run the robustness suite
+  /// The older spelling of `solve.friction_margin` (the parser copies it to
+  /// ScenarioSolve::planning; a file may give one of the two).
   std::optional<double> friction_margin;
   /// Bullet's early exit ((m/s)^2, 0 = off: every step runs solver_iterations)
   std::optional<double> solver_residual_threshold;
@@ -75,11 +86,22 @@ struct ScenarioValidate {
   bool empty() const;
 };
 
+/// Robust-planning settings given by a scenario or on the command line; an unset field keeps
+/// what the planner had (physics::PlanningOptions' nominal values, or the scenario's).
+struct PlanningOverride {
+  std::optional<double> friction_margin;     ///< plan in the cone of mu (1 - m), m in [0, 1)
+  std::optional<double> min_normal_force_N;  ///< every contact presses with >= this (N)
+
+  /// Copies the set fields onto `planning`.
+  void ApplyTo(physics::PlanningOptions* planning) const;
+};
+
 /// The `solve:` block.
 struct ScenarioSolve {
   gfo::Method method = gfo::Method::kExact;
   gfo::Cost cost = gfo::Cost::kLinf;
   std::optional<double> soft_gamma_m;  ///< soft-finger torsional radius (m); unset: hard finger
+  PlanningOverride planning;  ///< `friction_margin`, `min_normal_force_n`
 };
 
 /// A parsed scenario file.
@@ -107,7 +129,7 @@ void ApplyTo(const Scenario& scenario, physics::ValidatorOptions* options);
 
 /// The same for an embedding controller (grasp_controller.h), for the keys that mean the same
 /// there: `mode`, `kp`/`kd` (the gains of the chosen mode; without either, options->gains is
-/// left as it is), `settle_s`, `friction_margin`, and the scenario's method and cost. The
+/// left as it is), `settle_s`, the robust-planning keys, and the scenario's method and cost. The
 /// simulation keys (time step, iterations, hold, directions, ramp, thresholds) belong to the
 /// validator or to the user's world and are not copied.
 void ApplyTo(const Scenario& scenario, ControllerOptions* options);
