@@ -99,7 +99,7 @@ void BM_Hold2s(benchmark::State& state, const std::string& config,
   load.mass_kg = hold.object->mass_kg();
   load.object_gravity_W = hold.gravity_W;
   const gfo::GraspSolution solution =
-      gfo::Solve(physics::ProblemForLoad(hold, load, options.friction_margin), options.solve);
+      gfo::Solve(physics::ProblemForLoad(hold, load, options.planning), options.solve);
 
   physics::HoldReport report;
   double cpu_s = 0.0;

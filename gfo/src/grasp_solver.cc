@@ -173,8 +173,9 @@ GraspSolution Solve(const GraspProblem& problem, const SolveOptions& options) {
   solution.cost = options.cost;
   if (options.method == Method::kPaper && problem.min_normal_force_N > 0.0) {
     solution.message += (solution.message.empty() ? "" : "; ") +
-                        std::string("min_normal_force is not part of the published formulation "
-                                    "and was not imposed");
+                        std::string(
+                            "min_normal_force is not part of the published formulation "
+                            "and was not imposed");
   }
   if (solution.status == SolveStatus::kInfeasible && problem.has_robust_constraints()) {
     solution.limiting_constraint = FindLimitingConstraint(problem, options);

@@ -7,10 +7,11 @@
 namespace bigrasp::gfo {
 namespace {
 
-// ||f_t|| / (mu f_n): 0 for a zero force, NaN when the cone has no interior to measure in.
-double FrictionUtilization(double f_t, double mu_f_n) {
-  if (mu_f_n > 0.0) return f_t / mu_f_n;
-  return f_t == 0.0 && mu_f_n == 0.0 ? 0.0 : std::numeric_limits<double>::quiet_NaN();
+// ||f_t|| / (mu f_n) of a loaded contact (f_n > tol); 0 for a force within tol of zero, whose
+// direction is round-off; NaN otherwise (a pulling or purely tangential force, or mu = 0).
+double FrictionUtilization(double f_norm, double f_n, double f_t, double mu, double tol) {
+  if (f_n > tol && mu > 0.0) return f_t / (mu * f_n);
+  return f_norm <= tol ? 0.0 : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace
@@ -65,7 +66,8 @@ void ComputeSolutionMetrics(const GraspProblem& problem, GraspSolution* solution
     }
     if (outside) ++cone_violations;
     if (f_n < -tol) ++pulling;
-    solution->contacts[i].friction_utilization = FrictionUtilization(f_t, problem.mu * f_n);
+    solution->contacts[i].friction_utilization =
+        FrictionUtilization(f_norm, f_n, f_t, problem.mu, tol);
     if (f_n > tol && problem.mu > 0.0) {
       max_loaded_utilization = std::max(max_loaded_utilization, f_t / (problem.mu * f_n));
       any_loaded = true;

@@ -4,10 +4,14 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <vector>
 
+#include "bigrasp/gfo/grasp_problem.h"
 #include "bigrasp/physics/articulated_body.h"
 #include "bigrasp/physics/kinematics.h"
+#include "bigrasp/physics/object_model.h"
 #include "bigrasp/physics/validator.h"
 
 namespace bigrasp::physics {
@@ -15,11 +19,26 @@ namespace {
 
 constexpr double kJacobianStep = 1e-6;  // rad (see CheckGraspStiffness)
 
-// Jacobian of the material point p_L of `link` at joint positions q.
-Eigen::Matrix3Xd JacobianAt(ArticulatedBody& body, const Eigen::VectorXd& q, int link,
-                            const Eigen::Vector3d& p_L, const std::vector<int>& dofs) {
-  body.SetJointPositions(q);
-  return PointJacobian(body, link, body.X_WL(link) * p_L, dofs);
+// d(J' f) / dq of the material point p_L of `link` (m x m, symmetrised), at the hand's q0.
+Eigen::MatrixXd ForceHessian(ArticulatedBody& body, const Eigen::VectorXd& q0, int link,
+                             const Eigen::Vector3d& p_L, const std::vector<int>& dofs,
+                             const Eigen::Vector3d& f_W) {
+  const int m = static_cast<int>(dofs.size());
+  Eigen::MatrixXd H(m, m);
+  for (int l = 0; l < m; ++l) {
+    Eigen::VectorXd q = q0;
+    q[dofs[l]] += kJacobianStep;
+    body.SetJointPositions(q);
+    const Eigen::VectorXd plus =
+        PointJacobian(body, link, body.X_WL(link) * p_L, dofs).transpose() * f_W;
+    q[dofs[l]] -= 2 * kJacobianStep;
+    body.SetJointPositions(q);
+    const Eigen::VectorXd minus =
+        PointJacobian(body, link, body.X_WL(link) * p_L, dofs).transpose() * f_W;
+    H.col(l) = (plus - minus) / (2 * kJacobianStep);
+  }
+  body.SetJointPositions(q0);
+  return 0.5 * (H + H.transpose());
 }
 
 }  // namespace
@@ -30,50 +49,71 @@ StiffnessCheck CheckGraspStiffness(const HoldScene& scene, const gfo::GraspSolut
                                 std::to_string(plan.contacts.size()) + " contacts, the scene " +
                                 std::to_string(scene.contacts.size()));
   }
+  // Coordinates: the object's [dp; dtheta] (6), then every hand's dofs in order.
+  std::vector<int> offset(scene.hands.size());
+  int n = 6;
+  for (size_t h = 0; h < scene.hands.size(); ++h) {
+    offset[h] = n;
+    n += static_cast<int>(scene.hands[h].q0.size());
+  }
+  double largest = 0.0;
+  for (const gfo::ContactSolution& c : plan.contacts) largest = std::max(largest, c.f_W.norm());
+  const Eigen::Vector3d p_WCom = scene.X_WO * scene.object->p_OCom();
+
   StiffnessCheck check;
+  std::vector<Eigen::MatrixXd> rows;  // constraint Jacobian rows of each loaded contact
+  Eigen::MatrixXd K_geo = Eigen::MatrixXd::Zero(n, n);
   for (size_t i = 0; i < scene.contacts.size(); ++i) {
+    const Eigen::Vector3d& f_W = plan.contacts[i].f_W;
+    if (!(f_W.norm() > 1e-6 * largest)) continue;
     const HoldContact& contact = scene.contacts[i];
     const HoldHand& hand = scene.hands[contact.hand];
     ArticulatedBody& body = *hand.body;
-    const Eigen::Vector3d& f_W = plan.contacts[i].f_W;
-    const int m = static_cast<int>(contact.dofs.size());
-
     body.SetJointPositions(hand.q0);
-    const Eigen::Vector3d p_L = body.X_WL(contact.link).inverse() * scene.problem.contacts[i].p_WC;
-    const Eigen::Matrix3Xd J = PointJacobian(body, contact.link, body.X_WL(contact.link) * p_L,
-                                             contact.dofs);
-    // H(:, l) = d(J' f) / dq_l, central differences.
-    Eigen::MatrixXd H(m, m);
-    for (int l = 0; l < m; ++l) {
-      Eigen::VectorXd q = hand.q0;
-      q[contact.dofs[l]] += kJacobianStep;
-      const Eigen::VectorXd plus =
-          JacobianAt(body, q, contact.link, p_L, contact.dofs).transpose() * f_W;
-      q[contact.dofs[l]] -= 2 * kJacobianStep;
-      const Eigen::VectorXd minus =
-          JacobianAt(body, q, contact.link, p_L, contact.dofs).transpose() * f_W;
-      H.col(l) = (plus - minus) / (2 * kJacobianStep);
-    }
-    body.SetJointPositions(hand.q0);
-    const Eigen::MatrixXd H_sym = 0.5 * (H + H.transpose());
+    const Eigen::Vector3d& p_WC = scene.problem.contacts[i].p_WC;
+    const Eigen::Vector3d p_L = body.X_WL(contact.link).inverse() * p_WC;
+    const Eigen::Matrix3Xd J = PointJacobian(body, contact.link, p_WC, contact.dofs);
+    const Eigen::MatrixXd H = ForceHessian(body, hand.q0, contact.link, p_L, contact.dofs, f_W);
 
-    FingerStiffness finger;
-    finger.hand = scene.problem.contacts[i].hand;
-    finger.finger = scene.problem.contacts[i].finger;
-    // Null space of J: the right singular vectors beyond its rank.
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Eigen::MatrixXd(J), Eigen::ComputeFullV);
-    const double tol = 1e-9 * std::max(1e-12, svd.singularValues().maxCoeff());
-    int rank = 0;
-    for (Eigen::Index k = 0; k < svd.singularValues().size(); ++k)
-      rank += svd.singularValues()[k] > tol ? 1 : 0;
-    if (rank < m) {
-      const Eigen::MatrixXd N = svd.matrixV().rightCols(m - rank);
-      const Eigen::MatrixXd reduced = N.transpose() * H_sym * N;
-      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(reduced);
-      finger.critical_kp = -eig.eigenvalues().minCoeff();
+    const Eigen::Vector3d r = p_WC - p_WCom;
+    Eigen::MatrixXd row = Eigen::MatrixXd::Zero(3, n);
+    row.block<3, 3>(0, 0) = -Eigen::Matrix3d::Identity();
+    row.block<3, 3>(0, 3) = gfo::Skew(r);
+    for (size_t k = 0; k < contact.dofs.size(); ++k) {
+      const int a = offset[contact.hand] + contact.dofs[k];
+      row.col(a) += J.col(static_cast<Eigen::Index>(k));
+      for (size_t l = 0; l < contact.dofs.size(); ++l)
+        K_geo(a, offset[contact.hand] + contact.dofs[l]) += H(k, l);
     }
-    check.critical_kp = std::max(check.critical_kp, finger.critical_kp);
-    check.fingers.push_back(finger);
+    const Eigen::Matrix3d fr = f_W * r.transpose();
+    K_geo.block<3, 3>(3, 3) +=
+        f_W.dot(r) * Eigen::Matrix3d::Identity() - 0.5 * (fr + fr.transpose());
+    rows.push_back(row);
+    ++check.loaded_contacts;
+  }
+  if (rows.empty()) return check;
+  Eigen::MatrixXd A(3 * rows.size(), n);
+  for (size_t k = 0; k < rows.size(); ++k) A.middleRows(3 * k, 3) = rows[k];
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+  const double tol = 1e-9 * std::max(1e-12, svd.singularValues().maxCoeff());
+  int rank = 0;
+  for (Eigen::Index k = 0; k < svd.singularValues().size(); ++k)
+    rank += svd.singularValues()[k] > tol ? 1 : 0;
+  check.free_motions = n - rank;
+  if (check.free_motions == 0) return check;
+  const Eigen::MatrixXd N = svd.matrixV().rightCols(check.free_motions);
+  Eigen::MatrixXd D = Eigen::MatrixXd::Identity(n, n);
+  D.topLeftCorner<6, 6>().setZero();
+  const Eigen::MatrixXd B = N.transpose() * D * N;
+  const Eigen::MatrixXd minus_A = -(N.transpose() * K_geo * N);
+  // B is positive definite when no motion of the object keeps every contact without moving a
+  // joint, which the loaded contacts of a plan ensure (they balance the load).
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(
+      0.5 * (minus_A + minus_A.transpose()), 0.5 * (B + B.transpose()));
+  if (eig.info() == Eigen::Success) {
+    check.critical_kp = std::max(0.0, eig.eigenvalues().maxCoeff());
+  } else {
+    check.critical_kp = std::numeric_limits<double>::quiet_NaN();
   }
   return check;
 }
@@ -91,6 +131,7 @@ bool StiffnessRule::IsValid(std::string* why) const {
 }
 
 double StiffnessRule::Kp(const StiffnessCheck& check) const {
+  if (!std::isfinite(check.critical_kp)) return nominal_kp;
   return std::max(nominal_kp, safety_factor * check.critical_kp);
 }
 

@@ -174,8 +174,8 @@ bool HoldThresholds::IsValid(std::string* why) const {
   return true;
 }
 
-const JointGains& ValidatorOptions::gains() const {
-  switch (mode) {
+JointGains& ValidatorOptions::GainsOf(ControlMode of) {
+  switch (of) {
     case ControlMode::kTorque:
       return torque_gains;
     case ControlMode::kPdOnly:
@@ -184,6 +184,10 @@ const JointGains& ValidatorOptions::gains() const {
       break;
   }
   return impedance_gains;
+}
+
+const JointGains& ValidatorOptions::gains() const {
+  return const_cast<ValidatorOptions*>(this)->GainsOf(mode);
 }
 
 bool ValidatorOptions::IsValid(std::string* why) const {
@@ -227,6 +231,8 @@ bool ValidatorOptions::IsValid(std::string* why) const {
     return Fail(why, "friction_boundary_tolerance: must be in [0, 1)");
   if (!(force_error_floor_fraction >= 0.0 && force_error_floor_fraction <= 1.0))
     return Fail(why, "force_error_floor_fraction: must be in [0, 1]");
+  if (!(friction_anchor_erp >= 0.0 && friction_anchor_erp <= 1.0))
+    return Fail(why, "friction_anchor_erp: must be in [0, 1]");
   std::string sub;
   if (!planning.IsValid(&sub)) return Fail(why, sub);
   if (!robustness_options.IsValid(&sub)) return Fail(why, "robustness." + sub);
@@ -457,8 +463,7 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   }
 
   // Declared before the guard, so that the guard takes it out of the world before it is freed.
-  std::unique_ptr<btRigidBody> object =
-      scene.object->MakeRigidBody(OffsetPose(scene, load), 1.0);
+  std::unique_ptr<btRigidBody> object = scene.object->MakeRigidBody(OffsetPose(scene, load), 1.0);
   if (load.mass_kg != scene.object->mass_kg()) {
     // Same shape, different density: the inertia scales with the mass.
     const double scale = load.mass_kg / scene.object->mass_kg();
@@ -479,17 +484,23 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
     controllers.push_back(
         std::make_unique<JointController>(body, hand.q0, hand.tau_max, r.gains, scene.gravity_W));
   }
-  std::vector<Eigen::VectorXd> tau_ff;
-  for (const HoldHand& hand : scene.hands) tau_ff.push_back(Eigen::VectorXd::Zero(hand.q0.size()));
-  for (int i = 0; i < n; ++i) {
-    const HoldContact& c = scene.contacts[i];
+  for (const HoldContact& c : scene.contacts)
     tracked_links.emplace_back(&scene.hands[c.hand].body->multibody(), c.link);
-    if (!use_feedforward) continue;
-    for (size_t k = 0; k < c.dofs.size(); ++k)
-      tau_ff[c.hand][c.dofs[k]] += solution.contacts[i].tau[k];
+  if (use_feedforward) {
+    std::vector<int> num_dofs;
+    for (const HoldHand& hand : scene.hands) num_dofs.push_back(static_cast<int>(hand.q0.size()));
+    const std::vector<Eigen::VectorXd> tau_ff =
+        ContactFeedforward(num_dofs, scene.contacts, solution);
+    for (size_t h = 0; h < controllers.size(); ++h) controllers[h]->set_feedforward(tau_ff[h]);
   }
-  for (size_t h = 0; h < controllers.size(); ++h) controllers[h]->set_feedforward(tau_ff[h]);
 
+  if (options.friction_anchors) {
+    // Bullet keeps a contact point (and its friction anchor) only while its friction impulse is
+    // strictly inside the cone, and pulls the anchored points together with m_frictionERP.
+    object->setCollisionFlags(object->getCollisionFlags() |
+                              btCollisionObject::CF_HAS_FRICTION_ANCHOR);
+    world.getSolverInfo().m_frictionERP = options.friction_anchor_erp;
+  }
   object->setFriction(1.0);
   object->setRollingFriction(0.0);
   object->setSpinningFriction(0.0);
@@ -717,16 +728,16 @@ void RunRobustnessSuite(const HoldScene& scene, const ValidatorOptions& options,
   };
   HoldLoad friction = gravity;
   friction.friction_scale = ro.friction_scale;
-  AddRobustnessCase(hold(Format("friction-%.3g%%", 100.0 * (1.0 - ro.friction_scale)), friction,
-                         Format("Bullet's mu %.4g, planned %.4g", scene.mu * ro.friction_scale,
-                                scene.mu)),
-                    report);
+  AddRobustnessCase(
+      hold(Format("friction-%.3g%%", 100.0 * (1.0 - ro.friction_scale)), friction,
+           Format("Bullet's mu %.4g, planned %.4g", scene.mu * ro.friction_scale, scene.mu)),
+      report);
   HoldLoad mass = gravity;
   mass.mass_kg = gravity.mass_kg * ro.mass_scale;
-  AddRobustnessCase(hold(Format("mass%+.3g%%", 100.0 * (ro.mass_scale - 1.0)), mass,
-                         Format("object %.4g kg in Bullet, planned %.4g kg", mass.mass_kg,
-                                gravity.mass_kg)),
-                    report);
+  AddRobustnessCase(
+      hold(Format("mass%+.3g%%", 100.0 * (ro.mass_scale - 1.0)), mass,
+           Format("object %.4g kg in Bullet, planned %.4g kg", mass.mass_kg, gravity.mass_kg)),
+      report);
   std::mt19937_64 rng(ro.seed);
   RobustnessCase worst_pose;
   for (int k = 0; k < ro.pose_trials; ++k) {
@@ -862,8 +873,8 @@ ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& option
 bool SameHold(const HoldReport& a, const HoldReport& b) {
   if (a.load != b.load || !SameMatrix(a.w_e, b.w_e) || !SameDouble(a.mass_kg, b.mass_kg) ||
       !SameDouble(a.gains.kp, b.gains.kp) || !SameDouble(a.gains.kd, b.gains.kd) ||
-      !SameDouble(a.critical_kp, b.critical_kp) ||
-      a.simulated != b.simulated || !SameDouble(a.translation_mm.max, b.translation_mm.max) ||
+      !SameDouble(a.critical_kp, b.critical_kp) || a.simulated != b.simulated ||
+      !SameDouble(a.translation_mm.max, b.translation_mm.max) ||
       !SameDouble(a.translation_mm.final, b.translation_mm.final) ||
       !SameDouble(a.rotation_deg.max, b.rotation_deg.max) ||
       !SameDouble(a.rotation_deg.final, b.rotation_deg.final) ||
@@ -926,10 +937,9 @@ std::string Summary(const ValidationReport& report) {
                 ToString(report.mode), report.gains.kp, report.gains.kd, report.mass_kg);
   out << line;
   out << "  GFO: " << report.solver.BriefReport();
-  std::snprintf(line, sizeof(line),
-                " planning_mu=%.6g (friction_margin %.3g, min_normal_force %.3g N)\n",
-                report.planning_mu, report.planning.friction_margin,
-                report.planning.min_normal_force_N);
+  std::snprintf(
+      line, sizeof(line), " planning_mu=%.6g (friction_margin %.3g, min_normal_force %.3g N)\n",
+      report.planning_mu, report.planning.friction_margin, report.planning.min_normal_force_N);
   out << line;
   SummariseHold(report.hold, out);
   for (const LoadCaseReport& c : report.directions) SummariseHold(c.hold, out);

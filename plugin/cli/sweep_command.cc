@@ -99,7 +99,6 @@ int RunSweep(const SweepArgs& args) {
     return kBadInput;
   }
 
-
   plugin::LoadSweepResult result;
   try {
     result = plugin::RunLoadSweep(

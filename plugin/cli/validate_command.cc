@@ -42,6 +42,7 @@ struct ValidateArgs {
   int ramp_steps = 0;
   PlanningFlags planning;
   bool robustness = false;
+  bool friction_anchors = false;
   CLI::Option* ramp_increment_option = nullptr;
   double ramp_increment_kg = 0.0;
   CLI::Option* kp_option = nullptr;
@@ -141,6 +142,7 @@ std::unique_ptr<PreparedRun> Prepare(const std::string& path, const ValidateArgs
   }
   args.planning.Override().ApplyTo(&options.planning);
   if (args.robustness) options.robustness = true;
+  if (args.friction_anchors) options.friction_anchors = true;
   if (args.ramp_increment_option != nullptr && args.ramp_increment_option->count() > 0) {
     if (!(std::isfinite(args.ramp_increment_kg) && args.ramp_increment_kg > 0.0)) {
       std::ostringstream out;
@@ -158,10 +160,7 @@ std::unique_ptr<PreparedRun> Prepare(const std::string& path, const ValidateArgs
     }
     if (options.mode == physics::ControlMode::kTorque && args.kp != 0.0)
       throw std::invalid_argument("--kp: torque mode has no stiffness (kp must be 0)");
-    physics::JointGains* gains = &options.impedance_gains;
-    if (options.mode == physics::ControlMode::kTorque) gains = &options.torque_gains;
-    if (options.mode == physics::ControlMode::kPdOnly) gains = &options.pd_only_gains;
-    gains->kp = args.kp;
+    options.GainsOf(options.mode).kp = args.kp;
     options.stiffness_from_plan = false;  // the stiffness the user fixed
   }
   std::string why;
@@ -282,6 +281,9 @@ void RegisterValidate(CLI::App& app, Registry& registry) {
       "times by the scenario's validate.ramp_increment_kg (default 0.1 kg); overrides "
       "validate.ramp_steps (0: no ramp)");
   args->planning.Register(sub);
+  sub->add_flag("--friction-anchors", args->friction_anchors,
+                "Bullet's friction anchors on the object (static friction while a contact's "
+                "force is strictly inside its cone; validate.friction_anchors)");
   sub->add_flag("--robustness", args->robustness,
                 "also run the robustness suite: the gravity plan, not re-planned, held with "
                 "Bullet's mu 5 % low, the mass 5 % high, the object 0.5 mm / 0.5 deg off its "

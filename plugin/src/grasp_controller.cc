@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "attached_hand.h"
+#include "bigrasp/physics/joint_controller.h"
 #include "bigrasp/plugin/tick_callbacks.h"
 
 namespace bigrasp::plugin {
@@ -334,18 +335,13 @@ bool GraspController::Replan(const WorldProblem& now, const std::string& reason)
                        (solution.message.empty() ? "" : "; " + solution.message);
     return false;
   }
-  // tau_ff per hand: the sum of the contacts' J_i^T f_i over each finger's dofs.
-  std::vector<Eigen::VectorXd> tau_ff;
-  for (int h = 0; h < attachment_->num_hands(); ++h) {
-    tau_ff.push_back(Eigen::VectorXd::Zero(attachment_->hand(h).num_dofs()));
-  }
-  if (options_.mode != physics::ControlMode::kPdOnly) {
-    for (size_t i = 0; i < now.sources.size(); ++i) {
-      const ContactSource& s = now.sources[i];
-      for (size_t k = 0; k < s.dofs.size(); ++k)
-        tau_ff[s.hand][s.dofs[k]] += solution.contacts[i].tau[k];
-    }
-  }
+  std::vector<int> num_dofs;
+  for (int h = 0; h < attachment_->num_hands(); ++h)
+    num_dofs.push_back(attachment_->hand(h).num_dofs());
+  std::vector<Eigen::VectorXd> tau_ff = physics::ContactFeedforward(
+      num_dofs,
+      options_.mode != physics::ControlMode::kPdOnly ? now.sources : std::vector<ContactSource>(),
+      solution);
   for (int h = 0; h < attachment_->num_hands(); ++h) attachment_->hand(h).SetFeedforward(tau_ff[h]);
   impl.tau_ff = std::move(tau_ff);
   for (ContactMetrics& c : metrics_.contacts) {

@@ -342,8 +342,9 @@ JsonInputError::JsonInputError(const std::string& file, const std::string& field
 gfo::GraspProblem ParseProblemJson(const std::string& text, const std::string& file_name) {
   const FieldReader in(file_name);
   const json doc = in.Parse(text);
-  in.ExpectObject(doc, "", {"mu", "tau_max", "reference_point", "wrench", "contacts", "scene",
-                            "friction_margin", "min_normal_force"});
+  in.ExpectObject(doc, "",
+                  {"mu", "tau_max", "reference_point", "wrench", "contacts", "scene",
+                   "friction_margin", "min_normal_force"});
 
   gfo::GraspProblem problem;
   problem.mu = in.Number(in.Required(doc, "", "mu"), "mu");

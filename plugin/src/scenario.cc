@@ -546,8 +546,8 @@ ScenarioExpect ReadExpect(const Reader& r, const YAML::Node& node, const std::st
         r.OneOf(node["robustness_verdict"], f("robustness_verdict"), {"pass", "fail"});
   }
   if (node["max_robustness_translation_mm"]) {
-    e.max_robustness_translation_mm = r.NonNegative(node["max_robustness_translation_mm"],
-                                                    f("max_robustness_translation_mm"));
+    e.max_robustness_translation_mm =
+        r.NonNegative(node["max_robustness_translation_mm"], f("max_robustness_translation_mm"));
   }
   if (node["max_robustness_rotation_deg"]) {
     e.max_robustness_rotation_deg =
@@ -638,9 +638,7 @@ void ApplyTo(const Scenario& scenario, physics::ValidatorOptions* options) {
   const ScenarioValidate& v = scenario.validate;
   // Modes were checked by the parser, so ParseControlMode cannot fail here.
   if (v.mode) physics::ParseControlMode(*v.mode, &options->mode);
-  physics::JointGains* gains = &options->impedance_gains;
-  if (options->mode == physics::ControlMode::kTorque) gains = &options->torque_gains;
-  if (options->mode == physics::ControlMode::kPdOnly) gains = &options->pd_only_gains;
+  physics::JointGains* gains = &options->GainsOf(options->mode);
   if (v.kp) {
     gains->kp = *v.kp;
     options->stiffness_from_plan = false;  // a stiffness the file fixes

@@ -435,8 +435,7 @@ TEST(ValidatorTest, FrictionMarginPlansInsideTheConeAndBulletMeasuresIt) {
   EXPECT_EQ(p.friction_margin, margin);
   EXPECT_DOUBLE_EQ(p.planning_mu(), mu * (1.0 - margin));
   EXPECT_EQ(ProblemForLoad(pinch->hold, load, PlanningOptions::None()).friction_margin, 0.0);
-  EXPECT_THROW(ProblemForLoad(pinch->hold, load, PlanningOptions{1.0, 0.0}),
-               std::invalid_argument);
+  EXPECT_THROW(ProblemForLoad(pinch->hold, load, PlanningOptions{1.0, 0.0}), std::invalid_argument);
   EXPECT_THROW(ProblemForLoad(pinch->hold, load, PlanningOptions{0.0, -1.0}),
                std::invalid_argument);
 

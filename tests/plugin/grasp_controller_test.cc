@@ -1,8 +1,9 @@
-// The embedding controller's friction margin (ControllerOptions::friction_margin, issue 5): every
-// solve it makes plans with mu (1 - margin) while the world keeps mu, friction use is measured
-// against the world's mu, and the scenario key validate.friction_margin reaches the controller
-// through ApplyTo. The scenes are the scenario files' grasps in physics::SimulationWorld, the
-// world the validator holds them in (1 ms steps, 100 iterations, exact fingertip contacts).
+// The embedding controller's robust planning (ControllerOptions::planning): every solve it makes
+// plans in the cones of mu (1 - margin) while the world keeps mu, friction use is measured
+// against the world's mu, and the scenario keys solve.friction_margin and
+// solve.min_normal_force_n reach the controller through ApplyTo. The scenes are the scenario files'
+// grasps in physics::SimulationWorld, the world the validator holds them in (1 ms steps, 100
+// iterations, exact fingertip contacts).
 
 #include <gtest/gtest.h>
 
@@ -121,7 +122,7 @@ TEST(GraspControllerFrictionMarginTest, EverySolvePlansWithTheReducedMu) {
   ASSERT_EQ(mu, 0.4);
 
   ControllerOptions options;
-  options.friction_margin = kMargin;
+  options.planning = physics::PlanningOptions{kMargin, 0.0};
   GraspController controller(w.attachment(), options);
   const EnableResult enabled = controller.Enable();
   ASSERT_TRUE(enabled.ok()) << enabled.message;
@@ -130,12 +131,13 @@ TEST(GraspControllerFrictionMarginTest, EverySolvePlansWithTheReducedMu) {
   ASSERT_TRUE(m.planned_problem.has_value());
   ASSERT_EQ(m.plan->status, gfo::SolveStatus::kOptimal);
   EXPECT_EQ(m.planning_mu, mu * (1.0 - kMargin));
-  EXPECT_EQ(m.planned_problem->mu, m.planning_mu);
+  EXPECT_EQ(m.planned_problem->mu, mu);
+  EXPECT_EQ(m.planned_problem->friction_margin, kMargin);
 
-  // Cross-check: the first plan is gfo::Solve of the world's problem with mu (1 - margin), the
-  // same arithmetic on the same input, so the torques agree bit for bit.
+  // Cross-check: the first plan is gfo::Solve of the world's problem with the margin, the same
+  // arithmetic on the same input, so the torques agree bit for bit.
   gfo::GraspProblem reduced = before.problem;
-  reduced.mu = mu * (1.0 - kMargin);
+  reduced.friction_margin = kMargin;
   const gfo::GraspSolution expected = gfo::Solve(reduced, options.solve);
   ASSERT_EQ(expected.status, gfo::SolveStatus::kOptimal);
   ASSERT_EQ(expected.contacts.size(), m.plan->contacts.size());
@@ -162,7 +164,7 @@ TEST(GraspControllerFrictionMarginTest, EverySolvePlansWithTheReducedMu) {
   EXPECT_GE(m.solves, 2);
   EXPECT_EQ(m.failed_solves, 0);
   EXPECT_EQ(m.last_solve_reason, "load");
-  EXPECT_EQ(m.planned_problem->mu, mu * (1.0 - kMargin));
+  EXPECT_EQ(m.planned_problem->friction_margin, kMargin);
   EXPECT_EQ(m.planned_problem->w_e, before.problem.w_e + push);
   EXPECT_NEAR(MaxPlannedUtilization(*m.plan, *m.planned_problem, mu), 1.0 - kMargin,
               kPlanTolerance);
@@ -181,42 +183,48 @@ TEST(GraspControllerFrictionMarginTest, InvalidMarginIsAStatusNamingTheField) {
   for (const double bad : {-0.01, 1.0, 2.0, std::numeric_limits<double>::quiet_NaN(),
                            std::numeric_limits<double>::infinity()}) {
     ControllerOptions options;
-    options.friction_margin = bad;
+    options.planning.friction_margin = bad;
     std::string why;
     EXPECT_FALSE(options.IsValid(&why)) << bad;
-    EXPECT_NE(why.find("friction_margin"), std::string::npos) << why;
+    EXPECT_NE(why.find("planning.friction_margin"), std::string::npos) << why;
   }
   for (const double good : {0.0, 0.02, 0.999}) {
     ControllerOptions options;
-    options.friction_margin = good;
+    options.planning.friction_margin = good;
     std::string why;
     EXPECT_TRUE(options.IsValid(&why)) << good << ": " << why;
   }
   ScenarioWorld w("rugby_symmetric.yaml");
   ControllerOptions options;
-  options.friction_margin = 1.0;
+  options.planning.friction_margin = 1.0;
   GraspController controller(w.attachment(), options);
   const EnableResult r = controller.Enable();
   EXPECT_EQ(r.status, EnableResult::Status::kInvalidOptions);
-  EXPECT_NE(r.message.find("ControllerOptions.friction_margin"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("ControllerOptions.planning.friction_margin"), std::string::npos)
+      << r.message;
+  ControllerOptions negative_force;
+  negative_force.planning.min_normal_force_N = -1.0;
+  std::string why;
+  EXPECT_FALSE(negative_force.IsValid(&why));
+  EXPECT_NE(why.find("planning.min_normal_force_n"), std::string::npos) << why;
   EXPECT_FALSE(controller.enabled());
 }
 
 TEST(GraspControllerFrictionMarginTest, ScenarioKeysReachTheController) {
+  // The paper grasps set no planning keys and no gains: the defaults plan them.
   ControllerOptions bottle;
   ApplyTo(LoadScenario(kSource + "/configs/detergent_a.yaml"), &bottle);
-  EXPECT_EQ(bottle.friction_margin, 0.02);
+  const physics::PlanningOptions nominal;
+  EXPECT_EQ(bottle.planning.friction_margin, nominal.friction_margin);
+  EXPECT_EQ(bottle.planning.min_normal_force_N, nominal.min_normal_force_N);
   EXPECT_EQ(bottle.mode, physics::ControlMode::kImpedance);
-  EXPECT_FALSE(bottle.gains.has_value());  // the scenario sets no gains: the mode's defaults
-  ControllerOptions stiff;
-  ApplyTo(LoadScenario(kSource + "/configs/detergent_c.yaml"), &stiff);
-  ASSERT_TRUE(stiff.gains.has_value());  // validate.kp: 2.0 (configs/detergent_c.yaml)
-  EXPECT_EQ(stiff.gains->kp, 2.0);
+  EXPECT_FALSE(bottle.gains.has_value());
 
   ControllerOptions ball;
-  ball.friction_margin = 0.03;  // a file without the key keeps what the caller chose
+  ball.planning = physics::PlanningOptions{0.03, 0.4};  // a file without the keys keeps these
   ApplyTo(LoadScenario(kSource + "/configs/rugby_symmetric.yaml"), &ball);
-  EXPECT_EQ(ball.friction_margin, 0.03);
+  EXPECT_EQ(ball.planning.friction_margin, 0.03);
+  EXPECT_EQ(ball.planning.min_normal_force_N, 0.4);
 
   ControllerOptions negative;
   ApplyTo(LoadScenario(kSource + "/configs/rugby_pd_only.yaml"), &negative);
@@ -231,8 +239,8 @@ TEST(GraspControllerFrictionMarginTest, ScenarioKeysReachTheController) {
       "    urdf: assets/hands/right_hand.urdf\n"
       "    base_pose: {xyz: [0.10, -0.125, 0.0]}\n"
       "    grasp: {mode: joint_positions}\n"
-      "solve: {method: paper, cost: l2}\n"
-      "validate: {mode: torque, kd: 0.002, settle_s: 0.3, friction_margin: 0.1}\n";
+      "solve: {method: paper, cost: l2, friction_margin: 0.1, min_normal_force_n: 0.25}\n"
+      "validate: {mode: torque, kd: 0.002, settle_s: 0.3}\n";
   const Scenario s = ParseScenario(text, "inline.yaml", kSource);
   ControllerOptions options;
   ApplyTo(s, &options);
@@ -241,7 +249,8 @@ TEST(GraspControllerFrictionMarginTest, ScenarioKeysReachTheController) {
   EXPECT_EQ(options.gains->kp, 0.0);  // torque mode's own kp, kd from the file
   EXPECT_EQ(options.gains->kd, 0.002);
   EXPECT_EQ(options.settle_s, 0.3);
-  EXPECT_EQ(options.friction_margin, 0.1);
+  EXPECT_EQ(options.planning.friction_margin, 0.1);
+  EXPECT_EQ(options.planning.min_normal_force_N, 0.25);
   EXPECT_EQ(options.solve.method, gfo::Method::kPaper);
   EXPECT_EQ(options.solve.cost, gfo::Cost::kL2);
   std::string why;
@@ -249,12 +258,13 @@ TEST(GraspControllerFrictionMarginTest, ScenarioKeysReachTheController) {
 }
 
 /// Holds a scenario's grasp for the validator's 0.2 s settle + 2 s hold with the controller
-/// configured from the file (ApplyTo), the margin replaced by `margin` when given.
-GraspMetrics HoldScenario(const std::string& file, std::optional<double> margin = std::nullopt) {
+/// configured from the file (ApplyTo), the planning replaced by `planning` when given.
+GraspMetrics HoldScenario(const std::string& file,
+                          std::optional<physics::PlanningOptions> planning = std::nullopt) {
   ScenarioWorld w(file);
   ControllerOptions options;
   ApplyTo(w.scenario(), &options);
-  if (margin) options.friction_margin = *margin;
+  if (planning) options.planning = *planning;
   GraspController controller(w.attachment(), options);
   const EnableResult enabled = controller.Enable();
   EXPECT_TRUE(enabled.ok()) << enabled.message;
@@ -262,24 +272,21 @@ GraspMetrics HoldScenario(const std::string& file, std::optional<double> margin 
   return controller.metrics();
 }
 
-TEST(GraspControllerFrictionMarginTest, TheBottleHoldsWithTheScenariosMarginAndNotWithout) {
-  // detergent_a, a bottle grasp that drops when planned at mu itself (configs/README.md): with the
-  // file's validate.friction_margin (0.02) the embedded controller holds it within the issue-5
-  // targets (<= 2 mm, <= 1 deg, no contact lost, no friction violation), as `bigrasp validate`
-  // does. Planned on the cone boundary (margin 0) the validator drops it (all 8 contacts
-  // lost); the controller's re-solves on moving contacts keep the bottle in the hand, but
-  // contacts creep off and are lost (3 measured), which fails the validator's verdict (no
-  // contact may be lost; physics::HoldThresholds::allow_contact_loss is false). (detergent_c,
-  // with its stiffer joints, Kp 2, is held by the re-solving controller even at margin 0:
-  // 0.32 mm, no contact lost; the validator, which does not re-solve, drops it.)
+TEST(GraspControllerFrictionMarginTest, TheBottleHoldsWithTheDefaultPlanningAndNotWithout) {
+  // detergent_a, a bottle grasp that drops when planned at mu itself: with the default robust
+  // planning the embedded controller holds it within the hold targets (<= 2 mm, <= 1 deg, no
+  // contact lost, no friction violation), as `bigrasp validate` does. Planned on the cone
+  // boundary (PlanningOptions::None()) the validator drops it; the controller's re-solves on
+  // moving contacts keep the bottle in the hand, but contacts creep off and are lost, which
+  // fails the validator's verdict (physics::HoldThresholds::allow_contact_loss is false).
   const GraspMetrics with = HoldScenario("detergent_a.yaml");
   EXPECT_EQ(with.state, ControllerState::kRunning) << with.message;
-  EXPECT_EQ(with.planning_mu, 0.4 * (1.0 - 0.02));
+  EXPECT_EQ(with.planning_mu, 0.4 * (1.0 - physics::PlanningOptions().friction_margin));
   EXPECT_LE(with.max_translation_mm, 2.0);
   EXPECT_LE(with.max_rotation_deg, 1.0);
   EXPECT_EQ(with.contacts_lost, 0);
   EXPECT_EQ(with.friction_violation_steps, 0);
-  const GraspMetrics without = HoldScenario("detergent_a.yaml", 0.0);
+  const GraspMetrics without = HoldScenario("detergent_a.yaml", physics::PlanningOptions::None());
   EXPECT_EQ(without.planning_mu, 0.4);
   const physics::HoldThresholds limits;
   const bool held = without.max_translation_mm <= limits.max_translation_mm &&
@@ -288,8 +295,8 @@ TEST(GraspControllerFrictionMarginTest, TheBottleHoldsWithTheScenariosMarginAndN
   EXPECT_FALSE(held) << without.max_translation_mm << " mm, " << without.max_rotation_deg
                      << " deg, " << without.contacts_lost << " lost";
   std::printf(
-      "detergent_a in the controller: margin 0.02: %.6f mm / %.6f deg, lost %d, %d solves; "
-      "margin 0: %.3f mm / %.3f deg, lost %d, %d solves\n",
+      "detergent_a in the controller: default planning: %.6f mm / %.6f deg, lost %d, %d "
+      "solves; margin 0: %.3f mm / %.3f deg, lost %d, %d solves\n",
       with.max_translation_mm, with.max_rotation_deg, with.contacts_lost, with.solves,
       without.max_translation_mm, without.max_rotation_deg, without.contacts_lost, without.solves);
 }

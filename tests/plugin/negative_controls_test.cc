@@ -65,7 +65,7 @@ TEST_P(NegativeControlTest, LoadBeyondTheCapacityFails) {
   weight.mass_kg = s.hold.object->mass_kg();
   weight.object_gravity_W = s.hold.gravity_W;
   const gfo::GraspSolution at_weight = gfo::Solve(
-      physics::ProblemForLoad(s.hold, weight, s.options.friction_margin), s.options.solve);
+      physics::ProblemForLoad(s.hold, weight, s.options.planning), s.options.solve);
   ASSERT_EQ(at_weight.status, gfo::SolveStatus::kOptimal) << at_weight.message;
   const double capacity = at_weight.capacity;
   ASSERT_TRUE(std::isfinite(capacity) && capacity > 1.0) << capacity;

@@ -262,6 +262,59 @@ TEST(ScenarioTest, DuplicateKeysAndModeMismatch) {
       << e;
 }
 
+TEST(ScenarioTest, PlanningKeysAndTheRobustnessSuite) {
+  // solve.friction_margin and solve.min_normal_force_n set the planning; without them the
+  // planner's nominal values stay.
+  physics::ValidatorOptions defaults;
+  ApplyTo(ParseScenario(ValidText(), "x.yaml", kSource), &defaults);
+  EXPECT_EQ(defaults.planning.friction_margin, physics::PlanningOptions().friction_margin);
+  EXPECT_EQ(defaults.planning.min_normal_force_N, physics::PlanningOptions().min_normal_force_N);
+  EXPECT_TRUE(defaults.stiffness_from_plan);
+  EXPECT_FALSE(defaults.robustness);
+
+  const Scenario s =
+      ParseScenario(Edit(Edit(ValidText(), "cost: l2}",
+                              "cost: l2, friction_margin: 0.07, min_normal_force_n: 0.3}"),
+                         "  hold_s: 1.5\n", "  hold_s: 1.5\n  robustness: true\n  kp: 3\n"),
+                    "x.yaml", kSource);
+  EXPECT_EQ(s.solve.planning.friction_margin, 0.07);
+  EXPECT_EQ(s.solve.planning.min_normal_force_N, 0.3);
+  physics::ValidatorOptions options;
+  ApplyTo(s, &options);
+  EXPECT_EQ(options.planning.friction_margin, 0.07);
+  EXPECT_EQ(options.planning.min_normal_force_N, 0.3);
+  EXPECT_TRUE(options.robustness);
+  // A stiffness the file fixes is held for every plan (torque mode here: its own gains).
+  EXPECT_FALSE(options.stiffness_from_plan);
+
+  int line = 0;
+  std::string e =
+      ErrorOf(Edit(ValidText(), "cost: l2}", "cost: l2, min_normal_force_n: -1}"), &line);
+  EXPECT_NE(e.find("solve.min_normal_force_n"), std::string::npos) << e;
+  EXPECT_EQ(line, 15);
+  e = ErrorOf(Edit(ValidText(), "cost: l2}", "cost: l2, friction_margin: 1}"), &line);
+  EXPECT_NE(e.find("solve.friction_margin: must be in [0, 1)"), std::string::npos) << e;
+  // The older spelling validate.friction_margin means the same, but not both at once.
+  const Scenario old = ParseScenario(
+      Edit(ValidText(), "  hold_s: 1.5\n", "  hold_s: 1.5\n  friction_margin: 0.04\n"), "x.yaml",
+      kSource);
+  EXPECT_EQ(old.solve.planning.friction_margin, 0.04);
+  e = ErrorOf(Edit(Edit(ValidText(), "cost: l2}", "cost: l2, friction_margin: 0.1}"),
+                   "  hold_s: 1.5\n", "  hold_s: 1.5\n  friction_margin: 0.04\n"),
+              &line);
+  EXPECT_NE(e.find("validate.friction_margin: also given as solve.friction_margin"),
+            std::string::npos)
+      << e;
+  e = ErrorOf(Edit(ValidText(), "  min_capacity: 1.5\n", "  robustness_verdict: maybe\n"), &line);
+  EXPECT_NE(e.find("expect.robustness_verdict"), std::string::npos) << e;
+  const Scenario expects =
+      ParseScenario(Edit(ValidText(), "  min_capacity: 1.5\n",
+                         "  robustness_verdict: pass\n  max_robustness_translation_mm: 2\n"),
+                    "x.yaml", kSource);
+  EXPECT_TRUE(expects.expect.checks_robustness());
+  EXPECT_EQ(*expects.expect.max_robustness_translation_mm, 2.0);
+}
+
 TEST(ScenarioTest, ValidateMapsOntoValidatorOptions) {
   Scenario s = ParseScenario(
       Edit(ValidText(), "  mode: torque\n",
@@ -278,7 +331,7 @@ TEST(ScenarioTest, ValidateMapsOntoValidatorOptions) {
   EXPECT_EQ(options.hold_s, 1.5);
   EXPECT_EQ(options.directions, 6);
   EXPECT_EQ(options.ramp_steps, 10);
-  EXPECT_EQ(options.friction_margin, 0.02);
+  EXPECT_EQ(options.planning.friction_margin, 0.02);
   EXPECT_EQ(options.solver_residual_threshold, 1e-16);
   EXPECT_EQ(options.thresholds.max_translation_mm, 2.0);
   EXPECT_EQ(options.solve.cost, gfo::Cost::kL2);

@@ -101,8 +101,8 @@ int Run(const std::string& path) {
     std::printf("  robustness: %d of %d judged cases pass\n", report.robustness_passed,
                 report.robustness_judged);
     if (e.robustness_verdict) {
-      const bool all = report.robustness_judged > 0 &&
-                       report.robustness_passed == report.robustness_judged;
+      const bool all =
+          report.robustness_judged > 0 && report.robustness_passed == report.robustness_judged;
       check.Text("robustness_verdict", *e.robustness_verdict, all ? "pass" : "fail");
     }
     if (e.max_robustness_translation_mm) {

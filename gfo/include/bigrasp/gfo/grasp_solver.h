@@ -23,9 +23,9 @@ enum class InfeasibleReason {
   kNoEquilibrium,  ///< no friction-respecting forces balance w_e at all
 };
 
-const char* ToString(Method m);            ///< "exact" | "paper"
-const char* ToString(Cost c);              ///< "linf" | "l2"
-const char* ToString(SolveStatus s);       ///< "optimal" | "infeasible" | "numerical_error"
+const char* ToString(Method m);       ///< "exact" | "paper"
+const char* ToString(Cost c);         ///< "linf" | "l2"
+const char* ToString(SolveStatus s);  ///< "optimal" | "infeasible" | "numerical_error"
 /// Which robust-planning constraint (GraspProblem::friction_margin, min_normal_force_N) made an
 /// infeasible problem infeasible: the same problem without it is feasible.
 enum class LimitingConstraint {
@@ -46,9 +46,10 @@ struct ContactSolution {
   Eigen::Vector3d f_W = Eigen::Vector3d::Zero();  ///< force the finger applies to the object (N)
   double m_n = 0.0;                               ///< soft finger: moment about nhat_W (N m)
   Eigen::VectorXd tau;                            ///< joint torques of the finger (N m)
-  /// ||f_t|| / (mu f_n) with the problem's mu (not the planning mu): 1 on the cone boundary,
-  /// 1 - friction_margin for a robust plan's loaded contact. 0 for a zero force; NaN when
-  /// mu f_n <= 0 with a non-zero force (a pulling or frictionless contact).
+  /// ||f_t|| / (mu f_n) with the problem's mu (not the planning mu) of a loaded contact: 1 on
+  /// the cone boundary, 1 - friction_margin for a robust plan's. 0 for an unloaded contact
+  /// (a force within the cone check's tolerance of zero, solution_metrics.h); NaN for a pulling
+  /// or purely tangential force, or mu = 0.
   double friction_utilization = std::numeric_limits<double>::quiet_NaN();
 };
 

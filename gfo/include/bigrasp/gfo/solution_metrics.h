@@ -16,9 +16,9 @@ inline constexpr double kConeCheckRelTol = 1e-6;
 
 /// Fills the metrics every method reports, from problem and solution->contacts:
 /// phi0, phi1, wrench_residual, hand_force, fdi, cone_violations, max_cone_violation,
-/// pulling_contacts, null_space_torque, friction utilisations and the achieved margin. `solution->contacts` must have one entry
-/// per problem contact with tau sized to the contact's joints; otherwise (e.g. a
-/// solver that returned no point) the metrics are left as they are.
+/// pulling_contacts, null_space_torque, friction utilisations and the achieved margin.
+/// `solution->contacts` must have one entry per problem contact with tau sized to the contact's
+/// joints; otherwise (e.g. a solver that returned no point) the metrics are left as they are.
 ///
 /// - phi0 = max_ik |tau_ik| / tau_max_ik (eq. 13), phi1 = ||tau||_2 (eq. 14).
 /// - wrench_residual = ||G f + w_e + [0; sum_i n_i m_n,i]||_2 (N-and-N m mixed, as the

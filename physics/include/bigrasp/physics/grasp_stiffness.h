@@ -3,7 +3,6 @@
 // impedance controller's joint stiffness.
 
 #include <string>
-#include <vector>
 
 #include "bigrasp/gfo/grasp_solver.h"
 
@@ -11,35 +10,34 @@ namespace bigrasp::physics {
 
 struct HoldScene;
 
-/// The linearised stiffness of one finger under its planned contact force.
+/// The linearised stiffness of a held grasp.
 ///
-/// A finger that presses with the constant world force f at a point of its last link feels,
-/// when its joints move by dq with the contact point held, the joint torque change
-/// -(Kp I + H) dq, with H_kl = f . d^2 p / dq_k dq_l (the Hessian of the contact point's
-/// position, contracted with f: the geometric stiffness, symmetric, linear in f). The contact
-/// holds three of the finger's m joint directions; along the other m - 3 (the null space N of
-/// the contact Jacobian J) only Kp I + N' H N resists, so the finger buckles when
-/// Kp < -lambda_min(N' H N). Rolling of the fingertip and the object's own motion are not in
-/// this model (docs/robust_planning.md compares it with Bullet).
-struct FingerStiffness {
-  std::string hand;
-  std::string finger;
-  /// -lambda_min(N' H N) (N m/rad): the joint stiffness below which the finger buckles; <= 0
-  /// when the contact force stiffens the finger, 0 when J has no null space.
-  double critical_kp = 0.0;
-};
-
-/// The stiffness check of a plan (one FingerStiffness per planned contact, in problem order).
+/// Model: the object (6 dof: CoM translation and rotation) and every finger joint, each joint a
+/// spring Kp about the grasp configuration, and each loaded contact a point held fixed both on
+/// its fingertip link and on the object (no sliding, no rolling). At the plan, the contact
+/// constraints carry exactly the planned forces f_i, so the stiffness of the constrained
+/// system is N' (Kp D + K_geo) N: N spans the motions that keep every contact (the null space of
+/// the stacked constraint Jacobian [-I, [r_i]x, J_i]), D selects the joints, and K_geo is
+/// the Hessian of sum_i f_i . (p_i(q) - p_i(x)), linear in the forces:
+///   - finger i: H_i = f_i . d^2 p_i / dq^2 (the contact point's position Hessian);
+///   - object: (f_i . r_i) I - sym(f_i r_i') for the rotation, r_i from the CoM to the contact
+///     (a squeeze, f_i . r_i < 0, makes it negative: squeezed objects want to turn).
+/// The grasp is stable when N' (Kp D + K_geo) N is positive definite; the smallest such Kp is
+/// the largest generalised eigenvalue of (-N' K_geo N, N' D N). Rolling of the fingertips is
+/// not modelled (docs/robust_planning.md compares the prediction with Bullet).
 struct StiffnessCheck {
-  std::vector<FingerStiffness> fingers;
-  double critical_kp = 0.0;  ///< max over the fingers, and >= 0 (N m/rad)
+  /// The joint stiffness below which the grasp buckles (N m/rad); 0 when the contact forces
+  /// stiffen every motion.
+  double critical_kp = 0.0;
+  int loaded_contacts = 0;  ///< the contacts taken as constraints (|f| above 1e-6 of the largest)
+  int free_motions = 0;     ///< the dimension of N
 };
 
-/// Evaluates the check at the scene's grasp configuration (HoldHand::q0) for the forces of
-/// `plan`. H is taken by central differences of the contact Jacobian (step 1e-6 rad: the
-/// truncation error ~h^2 |d^4 p| and the rounding error ~eps |J| / h are both ~1e-12 of |J|).
-/// The bodies are left at q0. Throws std::invalid_argument when the plan has no forces for the
-/// scene's contacts.
+/// Evaluates the check at the scene's grasp configuration (HoldHand::q0) and object pose for the
+/// forces of `plan`. The finger Hessians are central differences of the contact Jacobian (step
+/// 1e-6 rad: truncation ~h^2 |d^4 p| and rounding ~eps |J| / h, both ~1e-12 of |J|). The bodies
+/// are left at q0. Throws std::invalid_argument when the plan has no forces for the scene's
+/// contacts.
 StiffnessCheck CheckGraspStiffness(const HoldScene& scene, const gfo::GraspSolution& plan);
 
 /// How the impedance controller's stiffness follows the plan: Kp = max(nominal_kp,

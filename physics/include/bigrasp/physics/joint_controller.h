@@ -1,13 +1,31 @@
 #pragma once
-// Joint-torque controller of one hand in the validator (issue 5 item 1).
+// Joint-torque controller of one hand in the validator, and the feedforward torques of a plan.
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "bigrasp/physics/articulated_body.h"
 #include "bigrasp/physics/validator.h"
 
 namespace bigrasp::physics {
+
+/// The feedforward torques of each hand (hand h has num_dofs[h] dofs): the plan's contact
+/// torques tau_i = J_i' f_i, each added at the dofs of its contact. `contacts[i]` describes
+/// plan.contacts[i] and has the members `hand` (an index into num_dofs) and `dofs` (the dof of
+/// each entry of tau_i): HoldContact and the embedding API's ContactSource do.
+template <typename ContactDofs>
+std::vector<Eigen::VectorXd> ContactFeedforward(const std::vector<int>& num_dofs,
+                                                const std::vector<ContactDofs>& contacts,
+                                                const gfo::GraspSolution& plan) {
+  std::vector<Eigen::VectorXd> tau_ff;
+  for (int n : num_dofs) tau_ff.push_back(Eigen::VectorXd::Zero(n));
+  for (size_t i = 0; i < contacts.size(); ++i) {
+    const ContactDofs& c = contacts[i];
+    for (size_t k = 0; k < c.dofs.size(); ++k) tau_ff[c.hand][c.dofs[k]] += plan.contacts[i].tau[k];
+  }
+  return tau_ff;
+}
 
 /// Drives every movable joint of one ArticulatedBody with
 ///   tau_cmd = tau_ff + tau_gravity(q) + Kp (q0 - q) - Kd qdot,   clamped to [-tau_max, tau_max],

@@ -182,6 +182,13 @@ struct ValidatorOptions {
   /// Friction model of the multibody solver. kImplicitCone is the cone the optimiser plans with;
   /// kPyramid exists to show what the pyramid does (and that the violation check can fail).
   FrictionModel friction_model = FrictionModel::kImplicitCone;
+  /// Bullet's friction anchors (btCollisionObject::CF_HAS_FRICTION_ANCHOR on the object): a
+  /// contact point is kept while its friction impulse is strictly inside the cone, and the
+  /// friction rows then also pull the anchored points back together, with
+  /// friction_anchor_erp (the fraction of the anchor's drift corrected per step): static
+  /// friction. Off: friction is a velocity-level constraint that lets a loaded contact creep.
+  bool friction_anchors = false;
+  double friction_anchor_erp = 0.2;  ///< Bullet's default m_frictionERP
   /// Planned forces smaller than this fraction of the largest planned force in the run are
   /// compared against that floor, so a near-zero planned force does not turn a small absolute
   /// error into a huge relative one (force_error.max_rel).
@@ -208,6 +215,8 @@ struct ValidatorOptions {
 
   /// The gains of `mode`.
   const JointGains& gains() const;
+  /// The gains of mode `of` (torque_gains, impedance_gains or pd_only_gains).
+  JointGains& GainsOf(ControlMode of);
   bool IsValid(std::string* why) const;
 };
 

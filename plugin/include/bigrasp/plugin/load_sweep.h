@@ -112,7 +112,7 @@ struct LoadSweepRow {
   /// GraspSolution::achieved_friction_margin of the answer (against the scenario's mu).
   double achieved_friction_margin = std::numeric_limits<double>::quiet_NaN();
   double kp = std::numeric_limits<double>::quiet_NaN();  ///< joint stiffness of the hold (N m/rad)
-  std::vector<std::string> reasons;  ///< why the hold failed, one line each
+  std::vector<std::string> reasons;                      ///< why the hold failed, one line each
 };
 
 /// The whole sweep.

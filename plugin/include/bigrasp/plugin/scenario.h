@@ -101,7 +101,7 @@ struct ScenarioSolve {
   gfo::Method method = gfo::Method::kExact;
   gfo::Cost cost = gfo::Cost::kLinf;
   std::optional<double> soft_gamma_m;  ///< soft-finger torsional radius (m); unset: hard finger
-  PlanningOverride planning;  ///< `friction_margin`, `min_normal_force_n`
+  PlanningOverride planning;           ///< `friction_margin`, `min_normal_force_n`
 };
 
 /// A parsed scenario file.
