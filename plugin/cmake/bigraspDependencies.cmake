@@ -9,6 +9,8 @@ find_dependency(NLopt CONFIG HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/
 if(NOT TARGET NLopt::nlopt_cxx)
   message(FATAL_ERROR "bigrasp needs NLopt's C++ API (Debian package libnlopt-cxx-dev)")
 endif()
+# qhull's reentrant C library (Debian package libqhull-dev): gfo's grasp quality metrics.
+find_dependency(Qhull CONFIG)
 find_dependency(fcl)
 find_dependency(urdfdom)
 find_dependency(yaml-cpp)
