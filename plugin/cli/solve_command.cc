@@ -9,8 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "bigrasp/gfo/grasp_quality.h"
 #include "bigrasp/gfo/grasp_solver.h"
 #include "bigrasp/plugin/problem_json.h"
+#include "bigrasp/plugin/quality_json.h"
 #include "cli/commands.h"
 
 namespace bigrasp::cli {
@@ -22,6 +24,8 @@ struct SolveArgs {
   std::string method = "exact";
   int repeat = 1;
   std::string warm_start;
+  int quality_edges = 8;
+  bool no_quality = false;
 };
 
 int BadInput(const std::string& what) {
@@ -37,6 +41,8 @@ int RunSolve(const SolveArgs& args) {
     return BadInput("--method: expected exact or paper, got '" + args.method + "'");
   if (args.repeat < 1)
     return BadInput("--repeat: must be >= 1, got " + std::to_string(args.repeat));
+  if (args.quality_edges < 3)
+    return BadInput("--quality-edges: must be >= 3, got " + std::to_string(args.quality_edges));
 
   gfo::GraspProblem problem;
   gfo::GraspSolution warm;
@@ -90,7 +96,18 @@ int RunSolve(const SolveArgs& args) {
   } catch (const std::invalid_argument& e) {
     return BadInput(args.problem + ": " + e.what());
   }
-  std::cout << plugin::WriteAnswerJson(problem, solution, &timing);
+  // The quality metrics, after the timed solves and separate from them.
+  gfo::GraspQuality quality;
+  if (!args.no_quality) {
+    try {
+      quality =
+          gfo::ComputeGraspQuality(problem, plugin::QualityOptionsFor(problem, args.quality_edges));
+    } catch (const std::invalid_argument& e) {
+      return BadInput(args.problem + ": " + e.what());
+    }
+  }
+  std::cout << plugin::WriteAnswerJson(problem, solution, &timing,
+                                       args.no_quality ? nullptr : &quality);
   std::cout.flush();
   return std::cout ? kOk : kFail;
 }
@@ -116,6 +133,11 @@ void RegisterSolve(CLI::App& app, Registry& registry) {
   sub->add_option("--repeat", args->repeat,
                   "solve N times and report the median and minimum wall time (steady clock) "
                   "of the force solve, without the capacity program (default 1)");
+  sub->add_option("--quality-edges", args->quality_edges,
+                  "edges of each linearised friction cone for the quality block (default 8)");
+  sub->add_flag("--no-quality", args->no_quality,
+                "leave out the quality block (Ferrari-Canny epsilons, volume, torque-limited "
+                "epsilon; docs/quality.md)");
   sub->add_option("--warm-start", args->warm_start,
                   "an answer JSON of a nearby problem with the same contacts to start from");
   sub->footer(

@@ -10,12 +10,15 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
 
 #include "bigrasp/gfo/exact_solver.h"
+#include "bigrasp/gfo/grasp_quality.h"
 #include "bigrasp/physics/grasp_scene.h"
+#include "bigrasp/plugin/quality_json.h"
 
 namespace bigrasp::plugin {
 
@@ -53,6 +56,7 @@ bool LoadSweepOptions::IsValid(std::string* why) const {
     return fail("max_wall_s: must be finite and > 0");
   std::string solve_why;
   if (!solve.IsValid(&solve_why)) return fail("solve." + solve_why);
+  if (quality_edges < 3) return fail("quality_edges: must be >= 3");
   return true;
 }
 
@@ -96,6 +100,8 @@ std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
   std::vector<LoadSweepRow> rows;
   // The capacity does not depend on the cost or method: one cone program per step.
   std::vector<double> capacity(options.steps, std::numeric_limits<double>::quiet_NaN());
+  // The quality metrics depend on the contacts, not on the load: computed once.
+  std::optional<gfo::GraspQuality> quality;
   for (gfo::Cost cost : options.costs) {
     gfo::GraspSolution previous;
     bool have_previous = false;
@@ -141,7 +147,18 @@ std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
         if (c.status == gfo::SolveStatus::kOptimal) capacity[k] = c.capacity;
       }
 
+      if (options.quality && !quality) {
+        quality =
+            gfo::ComputeGraspQuality(problem, QualityOptionsFor(problem, options.quality_edges));
+      }
       LoadSweepRow row;
+      if (quality) {
+        row.quality_force_closure = quality->force_closure;
+        row.epsilon_l1 = quality->epsilon_l1;
+        row.epsilon_linf = quality->epsilon_linf;
+        row.volume_l1 = quality->volume_l1;
+        row.epsilon_torque_limited = quality->epsilon_torque_limited;
+      }
       row.scenario = scenario.name;
       row.file = scenario.file;
       row.step = k;
@@ -317,7 +334,12 @@ const std::vector<std::string>& LoadSweepCsvColumns() {
                                                    "friction_margin",
                                                    "min_normal_force_n",
                                                    "achieved_friction_margin",
-                                                   "kp"};
+                                                   "kp",
+                                                   "quality_force_closure",
+                                                   "epsilon_l1",
+                                                   "epsilon_linf",
+                                                   "volume_l1",
+                                                   "epsilon_torque_limited"};
   return columns;
 }
 
@@ -389,7 +411,12 @@ std::string WriteLoadSweepCsv(const std::vector<LoadSweepRow>& rows) {
         Number(r.friction_margin),
         Number(r.min_normal_force_n),
         Number(r.achieved_friction_margin),
-        r.validated ? Number(r.kp) : ""};
+        r.validated ? Number(r.kp) : "",
+        std::isnan(r.epsilon_l1) ? "" : (r.quality_force_closure ? "1" : "0"),
+        Number(r.epsilon_l1),
+        Number(r.epsilon_linf),
+        Number(r.volume_l1),
+        Number(r.epsilon_torque_limited)};
     for (size_t i = 0; i < fields.size(); ++i) out << (i ? "," : "") << fields[i];
     out << "\n";
   }

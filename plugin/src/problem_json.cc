@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "bigrasp/plugin/quality_json.h"
 #include "one_line.h"
 
 namespace bigrasp::plugin {
@@ -342,8 +343,9 @@ JsonInputError::JsonInputError(const std::string& file, const std::string& field
 gfo::GraspProblem ParseProblemJson(const std::string& text, const std::string& file_name) {
   const FieldReader in(file_name);
   const json doc = in.Parse(text);
-  in.ExpectObject(doc, "", {"mu", "tau_max", "reference_point", "wrench", "contacts", "scene",
-                            "friction_margin", "min_normal_force"});
+  in.ExpectObject(doc, "",
+                  {"mu", "tau_max", "reference_point", "wrench", "contacts", "scene",
+                   "friction_margin", "min_normal_force"});
 
   gfo::GraspProblem problem;
   problem.mu = in.Number(in.Required(doc, "", "mu"), "mu");
@@ -491,7 +493,7 @@ double CapacityMassKg(const gfo::GraspProblem& problem, double capacity) {
 }
 
 std::string WriteAnswerJson(const gfo::GraspProblem& problem, const gfo::GraspSolution& solution,
-                            const AnswerTiming* timing) {
+                            const AnswerTiming* timing, const gfo::GraspQuality* quality) {
   ordered_json doc;
   doc["status"] = gfo::ToString(solution.status);
   doc["reason"] = solution.status == gfo::SolveStatus::kInfeasible
@@ -561,6 +563,7 @@ std::string WriteAnswerJson(const gfo::GraspProblem& problem, const gfo::GraspSo
                                 {"equality_residual_squared", Num(p.equality_residual_squared)},
                                 {"equality_eps", Num(p.equality_eps)}};
   }
+  if (quality != nullptr) doc["quality"] = ordered_json::parse(WriteQualityJson(*quality));
   return PrettyText(doc);
 }
 

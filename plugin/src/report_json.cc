@@ -2,11 +2,17 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
+#include "bigrasp/gfo/grasp_quality.h"
 #include "bigrasp/plugin/problem_json.h"
+#include "bigrasp/plugin/quality_json.h"
 
 namespace bigrasp::plugin {
 namespace {
+
+/// Friction-cone edges of the report's quality block (the CLI default).
+constexpr int kReportQualityEdges = 8;
 
 using nlohmann::json;
 
@@ -96,6 +102,20 @@ std::string WriteReportJson(const physics::HoldScene& scene,
                           {"note", c.note},
                           {"hold", HoldJson(c.hold)}});
   }
+  // The analytic quality of the planned contacts (one block: it does not depend on the load).
+  json quality;
+  {
+    gfo::GraspProblem problem = scene.problem;
+    problem.mu = scene.mu;
+    problem.p_WRef = scene.X_WO * scene.object->p_OCom();
+    report.planning.ApplyTo(&problem);
+    try {
+      quality = json::parse(WriteQualityJson(
+          gfo::ComputeGraspQuality(problem, QualityOptionsFor(problem, kReportQualityEdges))));
+    } catch (const std::invalid_argument& e) {
+      quality = {{"status", "invalid_input"}, {"message", e.what()}};
+    }
+  }
   json out = {
       {"verdict", physics::ToString(report.verdict)},
       {"reasons", report.reasons},
@@ -119,6 +139,7 @@ std::string WriteReportJson(const physics::HoldScene& scene,
       {"solver_residual_threshold", report.solver_residual_threshold},
       {"deterministic", report.determinism_checked ? json(report.deterministic) : json(nullptr)},
       {"wall_time_s", report.wall_time_s}};
+  out["quality"] = std::move(quality);
   return out.dump(2);
 }
 

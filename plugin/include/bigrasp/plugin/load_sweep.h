@@ -39,6 +39,9 @@ struct LoadSweepOptions {
   /// Worker threads (>= 1). Each (scenario, method) pair is one unit of work with its own
   /// scene, so the rows do not depend on the thread count (only solve_us does, by load).
   int jobs = 1;
+  /// Compute the quality metrics (once per scenario and method) for the last CSV columns.
+  bool quality = true;
+  int quality_edges = 8;  ///< QualityOptions::friction_edges
   /// Robust planning of the exact rows, over each scenario's (its solve.friction_margin and
   /// solve.min_normal_force_n, else physics::PlanningOptions' nominal values). The paper rows
   /// are always planned as published (PlanningOptions::None()).
@@ -112,7 +115,15 @@ struct LoadSweepRow {
   /// GraspSolution::achieved_friction_margin of the answer (against the scenario's mu).
   double achieved_friction_margin = std::numeric_limits<double>::quiet_NaN();
   double kp = std::numeric_limits<double>::quiet_NaN();  ///< joint stiffness of the hold (N m/rad)
-  std::vector<std::string> reasons;  ///< why the hold failed, one line each
+  std::vector<std::string> reasons;                      ///< why the hold failed, one line each
+
+  // Analytic quality of the row's contacts (grasp_quality.h; NaN without
+  // LoadSweepOptions::quality). They do not depend on the load.
+  bool quality_force_closure = false;
+  double epsilon_l1 = std::numeric_limits<double>::quiet_NaN();
+  double epsilon_linf = std::numeric_limits<double>::quiet_NaN();
+  double volume_l1 = std::numeric_limits<double>::quiet_NaN();
+  double epsilon_torque_limited = std::numeric_limits<double>::quiet_NaN();  ///< (N)
 };
 
 /// The whole sweep.
@@ -142,7 +153,9 @@ LoadSweepResult RunLoadSweep(const std::vector<Scenario>& scenarios,
 /// pulling_contacts, max_cone_violation, null_space_torque, iterations, warm_started,
 /// solve_us, verdict, translation_mm, rotation_deg, friction_violations,
 /// friction_boundary_steps, contacts_lost, saturation_steps, max_slip_mm,
-/// force_error_max_rel, friction_margin, min_normal_force_n, achieved_friction_margin, kp.
+/// force_error_max_rel, friction_margin, min_normal_force_n, achieved_friction_margin, kp,
+/// quality_force_closure (1 / 0, empty without quality), epsilon_l1, epsilon_linf, volume_l1,
+/// epsilon_torque_limited (docs/quality.md).
 const std::vector<std::string>& LoadSweepCsvColumns();
 
 /// The rows as CSV: a header line of LoadSweepCsvColumns(), then one line per row. Numbers

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "bigrasp/gfo/grasp_problem.h"
+#include "bigrasp/gfo/grasp_quality.h"
 #include "bigrasp/gfo/grasp_solver.h"
 
 namespace bigrasp::plugin {
@@ -63,8 +64,10 @@ double CapacityMassKg(const gfo::GraspProblem& problem, double capacity);
 /// for method paper, paper_diagnostics {nlopt_result, nlopt_result_name,
 /// evaluations, cone_form, equality_residual_squared, equality_eps}. Every NaN or
 /// infinity is written as null (JSON has neither).
+/// With `quality`, the answer also has a `quality` block (WriteQualityJson, quality_json.h).
 std::string WriteAnswerJson(const gfo::GraspProblem& problem, const gfo::GraspSolution& solution,
-                            const AnswerTiming* timing = nullptr);
+                            const AnswerTiming* timing = nullptr,
+                            const gfo::GraspQuality* quality = nullptr);
 
 /// Parses an answer written by WriteAnswerJson (e.g. for --warm-start): status,
 /// reason, method, cost, objective, capacity, iterations and per contact force,
