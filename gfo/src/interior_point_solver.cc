@@ -28,9 +28,12 @@ ConeSolverSummary InteriorPointSolver::Solve(const ConeProgram& program,
   for (int iteration = 0;; ++iteration) {
     ComputeResiduals();
     if (CheckTermination(iteration, &summary)) return summary;
+    // The scaling point of (s, z); the step rule precomputes its part at lambda.
     if (!scaling_.Compute(iterate_.s, iterate_.z) ||
         !step_to_boundary_.Reset(scaling_.lambda(), K_))
       return finish(ConeStatus::kNumericalError, "iterate left the cone interior");
+    // mu: the complementarity s'z (+ tau kappa) per degree of K, which the
+    // corrector's centring targets.
     const double nu = K_.degree();
     const double sz = residuals_.sz, tau = iterate_.tau, kappa = iterate_.kappa;
     const double mu = qp_ ? sz / nu : (sz + tau * kappa) / (nu + 1);
@@ -385,16 +388,17 @@ bool InteriorPointSolver::ComputeDirection(int regularization_level, double mu) 
   }
   scaling_.ApplyWinv(residuals_.inequality, &scaled_inequality_residual_);
   ConeProduct(scaling_.lambda(), scaling_.lambda(), K_, &lambda_squared_);
-  for (int pass = 0; pass < 2; ++pass)
-    if (!SolveNewtonPass(pass, mu, tau_direction_z_norm2)) return false;
+  if (!SolveNewtonPass(Pass::kPredictor, mu, tau_direction_z_norm2) ||
+      !SolveNewtonPass(Pass::kCorrector, mu, tau_direction_z_norm2))
+    return false;
   return std::isfinite(d.dtau) && std::isfinite(d.dkappa);
 }
 
-// Pass 0 (predictor): the affine direction, d_s = -lambda o lambda, and from
-// its step the centring sigma = (1 - alpha_a)^3. Pass 1 (corrector): d_s =
+// Predictor: the affine direction, d_s = -lambda o lambda, and from its step
+// the centring sigma = (1 - alpha_a)^3. Corrector: d_s =
 // -lambda o lambda - (W^-1 ds_a) o (W dz_a) + sigma mu e, the linear residuals
 // weighted by 1 - sigma for the embedding, and the step length.
-bool InteriorPointSolver::SolveNewtonPass(int pass, double mu, double tau_direction_z_norm2) {
+bool InteriorPointSolver::SolveNewtonPass(Pass pass, double mu, double tau_direction_z_norm2) {
   const ConeProgram& P = *program_;
   const ConeSolverOptions& opt = options_;
   const Residuals& r = residuals_;
@@ -404,7 +408,7 @@ bool InteriorPointSolver::SolveNewtonPass(int pass, double mu, double tau_direct
   complementarity_rhs_ = -lambda_squared_;
   double dtk = -tau * kappa;
   double f = 1.0;  // factor on the linear residuals: 1 - sigma for the embedding's corrector
-  if (pass == 1) {
+  if (pass == Pass::kCorrector) {
     ConeProduct(predictor_ds_scaled_, predictor_dz_scaled_, K_, &second_order_term_);
     complementarity_rhs_ -= second_order_term_;
     AddIdentity(d.sigma * mu, &complementarity_rhs_, K_);
@@ -443,7 +447,7 @@ bool InteriorPointSolver::SolveNewtonPass(int pass, double mu, double tau_direct
   if (!qp_ && !h_is_zero_) d.ds += d.dtau * P.h;
   scaling_.ApplyWinv(d.ds, &d.ds_scaled);
   const double amax = MaxStep();
-  if (pass == 0) {
+  if (pass == Pass::kPredictor) {
     const double aa = std::min(1.0, amax);
     d.sigma = std::pow(1.0 - aa, 3);
     // The corrector pass overwrites ds and dz.

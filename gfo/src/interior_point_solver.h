@@ -79,9 +79,10 @@ class InteriorPointSolver {
   bool ChooseDirection(double mu);
   // The full predictor-corrector direction at one regularisation level.
   bool ComputeDirection(int regularization_level, double mu);
-  // One Newton solve: the predictor (pass 0) or the corrector (pass 1)
-  // direction, with its longest step to the boundary.
-  bool SolveNewtonPass(int pass, double mu, double tau_direction_z_norm2);
+  // One Newton solve of Mehrotra's method and the direction's longest step to
+  // the boundary: the predictor (affine) or the corrector (centred) direction.
+  enum class Pass { kPredictor, kCorrector };
+  bool SolveNewtonPass(Pass pass, double mu, double tau_direction_z_norm2);
   // Largest step along the direction that keeps s, z, tau and kappa in the cone.
   double MaxStep() const;
   void TakeStep();
