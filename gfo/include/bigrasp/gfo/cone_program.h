@@ -81,30 +81,19 @@ struct ConeSolverOptions {
   /// (nearly singular blocks); iterative refinement removes most of its error.
   double fallback_regularization = 1e-8;
   int max_refinement_steps = 4;  ///< iterative refinement against the exact KKT
-  /// Refinement stops at this residual relative to 1 + |rhs|: two decades below
-  /// the 1e-9 stopping tolerances (ECOS's LINSYSACC is 1e-14).
+  /// Refinement stops at residual / (1 + |rhs|) below this: two decades under the 1e-9 tolerances.
   double refinement_tolerance = 1e-11;
-  /// Refinement also stops when a step leaves more than this fraction of the
-  /// previous residual: converging too slowly for more steps to pay.
+  /// Refinement also stops when a step keeps more than this fraction of the residual.
   double refinement_stall_ratio = 0.5;
-  /// Extra regularisation of the Schur complement at levels 1 and 2, relative to
-  /// max(1, max |S_ij|): makes a numerically singular one (identical contacts)
-  /// factorable; refinement removes the perturbation.
+  /// Added to a singular Schur complement at levels 1-2, times max(1, max |S_ij|).
   double schur_regularization = 1e-10;
-  /// A direction whose Newton systems solve to this relative residual is taken
-  /// at the first level: far above a healthy factorisation's errors (~1e-9 and
-  /// below), far below a broken one's (~1e-2 and above).
+  /// A level's direction is taken at this KKT error: healthy ones <= 1e-9, broken >= 1e-2.
   double direction_error_tolerance = 1e-6;
-  /// Warm-start s and z are shifted to at least this smallest eigenvalue, so
-  /// that the first iterations do not start on the cone boundary.
+  /// Warm-start s and z are shifted to this smallest eigenvalue, off the cone boundary.
   double warm_start_margin = 1e-2;
-  /// A cold-start s (or z) that is outside the cone or inside by less than this
-  /// times max(1, |s|) is shifted by 1 + its violation (CVXOPT's rule, with a
-  /// margin against points that sit on the boundary to rounding).
+  /// Cold-start s, z outside K or nearer its boundary than this x max(1, |s|): shifted (CVXOPT).
   double initial_interior_margin = 1e-8;
-  /// An infeasibility certificate is accepted when its residual on the data is
-  /// at most this times feasibility_tolerance times the data scale: it is
-  /// recomputed independently of the iteration, so it carries rounding of its own.
+  /// A certificate's residual, recomputed on the data, may be this x feasibility_tolerance x scale.
   double certificate_tolerance_factor = 10.0;
   double min_step = 1e-10;     ///< a shorter step counts as a stall
   bool use_dense_kkt = false;  ///< reference path: dense LU of the reduced KKT
