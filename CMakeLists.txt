@@ -19,7 +19,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-include(plugin/cmake/bigraspDependencies.cmake)
+include(scripts/cmake/bigraspDependencies.cmake)
 find_package(CLI11 REQUIRED)
 
 # Warning and sanitizer flags for project targets only, never for dependencies.
@@ -33,34 +33,26 @@ if(BIGRASP_SANITIZE)
     $<BUILD_INTERFACE:-fsanitize=address,undefined>)
 endif()
 
-# Usage: bigrasp_add_library(<module> DEPS ... PRIVATE_DEPS ...) for <module>/src/*.cc.
-function(bigrasp_add_library module)
-  cmake_parse_arguments(ARG "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
-  file(GLOB _sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${module}/src/*.cc)
-  if(NOT _sources)
-    # A module with no code yet is an interface target over its dependencies.
-    add_library(bigrasp_${module} INTERFACE)
-    add_library(bigrasp::${module} ALIAS bigrasp_${module})
-    set_target_properties(bigrasp_${module} PROPERTIES EXPORT_NAME ${module})
-    target_include_directories(bigrasp_${module} INTERFACE
-      $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/${module}/include>
-      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-    target_link_libraries(bigrasp_${module} INTERFACE ${ARG_DEPS})
-    install(TARGETS bigrasp_${module} EXPORT bigraspTargets)
-    install(DIRECTORY ${PROJECT_SOURCE_DIR}/${module}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-    return()
+# Usage: bigrasp_add_library(<name> [DIR <dir>] DEPS ... PRIVATE_DEPS ...): the library
+# bigrasp::<name> (exported as <name>) from <dir>/src/*.cc, with the public headers of
+# <dir>/include/. <dir> is <name> unless given (plugin/ holds several libraries).
+function(bigrasp_add_library name)
+  cmake_parse_arguments(ARG "" "DIR" "DEPS;PRIVATE_DEPS" ${ARGN})
+  if(NOT ARG_DIR)
+    set(ARG_DIR ${name})
   endif()
-  add_library(bigrasp_${module} ${_sources})
-  add_library(bigrasp::${module} ALIAS bigrasp_${module})
-  set_target_properties(bigrasp_${module} PROPERTIES EXPORT_NAME ${module} OUTPUT_NAME bigrasp_${module})
-  target_include_directories(bigrasp_${module} PUBLIC
-    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/${module}/include>
+  file(GLOB _sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${ARG_DIR}/src/*.cc)
+  add_library(bigrasp_${name} ${_sources})
+  add_library(bigrasp::${name} ALIAS bigrasp_${name})
+  set_target_properties(bigrasp_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME bigrasp_${name})
+  target_include_directories(bigrasp_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/${ARG_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(bigrasp_${module} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS} bigrasp_warnings)
-  target_compile_features(bigrasp_${module} PUBLIC cxx_std_17)
-  install(TARGETS bigrasp_${module} EXPORT bigraspTargets
+  target_link_libraries(bigrasp_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS} bigrasp_warnings)
+  target_compile_features(bigrasp_${name} PUBLIC cxx_std_17)
+  install(TARGETS bigrasp_${name} EXPORT bigraspTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  install(DIRECTORY ${PROJECT_SOURCE_DIR}/${module}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/${ARG_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()
 
 add_subdirectory(gfo)
@@ -69,11 +61,11 @@ add_subdirectory(plugin)
 
 install(TARGETS bigrasp_warnings EXPORT bigraspTargets)
 install(EXPORT bigraspTargets NAMESPACE bigrasp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bigrasp)
-configure_package_config_file(plugin/cmake/bigraspConfig.cmake.in
+configure_package_config_file(scripts/cmake/bigraspConfig.cmake.in
   ${PROJECT_BINARY_DIR}/bigraspConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bigrasp)
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/bigraspConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/bigraspConfig.cmake ${PROJECT_BINARY_DIR}/bigraspConfigVersion.cmake
-              plugin/cmake/bigraspDependencies.cmake
+              scripts/cmake/bigraspDependencies.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bigrasp)
 
 if(BIGRASP_BUILD_TESTS)

@@ -1,11 +1,20 @@
-bigrasp_add_library(plugin DEPS bigrasp::gfo bigrasp::physics PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp)
+# plugin/: one job per folder. Each library depends only on gfo/, physics/ and the folders listed
+# above it:
+#   formats/  problem JSON, answer JSON, report JSON, scenario YAML  bigrasp::plugin_formats
+#   embed/    the grasp controller in a user's own Bullet world       bigrasp::plugin_embed
+#             (formats: a controller reads a scenario's validate: block)
+#   batch/    the load sweep, its thread pool, its CSV and summary     bigrasp::plugin_batch
+#   cli/      the `bigrasp` command line (formats, batch)              build/bin/bigrasp
+add_subdirectory(formats)
+add_subdirectory(embed)
+add_subdirectory(batch)
 
-# The command-line tool, built to build/bin/bigrasp.
-file(GLOB _cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
-add_executable(bigrasp_cli ${_cli_sources})
-set_target_properties(bigrasp_cli PROPERTIES OUTPUT_NAME bigrasp)
-target_include_directories(bigrasp_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(bigrasp_cli PRIVATE BIGRASP_VERSION="${PROJECT_VERSION}")
-target_link_libraries(bigrasp_cli PRIVATE bigrasp::plugin CLI11::CLI11 nlohmann_json::nlohmann_json
-                      yaml-cpp bigrasp_warnings)
-install(TARGETS bigrasp_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# bigrasp::plugin: the three libraries together, for users who want all of the plugin.
+add_library(bigrasp_plugin INTERFACE)
+add_library(bigrasp::plugin ALIAS bigrasp_plugin)
+set_target_properties(bigrasp_plugin PROPERTIES EXPORT_NAME plugin)
+target_link_libraries(bigrasp_plugin INTERFACE bigrasp::plugin_formats bigrasp::plugin_embed
+                      bigrasp::plugin_batch)
+install(TARGETS bigrasp_plugin EXPORT bigraspTargets)
+
+add_subdirectory(cli)

@@ -8,7 +8,7 @@
 #include "bigrasp/physics/grasp_scene.h"
 #include "bigrasp/plugin/problem_json.h"
 #include "bigrasp/plugin/scenario.h"
-#include "cli/commands.h"
+#include "commands.h"
 
 namespace bigrasp::cli {
 namespace {

@@ -27,7 +27,7 @@ class btRigidBody;
 
 namespace bigrasp::plugin {
 
-class AttachedHand;  // plugin/src/attached_hand.h
+class AttachedHand;  // plugin/embed/src/attached_hand.h
 
 /// Options of a GraspAttachment.
 struct AttachmentOptions {

@@ -18,6 +18,7 @@
 #include "bigrasp/physics/contact_measurement.h"
 #include "bigrasp/physics/validator.h"
 #include "bigrasp/plugin/grasp_attachment.h"
+#include "bigrasp/plugin/scenario.h"
 
 namespace bigrasp::plugin {
 
@@ -77,6 +78,13 @@ struct ControllerOptions {
 
   bool IsValid(std::string* why) const;
 };
+
+/// Copies a scenario's `validate:` keys that mean the same for an embedding controller onto
+/// `options`: `mode`, `kp`/`kd` (the gains of the chosen mode; without either, options->gains is
+/// left as it is), `settle_s`, `friction_margin`, and the scenario's method and cost. The
+/// simulation keys (time step, iterations, hold, directions, ramp, thresholds) belong to the
+/// validator or to the user's world and are not copied.
+void ApplyTo(const Scenario& scenario, ControllerOptions* options);
 
 enum class ControllerState {
   kDisabled,  ///< not installed

@@ -15,8 +15,6 @@
 
 namespace bigrasp::plugin {
 
-struct ControllerOptions;  // grasp_controller.h
-
 /// A scenario file that cannot be used. what() is one line that starts with the
 /// file and, when known, the line: "configs/x.yaml:12: hands[0].base_pose.xyz:
 /// expected 3 numbers".
@@ -102,15 +100,9 @@ Scenario LoadScenario(const std::string& path);
 
 /// Copies the set fields of `validate` onto `options` (the gains of the chosen
 /// mode, or of options->mode when no mode is given), and the scenario's method
-/// and cost onto options->solve.
+/// and cost onto options->solve. ApplyTo(const Scenario&, ControllerOptions*)
+/// (grasp_controller.h) does the same for an embedding controller.
 void ApplyTo(const Scenario& scenario, physics::ValidatorOptions* options);
-
-/// The same for an embedding controller (grasp_controller.h), for the keys that mean the same
-/// there: `mode`, `kp`/`kd` (the gains of the chosen mode; without either, options->gains is
-/// left as it is), `settle_s`, `friction_margin`, and the scenario's method and cost. The
-/// simulation keys (time step, iterations, hold, directions, ramp, thresholds) belong to the
-/// validator or to the user's world and are not copied.
-void ApplyTo(const Scenario& scenario, ControllerOptions* options);
 
 /// Parses scenario text; `file` names it in messages and `base_dir` resolves
 /// relative paths.

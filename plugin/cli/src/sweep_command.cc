@@ -11,7 +11,7 @@
 
 #include "bigrasp/plugin/load_sweep.h"
 #include "bigrasp/plugin/scenario.h"
-#include "cli/commands.h"
+#include "commands.h"
 
 namespace bigrasp::cli {
 namespace {

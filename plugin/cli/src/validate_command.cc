@@ -22,7 +22,7 @@
 #include "bigrasp/physics/validator.h"
 #include "bigrasp/plugin/report_json.h"
 #include "bigrasp/plugin/scenario.h"
-#include "cli/commands.h"
+#include "commands.h"
 
 namespace bigrasp::cli {
 namespace {

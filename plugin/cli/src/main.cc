@@ -4,7 +4,7 @@
 #include <iostream>
 #include <string>
 
-#include "cli/commands.h"
+#include "commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{

@@ -10,7 +10,6 @@
 #include <set>
 #include <sstream>
 
-#include "bigrasp/plugin/grasp_controller.h"
 #include "one_line.h"
 
 namespace bigrasp::plugin {
@@ -626,25 +625,6 @@ void ApplyTo(const Scenario& scenario, physics::ValidatorOptions* options) {
   }
   options->solve.method = scenario.solve.method;
   options->solve.cost = scenario.solve.cost;
-}
-
-void ApplyTo(const Scenario& scenario, ControllerOptions* options) {
-  // The validator's reading of the block, so that both mean the same by every key.
-  physics::ValidatorOptions v;
-  v.mode = options->mode;
-  ApplyTo(scenario, &v);
-  const ScenarioValidate& block = scenario.validate;
-  options->mode = v.mode;
-  if (block.kp || block.kd) {
-    physics::JointGains gains = options->gains ? *options->gains : v.gains();
-    if (block.kp) gains.kp = *block.kp;
-    if (block.kd) gains.kd = *block.kd;
-    options->gains = gains;
-  }
-  if (block.settle_s) options->settle_s = *block.settle_s;
-  if (block.friction_margin) options->friction_margin = *block.friction_margin;
-  options->solve.method = v.solve.method;
-  options->solve.cost = v.solve.cost;
 }
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& file,

@@ -11,7 +11,7 @@
 
 #include "bigrasp/gfo/grasp_solver.h"
 #include "bigrasp/plugin/problem_json.h"
-#include "cli/commands.h"
+#include "commands.h"
 
 namespace bigrasp::cli {
 namespace {
