@@ -3,13 +3,12 @@
 #include <cmath>
 #include <sstream>
 
+#include "bigrasp/gfo/internal/fail.h"
+
 namespace bigrasp::gfo {
 namespace {
 
-bool Fail(std::string* why, const std::string& message) {
-  if (why != nullptr) *why = message;
-  return false;
-}
+using bigrasp::internal::Fail;
 
 template <typename Derived>
 bool AllFinite(const Eigen::MatrixBase<Derived>& m) {

@@ -6,10 +6,14 @@
 #include <stdexcept>
 
 #include "bigrasp/gfo/exact_solver.h"
+#include "bigrasp/gfo/internal/fail.h"
+#include "bigrasp/gfo/internal/parse_by_name.h"
 #include "bigrasp/gfo/paper_solver.h"
 #include "bigrasp/gfo/solution_metrics.h"
 
 namespace bigrasp::gfo {
+
+using bigrasp::internal::Fail;
 
 const char* ToString(Method m) {
   switch (m) {
@@ -56,44 +60,27 @@ const char* ToString(InfeasibleReason r) {
 }
 
 bool ParseMethod(const std::string& s, Method* m) {
-  if (s == "exact") {
-    *m = Method::kExact;
-  } else if (s == "paper") {
-    *m = Method::kPaper;
-  } else {
-    return false;
-  }
-  return true;
+  return bigrasp::internal::ParseByName(s, {Method::kExact, Method::kPaper}, m);
 }
 
 bool ParseCost(const std::string& s, Cost* c) {
-  if (s == "linf") {
-    *c = Cost::kLinf;
-  } else if (s == "l2") {
-    *c = Cost::kL2;
-  } else {
-    return false;
-  }
-  return true;
+  return bigrasp::internal::ParseByName(s, {Cost::kLinf, Cost::kL2}, c);
 }
 
 bool SolveOptions::IsValid(std::string* why) const {
-  auto fail = [why](const std::string& m) {
-    if (why != nullptr) *why = m;
-    return false;
-  };
-  if (method != Method::kExact && method != Method::kPaper) return fail("method: unknown value");
-  if (cost != Cost::kLinf && cost != Cost::kL2) return fail("cost: unknown value");
-  if (max_iterations < 1) return fail("max_iterations: must be >= 1");
+  if (method != Method::kExact && method != Method::kPaper)
+    return Fail(why, "method: unknown value");
+  if (cost != Cost::kLinf && cost != Cost::kL2) return Fail(why, "cost: unknown value");
+  if (max_iterations < 1) return Fail(why, "max_iterations: must be >= 1");
   if (!std::isfinite(tolerance) || tolerance <= 0 || tolerance >= 1)
-    return fail("tolerance: must be in (0, 1)");
+    return Fail(why, "tolerance: must be in (0, 1)");
   if (!std::isfinite(paper_equality_eps) || paper_equality_eps <= 0)
-    return fail("paper_equality_eps: must be finite and > 0");
+    return Fail(why, "paper_equality_eps: must be finite and > 0");
   if (!std::isfinite(paper_xtol_rel) || paper_xtol_rel < 0)
-    return fail("paper_xtol_rel: must be finite and >= 0");
-  if (paper_max_evaluations < 1) return fail("paper_max_evaluations: must be >= 1");
+    return Fail(why, "paper_xtol_rel: must be finite and >= 0");
+  if (paper_max_evaluations < 1) return Fail(why, "paper_max_evaluations: must be >= 1");
   if (!std::isfinite(paper_constraint_tol) || paper_constraint_tol < 0)
-    return fail("paper_constraint_tol: must be finite and >= 0");
+    return Fail(why, "paper_constraint_tol: must be finite and >= 0");
   return true;
 }
 

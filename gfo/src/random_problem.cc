@@ -5,10 +5,16 @@
 #include <random>
 #include <stdexcept>
 
+#include "bigrasp/gfo/internal/fail.h"
+#include "bigrasp/gfo/internal/math_constants.h"
+
 namespace bigrasp::gfo {
+
+using bigrasp::internal::Fail;
+
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using bigrasp::internal::kPi;
 
 // std::uniform_real_distribution is implementation-defined; this map of the
 // (fully specified) mt19937_64 output is not, so seeds reproduce everywhere.
@@ -41,25 +47,21 @@ Eigen::Vector3d Perpendicular(const Eigen::Vector3d& n, double angle) {
 }  // namespace
 
 bool RandomProblemOptions::IsValid(std::string* why) const {
-  auto fail = [why](const char* m) {
-    if (why != nullptr) *why = m;
-    return false;
-  };
-  if (num_contacts < 1) return fail("num_contacts: must be >= 1");
-  if (num_hands < 1) return fail("num_hands: must be >= 1");
-  if (joints_per_finger < 1) return fail("joints_per_finger: must be >= 1");
+  if (num_contacts < 1) return Fail(why, "num_contacts: must be >= 1");
+  if (num_hands < 1) return Fail(why, "num_hands: must be >= 1");
+  if (joints_per_finger < 1) return Fail(why, "joints_per_finger: must be >= 1");
   if (!semi_axes_m.allFinite() || (semi_axes_m.array() <= 0).any())
-    return fail("semi_axes_m: must be finite and > 0");
-  if (!std::isfinite(mu) || mu < 0) return fail("mu: must be finite and >= 0");
-  if (!std::isfinite(weight_N)) return fail("weight_N: not finite");
-  if (!std::isfinite(tau_max_Nm) || tau_max_Nm <= 0) return fail("tau_max_Nm: must be > 0");
+    return Fail(why, "semi_axes_m: must be finite and > 0");
+  if (!std::isfinite(mu) || mu < 0) return Fail(why, "mu: must be finite and >= 0");
+  if (!std::isfinite(weight_N)) return Fail(why, "weight_N: not finite");
+  if (!std::isfinite(tau_max_Nm) || tau_max_Nm <= 0) return Fail(why, "tau_max_Nm: must be > 0");
   if (!std::isfinite(azimuth_spread_rad) || azimuth_spread_rad < 0)
-    return fail("azimuth_spread_rad: must be finite and >= 0");
+    return Fail(why, "azimuth_spread_rad: must be finite and >= 0");
   if (!std::isfinite(elevation_spread_rad) || elevation_spread_rad < 0 ||
       elevation_spread_rad >= kPi / 2)
-    return fail("elevation_spread_rad: must be in [0, pi/2)");
+    return Fail(why, "elevation_spread_rad: must be in [0, pi/2)");
   if (!std::isfinite(link_length_m) || link_length_m <= 0)
-    return fail("link_length_m: must be > 0");
+    return Fail(why, "link_length_m: must be > 0");
   return true;
 }
 

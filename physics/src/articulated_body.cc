@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "bullet_eigen_conversions.h"
+#include "bigrasp/physics/internal/bullet_eigen_conversions.h"
 
 namespace bigrasp::physics {
 

@@ -7,10 +7,12 @@
 #include <limits>
 #include <stdexcept>
 
+#include "bigrasp/physics/internal/bullet_eigen_conversions.h"
+
 namespace bigrasp::physics {
 namespace {
 
-Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+using internal::ToEigen;
 
 }  // namespace
 

@@ -7,15 +7,13 @@
 #include <set>
 #include <sstream>
 
+#include "bigrasp/gfo/internal/fail.h"
 #include "bigrasp/physics/urdf_loader.h"
 
 namespace bigrasp::physics {
 namespace {
 
-bool Fail(std::string* why, const std::string& message) {
-  if (why != nullptr) *why = message;
-  return false;
-}
+using bigrasp::internal::Fail;
 
 bool IsRigidTransform(const Eigen::Isometry3d& X) {
   if (!X.matrix().allFinite()) return false;

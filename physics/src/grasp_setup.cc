@@ -9,6 +9,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "bigrasp/gfo/internal/fail.h"
+#include "bigrasp/gfo/internal/math_constants.h"
+#include "bigrasp/gfo/internal/parse_by_name.h"
 #include "bigrasp/physics/articulated_body.h"
 #include "bigrasp/physics/contact_query.h"
 #include "bigrasp/physics/kinematics.h"
@@ -16,10 +19,8 @@
 namespace bigrasp::physics {
 namespace {
 
-bool Fail(std::string* why, const std::string& message) {
-  if (why != nullptr) *why = message;
-  return false;
-}
+using bigrasp::internal::Fail;
+using bigrasp::internal::kPi;
 
 std::string Mm(double metres) {
   std::ostringstream out;
@@ -95,7 +96,6 @@ double DampedLeastSquares(ArticulatedBody& hand, const Fingertip& tip,
 
 // Surface sample points of a collision primitive, in its geometry frame G.
 std::vector<Eigen::Vector3d> SurfaceSamples(const LinkGeometry& g) {
-  constexpr double kPi = 3.14159265358979323846;
   std::vector<Eigen::Vector3d> points;
   auto rings = [&](double radius, double z0, double z1) {
     const int n_rings = std::max(2, static_cast<int>(std::ceil((z1 - z0) / (0.5 * radius))) + 1);
@@ -227,14 +227,11 @@ const char* ToString(GraspSetupMode mode) {
 }
 
 bool ParseGraspSetupMode(const std::string& s, GraspSetupMode* mode) {
-  for (GraspSetupMode m : {GraspSetupMode::kJointPositions, GraspSetupMode::kAutoClose,
-                           GraspSetupMode::kContactTargets}) {
-    if (s == ToString(m)) {
-      *mode = m;
-      return true;
-    }
-  }
-  return false;
+  return bigrasp::internal::ParseByName(
+      s,
+      {GraspSetupMode::kJointPositions, GraspSetupMode::kAutoClose,
+       GraspSetupMode::kContactTargets},
+      mode);
 }
 
 const char* ToString(FingerSetupStatus status) {

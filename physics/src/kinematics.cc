@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "bullet_eigen_conversions.h"
+#include "bigrasp/physics/internal/bullet_eigen_conversions.h"
 
 namespace bigrasp::physics {
 namespace {
@@ -74,36 +74,36 @@ std::string StripSuffix(const std::string& name) {
   return name;
 }
 
-}  // namespace
-
-Eigen::Matrix3Xd PointJacobian(const ArticulatedBody& body, int link, const Eigen::Vector3d& p_W,
-                               const std::vector<int>& dofs) {
+// The 3 x dofs.size() Jacobian of `link`: column c is column(axis) for the joint of dofs[c] when
+// that joint moves the link (is the link or an ancestor of it), and zero otherwise.
+template <typename Column>
+Eigen::Matrix3Xd JacobianOfLink(const ArticulatedBody& body, int link, const std::vector<int>& dofs,
+                                Column column) {
   body.link(link);  // range check
   CheckDofs(body, dofs);
   const btMultiBody& mb = body.multibody();
   Eigen::Matrix3Xd J = Eigen::Matrix3Xd::Zero(3, dofs.size());
   for (std::size_t c = 0; c < dofs.size(); ++c) {
     const int j = DofLink(body, dofs[c]);
-    if (!IsAncestorOrSelf(mb, j, link)) continue;
-    const JointAxis_W axis = AxisOf(mb, j);
-    J.col(c) = axis.revolute ? Eigen::Vector3d(axis.a_W.cross(p_W - axis.pivot_W)) : axis.a_W;
+    if (IsAncestorOrSelf(mb, j, link)) J.col(c) = column(AxisOf(mb, j));
   }
   return J;
 }
 
+}  // namespace
+
+Eigen::Matrix3Xd PointJacobian(const ArticulatedBody& body, int link, const Eigen::Vector3d& p_W,
+                               const std::vector<int>& dofs) {
+  return JacobianOfLink(body, link, dofs, [&p_W](const JointAxis_W& axis) -> Eigen::Vector3d {
+    return axis.revolute ? Eigen::Vector3d(axis.a_W.cross(p_W - axis.pivot_W)) : axis.a_W;
+  });
+}
+
 Eigen::Matrix3Xd AngularJacobian(const ArticulatedBody& body, int link,
                                  const std::vector<int>& dofs) {
-  body.link(link);
-  CheckDofs(body, dofs);
-  const btMultiBody& mb = body.multibody();
-  Eigen::Matrix3Xd J = Eigen::Matrix3Xd::Zero(3, dofs.size());
-  for (std::size_t c = 0; c < dofs.size(); ++c) {
-    const int j = DofLink(body, dofs[c]);
-    if (!IsAncestorOrSelf(mb, j, link)) continue;
-    const JointAxis_W axis = AxisOf(mb, j);
-    if (axis.revolute) J.col(c) = axis.a_W;
-  }
-  return J;
+  return JacobianOfLink(body, link, dofs, [](const JointAxis_W& axis) -> Eigen::Vector3d {
+    return axis.revolute ? axis.a_W : Eigen::Vector3d::Zero();
+  });
 }
 
 Eigen::VectorXd GravityTorques(const ArticulatedBody& body, const Eigen::Vector3d& g_W) {

@@ -16,18 +16,13 @@
 #include <utility>
 
 #include "bigrasp/physics/contact_query.h"
+#include "bigrasp/physics/internal/bullet_eigen_conversions.h"
 
 namespace bigrasp::physics {
 namespace {
 
-btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
-
-btTransform ToBt(const Eigen::Isometry3d& X) {
-  const Eigen::Matrix3d R = X.rotation();
-  btMatrix3x3 basis(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1),
-                    R(2, 2));
-  return btTransform(basis, ToBt(X.translation()));
-}
+using internal::ToBullet;
+using internal::ToEigen;
 
 void CheckMass(double mass_kg, const std::string& source) {
   if (!(std::isfinite(mass_kg) && mass_kg > 0.0)) {
@@ -48,7 +43,7 @@ EllipsoidShape::EllipsoidShape(const Eigen::Vector3d& semi_axes_m, double margin
     throw std::invalid_argument("EllipsoidShape: every semi-axis must be finite and > the margin");
   }
   m_shapeType = CUSTOM_CONVEX_SHAPE_TYPE;
-  full_semi_axes_ = ToBt(semi_axes_m);
+  full_semi_axes_ = ToBullet(semi_axes_m);
   m_collisionMargin = margin_m;
   m_implicitShapeDimensions = full_semi_axes_ - btVector3(margin_m, margin_m, margin_m);
 }
@@ -118,8 +113,6 @@ void EllipsoidShape::setMargin(btScalar margin) {
 // ---------------------------------------------------------------- SphereEllipsoidCreateFunc
 
 namespace {
-
-Eigen::Vector3d ToEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 
 // The surface point of an object shape closest to a fingertip sphere's centre p_BC, in the
 // shape's frame B: the point, the outward normal there, and the signed distance of the centre
@@ -346,7 +339,7 @@ void MeshHullShape::UpdateSupportPlanes(const std::vector<Eigen::Vector3d>& mesh
     }
     hull_support_[j] += getMargin();
     for (const Eigen::Vector3d& p_O : mesh_vertices_O) {
-      mesh_support_[j] = std::max(mesh_support_[j], ToBt(X_BO * p_O).dot(u));
+      mesh_support_[j] = std::max(mesh_support_[j], ToBullet(X_BO * p_O).dot(u));
     }
   }
 }
@@ -530,7 +523,7 @@ ObjectModel ObjectModel::FromMesh(TriangleMesh mesh, double mass_kg, const std::
     auto shape =
         std::make_unique<MeshHullShape>(std::make_shared<const ContactQuery>(model), model.X_OB_);
     const Eigen::Isometry3d X_BO = model.X_OB_.inverse();
-    for (const Eigen::Vector3d& p_O : core.vertices) shape->addPoint(ToBt(X_BO * p_O), false);
+    for (const Eigen::Vector3d& p_O : core.vertices) shape->addPoint(ToBullet(X_BO * p_O), false);
     shape->recalcLocalAabb();
     shape->setMargin(kBulletMarginM);
     if (shrink) shape->initializePolyhedralFeatures();
@@ -574,8 +567,8 @@ std::unique_ptr<btRigidBody> ObjectModel::MakeRigidBody(const Eigen::Isometry3d&
     throw std::invalid_argument(source_ + ": friction must be finite and >= 0");
   }
   btRigidBody::btRigidBodyConstructionInfo info(mass_kg_, nullptr, bullet_shape_.get(),
-                                                ToBt(principal_moments_));
-  info.m_startWorldTransform = ToBt(BodyPoseFromObjectPose(X_WO));
+                                                ToBullet(principal_moments_));
+  info.m_startWorldTransform = ToBullet(BodyPoseFromObjectPose(X_WO));
   info.m_friction = friction;
   info.m_restitution = 0.0;
   info.m_linearDamping = 0.0;

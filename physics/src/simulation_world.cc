@@ -6,28 +6,28 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "bigrasp/gfo/internal/fail.h"
+#include "bigrasp/physics/internal/bullet_eigen_conversions.h"
 #include "bigrasp/physics/object_model.h"
-#include "bullet_eigen_conversions.h"
 
 namespace bigrasp::physics {
 
+using bigrasp::internal::Fail;
+
 bool WorldOptions::IsValid(std::string* why) const {
-  auto fail = [why](const std::string& msg) {
-    if (why) *why = msg;
-    return false;
-  };
   if (!(std::isfinite(time_step_s) && time_step_s > 0.0 && time_step_s <= 0.1)) {
-    return fail("time_step_s must be in (0, 0.1] s");
+    return Fail(why, "time_step_s must be in (0, 0.1] s");
   }
-  if (solver_iterations < 1) return fail("solver_iterations must be >= 1");
-  if (!gravity_W.allFinite()) return fail("gravity_W must be finite");
-  if (!(contact_erp >= 0.0 && contact_erp <= 1.0)) return fail("contact_erp must be in [0, 1]");
+  if (solver_iterations < 1) return Fail(why, "solver_iterations must be >= 1");
+  if (!gravity_W.allFinite()) return Fail(why, "gravity_W must be finite");
+  if (!(contact_erp >= 0.0 && contact_erp <= 1.0))
+    return Fail(why, "contact_erp must be in [0, 1]");
   if (!(constraint_erp >= 0.0 && constraint_erp <= 1.0)) {
-    return fail("constraint_erp must be in [0, 1]");
+    return Fail(why, "constraint_erp must be in [0, 1]");
   }
   if (!(least_squares_residual_threshold >= 0.0 &&
         std::isfinite(least_squares_residual_threshold))) {
-    return fail("least_squares_residual_threshold must be >= 0");
+    return Fail(why, "least_squares_residual_threshold must be >= 0");
   }
   return true;
 }

@@ -22,10 +22,14 @@
 #include <utility>
 #include <vector>
 
+#include "bigrasp/gfo/internal/fail.h"
+#include "bigrasp/physics/internal/bullet_eigen_conversions.h"
 #include "bigrasp/physics/triangle_mesh.h"
-#include "bullet_eigen_conversions.h"
 
 namespace bigrasp::physics {
+
+using bigrasp::internal::Fail;
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -349,33 +353,29 @@ void Diagonalise(const Eigen::Matrix3d& I_L, const std::string& where, Eigen::Ma
 }  // namespace
 
 bool UrdfLoadOptions::IsValid(std::string* why) const {
-  auto fail = [why](const std::string& msg) {
-    if (why) *why = msg;
-    return false;
-  };
-  if (!X_WR.matrix().allFinite()) return fail("X_WR must be finite");
+  if (!X_WR.matrix().allFinite()) return Fail(why, "X_WR must be finite");
   if ((X_WR.linear().transpose() * X_WR.linear() - Eigen::Matrix3d::Identity()).norm() > 1e-9 ||
       X_WR.linear().determinant() < 0.0) {
-    return fail("X_WR must be a rigid transform (orthonormal rotation)");
+    return Fail(why, "X_WR must be a rigid transform (orthonormal rotation)");
   }
   if (derive_inertia_density_kg_m3 &&
       !(std::isfinite(*derive_inertia_density_kg_m3) && *derive_inertia_density_kg_m3 > 0.0)) {
-    return fail("derive_inertia_density_kg_m3 must be > 0");
+    return Fail(why, "derive_inertia_density_kg_m3 must be > 0");
   }
   if (!(std::isfinite(collision_margin_m) && collision_margin_m >= 0.0 &&
         collision_margin_m <= 0.01)) {
-    return fail("collision_margin_m must be in [0, 0.01] m");
+    return Fail(why, "collision_margin_m must be in [0, 0.01] m");
   }
-  if (!(linear_damping >= 0.0 && angular_damping >= 0.0)) return fail("damping must be >= 0");
-  if (!(max_coordinate_velocity > 0.0)) return fail("max_coordinate_velocity must be > 0");
-  if (!(limit_max_impulse > 0.0)) return fail("limit_max_impulse must be > 0");
+  if (!(linear_damping >= 0.0 && angular_damping >= 0.0)) return Fail(why, "damping must be >= 0");
+  if (!(max_coordinate_velocity > 0.0)) return Fail(why, "max_coordinate_velocity must be > 0");
+  if (!(limit_max_impulse > 0.0)) return Fail(why, "limit_max_impulse must be > 0");
   if (!(sphere_mesh_tolerance >= 0.0 && sphere_mesh_tolerance < 1.0)) {
-    return fail("sphere_mesh_tolerance must be in [0, 1)");
+    return Fail(why, "sphere_mesh_tolerance must be in [0, 1)");
   }
-  if (!(std::isfinite(friction) && friction >= 0.0)) return fail("friction must be >= 0");
+  if (!(std::isfinite(friction) && friction >= 0.0)) return Fail(why, "friction must be >= 0");
   for (const auto& [name, dir] : package_paths) {
-    if (name.empty()) return fail("package_paths: empty package name");
-    if (dir.empty()) return fail("package_paths: empty directory for package '" + name + "'");
+    if (name.empty()) return Fail(why, "package_paths: empty package name");
+    if (dir.empty()) return Fail(why, "package_paths: empty directory for package '" + name + "'");
   }
   return true;
 }

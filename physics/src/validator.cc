@@ -12,8 +12,12 @@
 #include <stdexcept>
 #include <utility>
 
+#include "bigrasp/gfo/internal/fail.h"
+#include "bigrasp/gfo/internal/math_constants.h"
+#include "bigrasp/gfo/internal/parse_by_name.h"
 #include "bigrasp/physics/articulated_body.h"
 #include "bigrasp/physics/contact_measurement.h"
+#include "bigrasp/physics/internal/bullet_eigen_conversions.h"
 #include "bigrasp/physics/joint_controller.h"
 #include "bigrasp/physics/object_model.h"
 #include "bigrasp/physics/simulation_world.h"
@@ -21,22 +25,10 @@
 namespace bigrasp::physics {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-bool Fail(std::string* why, const std::string& message) {
-  if (why != nullptr) *why = message;
-  return false;
-}
-
-btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
-Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-
-Eigen::Matrix3d ToEigen(const btMatrix3x3& m) {
-  Eigen::Matrix3d r;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) r(i, j) = m[i][j];
-  return r;
-}
+using bigrasp::internal::Fail;
+using bigrasp::internal::kPi;
+using internal::ToBullet;
+using internal::ToEigen;
 
 /// Angle of the rotation R (rad), robust near 0 and pi.
 double RotationAngle(const Eigen::Matrix3d& R) {
@@ -152,16 +144,8 @@ const char* ToString(ControlMode mode) {
 }
 
 bool ParseControlMode(const std::string& s, ControlMode* mode) {
-  if (s == "torque") {
-    *mode = ControlMode::kTorque;
-  } else if (s == "impedance") {
-    *mode = ControlMode::kImpedance;
-  } else if (s == "pd_only") {
-    *mode = ControlMode::kPdOnly;
-  } else {
-    return false;
-  }
-  return true;
+  return bigrasp::internal::ParseByName(
+      s, {ControlMode::kTorque, ControlMode::kImpedance, ControlMode::kPdOnly}, mode);
 }
 
 const char* ToString(Verdict verdict) { return verdict == Verdict::kPass ? "pass" : "fail"; }
@@ -389,7 +373,7 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   if (load.mass_kg != scene.object->mass_kg()) {
     // Same shape, different density: the inertia scales with the mass.
     const double scale = load.mass_kg / scene.object->mass_kg();
-    object->setMassProps(load.mass_kg, ToBt(scene.object->principal_moments() * scale));
+    object->setMassProps(load.mass_kg, ToBullet(scene.object->principal_moments() * scale));
     object->updateInertiaTensor();
   }
   RunGuard guard(world);
@@ -422,10 +406,10 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   // The object's load may point anywhere (six-direction test): give it its own gravity.
   object->setFlags(object->getFlags() | BT_DISABLE_WORLD_GRAVITY);
   guard.AddObject(object.get());
-  object->setGravity(ToBt(load.object_gravity_W));
+  object->setGravity(ToBullet(load.object_gravity_W));
 
-  const btVector3 extra_force = ToBt(load.extra_wrench_W.head<3>());
-  const btVector3 extra_moment = ToBt(load.extra_wrench_W.tail<3>());
+  const btVector3 extra_force = ToBullet(load.extra_wrench_W.head<3>());
+  const btVector3 extra_moment = ToBullet(load.extra_wrench_W.tail<3>());
   const bool apply_extra = !load.extra_wrench_W.isZero(0.0);
 
   const Eigen::Vector3d p_W0 = ToEigen(object->getWorldTransform().getOrigin());

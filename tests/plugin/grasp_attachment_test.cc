@@ -25,11 +25,14 @@
 #include "bigrasp/plugin/grasp_attachment.h"
 #include "bigrasp/plugin/grasp_controller.h"
 #include "bigrasp/plugin/hand_description.h"
+#include "bigrasp/plugin/internal/tick_callbacks.h"
 #include "bigrasp/plugin/scenario.h"
-#include "bigrasp/plugin/tick_callbacks.h"
 
 namespace bigrasp::plugin {
 namespace {
+
+using internal::InternalPostTickCallback;
+using internal::InternalPreTickCallback;
 
 const std::string kSource = BIGRASP_SOURCE_DIR;
 

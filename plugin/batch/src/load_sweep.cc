@@ -1,58 +1,55 @@
 #include "bigrasp/plugin/load_sweep.h"
 
 #include <algorithm>
-#include <atomic>
 #include <charconv>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "bigrasp/gfo/exact_solver.h"
+#include "bigrasp/gfo/internal/fail.h"
 #include "bigrasp/physics/grasp_scene.h"
+#include "bigrasp/plugin/internal/parallel_for.h"
 
 namespace bigrasp::plugin {
 
+using bigrasp::internal::Fail;
+
 bool LoadSweepOptions::IsValid(std::string* why) const {
-  auto fail = [why](const std::string& m) {
-    if (why != nullptr) *why = m;
-    return false;
-  };
   if (steps < 1 || steps > kMaxSteps)
-    return fail("steps: must be in [1, " + std::to_string(kMaxSteps) + "]");
+    return Fail(why, "steps: must be in [1, " + std::to_string(kMaxSteps) + "]");
   if (!std::isfinite(increment_kg) || increment_kg < 0)
-    return fail("increment_kg: must be finite and >= 0");
-  if (costs.empty()) return fail("costs: empty");
-  if (methods.empty()) return fail("methods: empty");
+    return Fail(why, "increment_kg: must be finite and >= 0");
+  if (costs.empty()) return Fail(why, "costs: empty");
+  if (methods.empty()) return Fail(why, "methods: empty");
   for (size_t i = 0; i < costs.size(); ++i) {
     if (std::count(costs.begin(), costs.end(), costs[i]) > 1)
-      return fail(std::string("costs: ") + gfo::ToString(costs[i]) + " given twice");
+      return Fail(why, std::string("costs: ") + gfo::ToString(costs[i]) + " given twice");
   }
   for (size_t i = 0; i < methods.size(); ++i) {
     if (std::count(methods.begin(), methods.end(), methods[i]) > 1)
-      return fail(std::string("methods: ") + gfo::ToString(methods[i]) + " given twice");
+      return Fail(why, std::string("methods: ") + gfo::ToString(methods[i]) + " given twice");
   }
   // The validator's own bound on a phase, checked here so that the message names hold_s.
   constexpr double kMaxHold = physics::ValidatorOptions::kMaxPhaseSeconds;
   if (hold_s && !(std::isfinite(*hold_s) && *hold_s > 0 && *hold_s <= kMaxHold)) {
     std::ostringstream out;
     out << "hold_s: must be in (0, " << kMaxHold << "] s";
-    return fail(out.str());
+    return Fail(why, out.str());
   }
   if (timing_repeats < 1 || timing_repeats > kMaxTimingRepeats)
-    return fail("timing_repeats: must be in [1, " + std::to_string(kMaxTimingRepeats) + "]");
+    return Fail(why, "timing_repeats: must be in [1, " + std::to_string(kMaxTimingRepeats) + "]");
   if (jobs < 1 || jobs > kMaxJobs)
-    return fail("jobs: must be in [1, " + std::to_string(kMaxJobs) + "]");
+    return Fail(why, "jobs: must be in [1, " + std::to_string(kMaxJobs) + "]");
   if (!(std::isfinite(max_wall_s) && max_wall_s > 0))
-    return fail("max_wall_s: must be finite and > 0");
+    return Fail(why, "max_wall_s: must be finite and > 0");
   std::string solve_why;
-  if (!solve.IsValid(&solve_why)) return fail("solve." + solve_why);
+  if (!solve.IsValid(&solve_why)) return Fail(why, "solve." + solve_why);
   return true;
 }
 
@@ -213,7 +210,6 @@ LoadSweepResult RunLoadSweep(const std::vector<Scenario>& scenarios,
   const int total =
       static_cast<int>(units.size() * options.costs.size() * static_cast<size_t>(options.steps));
   std::vector<std::vector<LoadSweepRow>> unit_rows(units.size());
-  std::vector<std::exception_ptr> unit_errors(units.size());
 
   std::mutex progress_mutex;
   int done = 0;
@@ -222,28 +218,10 @@ LoadSweepResult RunLoadSweep(const std::vector<Scenario>& scenarios,
     std::lock_guard<std::mutex> lock(progress_mutex);
     progress(row, ++done, total);
   };
-  std::atomic<size_t> next{0};
-  auto worker = [&]() {
-    for (size_t u = next++; u < units.size(); u = next++) {
-      try {
-        unit_rows[u] = RunUnit(scenarios[units[u].scenario_index],
-                               options.methods[units[u].method_index], options, deadline, on_row);
-      } catch (...) {
-        unit_errors[u] = std::current_exception();
-      }
-    }
-  };
-  const int threads = std::min<int>(options.jobs, static_cast<int>(units.size()));
-  if (threads <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-    for (std::thread& t : pool) t.join();
-  }
-  for (const std::exception_ptr& e : unit_errors) {
-    if (e) std::rethrow_exception(e);
-  }
+  internal::ParallelFor(static_cast<int>(units.size()), options.jobs, [&](int u) {
+    unit_rows[u] = RunUnit(scenarios[units[u].scenario_index],
+                           options.methods[units[u].method_index], options, deadline, on_row);
+  });
 
   // Order: scenario, step, cost, method (units are scenario-major, method-minor).
   LoadSweepResult result;

@@ -15,11 +15,11 @@
 #include <sstream>
 #include <string>
 #include <system_error>
-#include <thread>
 #include <vector>
 
 #include "bigrasp/physics/grasp_scene.h"
 #include "bigrasp/physics/validator.h"
+#include "bigrasp/plugin/internal/parallel_for.h"
 #include "bigrasp/plugin/report_json.h"
 #include "bigrasp/plugin/scenario.h"
 #include "commands.h"
@@ -203,34 +203,27 @@ int RunValidate(const ValidateArgs& args) {
   // Each run owns its scene and Bullet world, so runs share nothing but the progress output.
   const int n = static_cast<int>(runs.size());
   const int jobs = std::min(args.jobs, n);
-  std::atomic<int> next{0};
   std::atomic<int> done{0};
   std::mutex stderr_mutex;
   std::vector<std::string> failures(n);
-  auto worker = [&] {
-    for (int k = next++; k < n; k = next++) {
-      PreparedRun& run = *runs[k];
-      try {
-        if (jobs == 1) {
-          ProgressLine progress(run.scenario.name);
-          run.report = physics::Validate(
-              *run.hold, run.options,
-              [&progress](const std::string& load, double f) { progress.Update(load, f); });
-        } else {
-          run.report = physics::Validate(*run.hold, run.options);
-          std::lock_guard<std::mutex> lock(stderr_mutex);
-          std::fprintf(stderr, "[%d/%d] %s: %s\n", ++done, n, run.scenario.name.c_str(),
-                       physics::ToString(run.report.verdict));
-        }
-      } catch (const std::exception& e) {
-        failures[k] = run.path + ": " + e.what();
+  plugin::internal::ParallelFor(n, jobs, [&](int k) {
+    PreparedRun& run = *runs[k];
+    try {
+      if (jobs == 1) {
+        ProgressLine progress(run.scenario.name);
+        run.report = physics::Validate(
+            *run.hold, run.options,
+            [&progress](const std::string& load, double f) { progress.Update(load, f); });
+      } else {
+        run.report = physics::Validate(*run.hold, run.options);
+        std::lock_guard<std::mutex> lock(stderr_mutex);
+        std::fprintf(stderr, "[%d/%d] %s: %s\n", ++done, n, run.scenario.name.c_str(),
+                     physics::ToString(run.report.verdict));
       }
+    } catch (const std::exception& e) {
+      failures[k] = run.path + ": " + e.what();
     }
-  };
-  std::vector<std::thread> threads;
-  for (int t = 1; t < jobs; ++t) threads.emplace_back(worker);
-  worker();
-  for (std::thread& t : threads) t.join();
+  });
   for (const std::string& failure : failures) {
     if (!failure.empty()) {
       std::cerr << "bigrasp validate: " << failure << "\n";

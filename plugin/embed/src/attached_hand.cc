@@ -5,13 +5,14 @@
 #include <stdexcept>
 #include <utility>
 
+#include "bigrasp/physics/internal/bullet_eigen_conversions.h"
 #include "bigrasp/physics/kinematics.h"
 
 namespace bigrasp::plugin {
 namespace {
 
-btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
-Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+using physics::internal::ToBullet;
+using physics::internal::ToEigen;
 
 // URDF hand: everything through the physics module (kinematics.h, JointController).
 class UrdfHand final : public AttachedHand {
@@ -75,7 +76,7 @@ class UserHand final : public AttachedHand {
 
   Eigen::Vector3d TipCenter_W(int t) const override {
     const FingertipDescription& tip = description().fingertips.at(t);
-    return ToEigen(body().localPosToWorld(tip.link, ToBt(tip.p_LcS)));
+    return ToEigen(body().localPosToWorld(tip.link, ToBullet(tip.p_LcS)));
   }
   Eigen::Matrix3Xd PointJacobian(int link, const Eigen::Vector3d& p_W,
                                  const std::vector<int>& dofs) const override {
@@ -191,7 +192,7 @@ Eigen::Matrix3Xd BulletJacobian(const btMultiBody& body, int link, const Eigen::
     // Row `row` of the Jacobian is e^T J: the constraint Jacobian of direction e (linear rows
     // for a point velocity, angular rows for the link's angular velocity). Entries 0..5 are the
     // base's; the joint entries follow in dof order.
-    body.fillConstraintJacobianMultiDof(link, ToBt(p_W), angular ? e : zero, angular ? zero : e,
+    body.fillConstraintJacobianMultiDof(link, ToBullet(p_W), angular ? e : zero, angular ? zero : e,
                                         &jac[0], scratch_r, scratch_v, scratch_m);
     for (size_t c = 0; c < dofs.size(); ++c) J(row, c) = jac[6 + dofs[c]];
   }

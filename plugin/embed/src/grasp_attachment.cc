@@ -8,25 +8,15 @@
 #include <utility>
 
 #include "attached_hand.h"
+#include "bigrasp/gfo/internal/fail.h"
+#include "bigrasp/physics/internal/bullet_eigen_conversions.h"
 #include "bigrasp/physics/kinematics.h"
 
 namespace bigrasp::plugin {
 namespace {
 
-Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-
-Eigen::Isometry3d ToEigen(const btTransform& X) {
-  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) out.linear()(r, c) = X.getBasis()[r][c];
-  out.translation() = ToEigen(X.getOrigin());
-  return out;
-}
-
-bool Fail(std::string* why, const std::string& message) {
-  if (why != nullptr) *why = message;
-  return false;
-}
+using bigrasp::internal::Fail;
+using physics::internal::ToEigen;
 
 AttachResult Error(AttachStatus status, const std::string& message) {
   AttachResult r;

@@ -8,19 +8,19 @@
 #include <utility>
 
 #include "attached_hand.h"
-#include "bigrasp/plugin/tick_callbacks.h"
+#include "bigrasp/gfo/internal/fail.h"
+#include "bigrasp/gfo/internal/math_constants.h"
+#include "bigrasp/physics/internal/bullet_eigen_conversions.h"
+#include "bigrasp/plugin/internal/tick_callbacks.h"
 
 namespace bigrasp::plugin {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-
-bool Fail(std::string* why, const std::string& message) {
-  if (why != nullptr) *why = message;
-  return false;
-}
+using bigrasp::internal::Fail;
+using bigrasp::internal::kPi;
+using internal::InternalPostTickCallback;
+using internal::InternalPreTickCallback;
+using physics::internal::ToEigen;
 
 // The controllers enabled in this process, by world: Bullet hands a tick callback only the world
 // pointer, and the world user info belongs to the user (see grasp_controller.h).

@@ -4,15 +4,13 @@
 #include <limits>
 #include <set>
 
+#include "bigrasp/gfo/internal/fail.h"
 #include "bigrasp/physics/kinematics.h"
 
 namespace bigrasp::plugin {
 namespace {
 
-bool Fail(std::string* why, const std::string& message) {
-  if (why != nullptr) *why = message;
-  return false;
-}
+using bigrasp::internal::Fail;
 
 bool IsOneDof(const btMultibodyLink& link) {
   return link.m_jointType == btMultibodyLink::eRevolute ||

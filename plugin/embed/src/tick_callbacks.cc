@@ -1,6 +1,6 @@
-#include "bigrasp/plugin/tick_callbacks.h"
+#include "bigrasp/plugin/internal/tick_callbacks.h"
 
-namespace bigrasp::plugin {
+namespace bigrasp::plugin::internal {
 namespace {
 
 // A protected member may be named through a derived class; the resulting pointer to member has
@@ -23,4 +23,4 @@ btInternalTickCallback InternalPostTickCallback(const btDynamicsWorld& world) {
   return world.*TickCallbackAccess::kPostTick;
 }
 
-}  // namespace bigrasp::plugin
+}  // namespace bigrasp::plugin::internal

@@ -10,12 +10,13 @@
 #include <set>
 #include <sstream>
 
+#include "bigrasp/gfo/internal/math_constants.h"
 #include "one_line.h"
 
 namespace bigrasp::plugin {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using bigrasp::internal::kPi;
 
 using internal::OneLine;
 

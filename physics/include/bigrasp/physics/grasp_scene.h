@@ -18,14 +18,11 @@
 #include "bigrasp/physics/grasp_setup.h"
 #include "bigrasp/physics/kinematics.h"
 #include "bigrasp/physics/object_model.h"
+#include "bigrasp/physics/standard_gravity.h"
 
 class btRigidBody;
 
 namespace bigrasp::physics {
-
-/// Standard gravity used to turn a weight (N) into a mass (kg): g = 9.81 m/s^2,
-/// so the paper's 2.13858 N rugby ball is 0.218 kg and its 2.923 N bottle 0.29796 kg.
-inline constexpr double kStandardGravity = 9.81;
 
 /// One hand: its URDF, where its root link sits, and how its fingers are set.
 struct HandSpec {

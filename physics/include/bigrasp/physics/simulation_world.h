@@ -9,6 +9,8 @@
 #include <memory>
 #include <string>
 
+#include "bigrasp/physics/standard_gravity.h"
+
 namespace bigrasp::physics {
 
 /// How the multibody solver models Coulomb friction at a contact.
@@ -26,7 +28,7 @@ enum class FrictionModel {
 struct WorldOptions {
   double time_step_s = 1e-3;    ///< fixed step (s); Step() advances exactly this much
   int solver_iterations = 100;  ///< sequential-impulse iterations per step
-  Eigen::Vector3d gravity_W{0.0, 0.0, -9.81};  ///< gravity in world (m/s^2)
+  Eigen::Vector3d gravity_W{0.0, 0.0, -kStandardGravity};  ///< gravity in world (m/s^2)
   FrictionModel friction_model = FrictionModel::kImplicitCone;
   /// Error reduction of contact penetration (Baumgarte, per step, dimensionless in [0, 1]).
   /// Multibody contacts are always corrected through the velocity (Bullet's split impulse applies

@@ -13,6 +13,7 @@
 #include "bigrasp/gfo/grasp_solver.h"
 #include "bigrasp/physics/grasp_scene.h"
 #include "bigrasp/physics/simulation_world.h"
+#include "bigrasp/physics/standard_gravity.h"
 
 namespace bigrasp::physics {
 
@@ -297,7 +298,7 @@ struct HoldScene {
   const ObjectModel* object = nullptr;
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< object frame O in W at the grasp
   double mu = 0.4;  ///< fingertip-object friction; must equal problem.mu
-  Eigen::Vector3d gravity_W = Eigen::Vector3d(0.0, 0.0, -9.81);  ///< (m/s^2)
+  Eigen::Vector3d gravity_W = Eigen::Vector3d(0.0, 0.0, -kStandardGravity);  ///< (m/s^2)
   /// The GFO problem. Its contacts must match `contacts` one to one; its w_e and reference point
   /// are replaced by the validator for each load case (weight + extra wrench about the CoM).
   gfo::GraspProblem problem;
@@ -318,7 +319,7 @@ struct HoldLoad {
   double mass_kg = 0.0;  ///< object mass in Bullet (its inertia is scaled with it)
   /// Acceleration of the object's own gravity (m/s^2): scene gravity for the gravity case, the
   /// turned vector for the six-direction test. The hands always feel scene.gravity_W.
-  Eigen::Vector3d object_gravity_W = Eigen::Vector3d(0.0, 0.0, -9.81);
+  Eigen::Vector3d object_gravity_W = Eigen::Vector3d(0.0, 0.0, -kStandardGravity);
   gfo::Vector6d extra_wrench_W = gfo::Vector6d::Zero();  ///< (N; N m about the CoM)
 
   /// w_e = [m g_obj + f_extra; m_extra] about the CoM.

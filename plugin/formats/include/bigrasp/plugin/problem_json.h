@@ -5,11 +5,12 @@
 
 #include "bigrasp/gfo/grasp_problem.h"
 #include "bigrasp/gfo/grasp_solver.h"
+#include "bigrasp/physics/standard_gravity.h"
 
 namespace bigrasp::plugin {
 
-/// Standard gravity used to turn a capacity into a mass (m/s^2).
-inline constexpr double kGravityForCapacity = 9.81;
+/// The g that turns a capacity into a mass (m/s^2): physics::kStandardGravity.
+inline constexpr double kGravityForCapacity = physics::kStandardGravity;
 
 /// Bad content in a GFO problem or answer file. what() is one line:
 /// "<file>: <field path>: <what is wrong>", e.g.

@@ -1,6 +1,7 @@
 #pragma once
 
-// Private to the physics module: conversions between Bullet (double precision) and Eigen.
+// Internal to bigrasp (physics and plugin): conversions between Bullet (double precision) and
+// Eigen.
 
 #include <LinearMath/btTransform.h>
 

@@ -1,11 +1,12 @@
 #pragma once
-// Bullet keeps the internal tick callbacks of a btDynamicsWorld in protected members and offers
-// only setters. Chaining a callback the user already installed, and checking that a world is
-// left as it was, needs to read them.
+// Internal to bigrasp (the grasp controller and its tests). Bullet keeps the internal tick
+// callbacks of a btDynamicsWorld in protected members and offers only setters. Chaining a
+// callback the user already installed, and checking that a world is left as it was, needs to
+// read them.
 
 #include <BulletDynamics/Dynamics/btDynamicsWorld.h>
 
-namespace bigrasp::plugin {
+namespace bigrasp::plugin::internal {
 
 /// The internal pre-tick callback of `world` (setInternalTickCallback(cb, info, true)), or null.
 btInternalTickCallback InternalPreTickCallback(const btDynamicsWorld& world);
@@ -14,4 +15,4 @@ btInternalTickCallback InternalPreTickCallback(const btDynamicsWorld& world);
 /// null.
 btInternalTickCallback InternalPostTickCallback(const btDynamicsWorld& world);
 
-}  // namespace bigrasp::plugin
+}  // namespace bigrasp::plugin::internal
