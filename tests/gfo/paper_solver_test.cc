@@ -202,9 +202,11 @@ struct Findings {
   int cone_contacts = 0, pull_contacts = 0, contacts = 0;
 };
 
-// Findings on seeded problems (design.md 2.1): how often the published method's
-// answer breaks a per-finger cone, pulls, or leaves null-space torque. These are
-// reported, not asserted; only what holds by construction is asserted.
+// Findings on seeded problems (docs/maths.md): the published method's MMA does not always reach
+// an optimal answer, and every optimal answer it does reach breaks a per-finger cone, has a
+// pulling contact and leaves null-space torque: the single summed cone constraint (eq. 11) and
+// the torque-space unknowns allow all three. Asserted as stated, without the counts (printed,
+// and reported in docs/results.md), which depend on NLopt's MMA iterates.
 void RecordFindings(Cost cost, int num_problems) {
   Findings fi;
   SolveOptions options;
@@ -235,6 +237,14 @@ void RecordFindings(Cost cost, int num_problems) {
     fi.pull_contacts += s.pulling_contacts;
     fi.contacts += problem.num_contacts();
   }
+  // Not vacuous: some answers are optimal, and the method does not always converge.
+  EXPECT_GT(fi.optimal, 0);
+  EXPECT_LT(fi.optimal, fi.solved);
+  // Every optimal answer shows all three findings. A cone break and a pull count only beyond
+  // kConeCheckRelTol (solution_metrics.h: round-off of a correct answer never counts).
+  EXPECT_EQ(fi.any_cone, fi.optimal);
+  EXPECT_EQ(fi.any_pull, fi.optimal);
+  EXPECT_EQ(fi.any_null, fi.optimal);
   std::printf(
       "[ finding  ] paper %s, %d seeded 8-contact problems: %d optimal; of those, %d break a "
       "per-finger cone (%d of %d contacts), %d have pulling contacts (%d contacts), %d leave "

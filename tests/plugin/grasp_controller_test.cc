@@ -1,13 +1,18 @@
-// The embedding controller's friction margin (ControllerOptions::friction_margin, issue 5): every
+// The embedding controller (GraspController) holding scenario grasps in a user's own world: the
+// rugby ball held as the validator holds it, in single steps and in 60 Hz frames of sub-steps,
+// with Bullet's own GJK contacts too; pd_only drops it; a declared load change re-solves; no
+// torque is left over between sub-steps; errors inside Bullet's callbacks fault the controller
+// instead of throwing. Then the friction margin (ControllerOptions::friction_margin): every
 // solve it makes plans with mu (1 - margin) while the world keeps mu, friction use is measured
 // against the world's mu, and the scenario key validate.friction_margin reaches the controller
-// through ApplyTo. The scenes are the scenario files' grasps in physics::SimulationWorld, the
+// through ApplyTo. Those scenes are the scenario files' grasps in physics::SimulationWorld, the
 // world the validator holds them in (1 ms steps, 100 iterations, exact fingertip contacts).
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <memory>
@@ -21,12 +26,28 @@
 #include "bigrasp/physics/validator.h"
 #include "bigrasp/plugin/grasp_attachment.h"
 #include "bigrasp/plugin/grasp_controller.h"
+#include "bigrasp/plugin/internal/tick_callbacks.h"
 #include "bigrasp/plugin/scenario.h"
+#include "rugby_in_user_world.h"
 
 namespace bigrasp::plugin {
 namespace {
 
-const std::string kSource = BIGRASP_SOURCE_DIR;
+using internal::InternalPreTickCallback;
+using test::kSource;
+using test::RugbyInUserWorld;
+
+/// The validator's own hold of rugby_symmetric (physics::Validate, default options): the
+/// reference the embedding controller is compared with.
+const physics::ValidationReport& ValidatorReport() {
+  static const physics::ValidationReport report = [] {
+    const Scenario scenario = LoadScenario(kSource + "/configs/rugby_symmetric.yaml");
+    const std::unique_ptr<physics::GraspScene> scene = physics::BuildGraspScene(scenario.scene);
+    const physics::HoldScene hold = physics::MakeHoldScene(*scene);
+    return physics::Validate(hold, physics::ValidatorOptions());
+  }();
+  return report;
+}
 
 /// Friction utilisation |f_t| / (mu f_n) of a planned contact force; +inf when it pulls.
 double Utilization(const gfo::ContactSolution& c, const Eigen::Vector3d& nhat_W, double mu) {
@@ -264,7 +285,7 @@ GraspMetrics HoldScenario(const std::string& file, std::optional<double> margin 
 
 TEST(GraspControllerFrictionMarginTest, TheBottleHoldsWithTheScenariosMarginAndNotWithout) {
   // detergent_a, a bottle grasp that drops when planned at mu itself (configs/README.md): with the
-  // file's validate.friction_margin (0.02) the embedded controller holds it within the issue-5
+  // file's validate.friction_margin (0.02) the embedded controller holds it within the hold
   // targets (<= 2 mm, <= 1 deg, no contact lost, no friction violation), as `bigrasp validate`
   // does. Planned on the cone boundary (margin 0) the validator drops it (all 8 contacts
   // lost); the controller's re-solves on moving contacts keep the bottle in the hand, but
@@ -292,6 +313,281 @@ TEST(GraspControllerFrictionMarginTest, TheBottleHoldsWithTheScenariosMarginAndN
       "margin 0: %.3f mm / %.3f deg, lost %d, %d solves\n",
       with.max_translation_mm, with.max_rotation_deg, with.contacts_lost, with.solves,
       without.max_translation_mm, without.max_rotation_deg, without.contacts_lost, without.solves);
+}
+
+struct HoldOutcome {
+  GraspMetrics metrics;
+  EnableResult enable;
+};
+
+/// How the user's loop steps the world; every internal step is 1 ms either way.
+enum class Stepping {
+  kSingle,  ///< stepSimulation(1e-3, 0, 1e-3): one internal step per call
+  kFrames,  ///< stepSimulation(1/60, 20, 1e-3): 16-17 internal sub-steps per call (a game loop)
+};
+
+/// Holds the rugby ball in a user world with the given controller options for `steps` internal
+/// steps (kFrames: the frames until at least that many have run). From internal step 1000 on
+/// (a frame boundary with kFrames), `extra_after_1s` pushes the ball and is declared to bigrasp.
+HoldOutcome HoldRugby(const ControllerOptions& options, int steps,
+                      const gfo::Vector6d& extra_after_1s = gfo::Vector6d::Zero(),
+                      Stepping stepping = Stepping::kSingle, bool exact_tips = true) {
+  RugbyInUserWorld scene(exact_tips);
+  btMultiBodyDynamicsWorld& world = scene.w.world;
+  HoldOutcome out;
+  {
+    GraspAttachment attachment(world);
+    scene.Attach(&attachment);
+    GraspController controller(attachment, options);
+    out.enable = controller.Enable();
+    int done = 0;
+    while (out.enable.ok() && done < steps) {
+      if (done >= 1000 && !extra_after_1s.isZero()) {
+        // The user pushes the ball and tells bigrasp so.
+        attachment.SetExternalWrench(extra_after_1s);
+        scene.object.body->applyCentralForce(
+            btVector3(extra_after_1s[0], extra_after_1s[1], extra_after_1s[2]));
+      }
+      done += stepping == Stepping::kSingle ? world.stepSimulation(1e-3, 0, 1e-3)
+                                            : world.stepSimulation(1.0 / 60.0, 20, 1e-3);
+    }
+    out.metrics = controller.metrics();
+  }
+  return out;
+}
+
+/// The validator's pass criteria (physics::HoldThresholds, the defaults `bigrasp validate`
+/// judges with) applied to the controller's running metrics.
+void ExpectHeld(const GraspMetrics& m) {
+  const physics::HoldThresholds limits;
+  EXPECT_EQ(m.state, ControllerState::kRunning) << m.message;
+  EXPECT_LE(m.max_translation_mm, limits.max_translation_mm);
+  EXPECT_LE(m.max_rotation_deg, limits.max_rotation_deg);
+  EXPECT_EQ(m.contacts_lost, 0);
+  EXPECT_EQ(m.friction_violation_steps, 0);
+}
+
+class ImpedanceHoldTest : public ::testing::TestWithParam<Stepping> {};
+
+TEST_P(ImpedanceHoldTest, HoldsTheRugbyBallAsTheValidatorDoes) {
+  const physics::ValidationReport& reference = ValidatorReport();
+  ASSERT_EQ(reference.verdict, physics::Verdict::kPass) << physics::Summary(reference);
+  // 2.2 s: the validator's 0.2 s settle + 2 s hold.
+  const HoldOutcome r = HoldRugby(ControllerOptions(), 2200, gfo::Vector6d::Zero(), GetParam());
+  ASSERT_TRUE(r.enable.ok()) << r.enable.message;
+  const GraspMetrics& m = r.metrics;
+  ExpectHeld(m);
+  EXPECT_GE(m.steps, 2200);
+  // The validator's own hold of this grasp has no saturated step; neither may the controller's.
+  EXPECT_EQ(reference.hold.saturation_steps, 0);
+  EXPECT_EQ(m.saturation_steps, 0);
+  EXPECT_EQ(m.planned_contacts, 8);
+  EXPECT_GT(m.max_friction_utilization, 0.0);  // the fingers do carry friction
+  EXPECT_LE(m.max_friction_utilization, 1.0 + ControllerOptions().friction_violation_tolerance);
+  ASSERT_TRUE(m.plan.has_value());
+  EXPECT_EQ(m.plan->status, gfo::SolveStatus::kOptimal);
+  EXPECT_EQ(m.failed_solves, 0);
+  int present = 0;
+  for (const ContactMetrics& c : m.contacts) present += c.present ? 1 : 0;
+  EXPECT_EQ(present, 8);
+  double worst_force_error = 0.0;
+  double largest_planned = 0.0;
+  for (const ContactMetrics& c : m.contacts) {
+    worst_force_error =
+        std::max(worst_force_error, (c.measured_force_W - c.planned_force_W).norm());
+    largest_planned = std::max(largest_planned, c.planned_force_W.norm());
+  }
+  // The same grasp in the same contact model and solver settings as the validator's RunHold
+  // (only the bodies' insertion order and the world's unused defaults differ): measured, the
+  // two drifts agree to 6 digits (0.001305 mm, 0.001286 deg). 1 % of the validator's value
+  // leaves room for a different solver order, and is 1e-3 of the thresholds above.
+  EXPECT_NEAR(m.max_translation_mm, reference.hold.translation_mm.max,
+              1e-2 * reference.hold.translation_mm.max);
+  EXPECT_NEAR(m.max_rotation_deg, reference.hold.rotation_deg.max,
+              1e-2 * reference.hold.rotation_deg.max);
+  // Bullet delivers the planned forces: measured 2e-4 N at the last step against a 0.69 N
+  // largest force (0.03 %); 1 % of the largest planned force is the check.
+  EXPECT_LE(worst_force_error, 1e-2 * largest_planned);
+  std::printf(
+      "controller: %.6f mm / %.6f deg max, %d saturated steps, worst |f_meas - f_plan| %.3g N; "
+      "validator: %.6f mm / %.6f deg, force error max_rel %.3g\n",
+      m.max_translation_mm, m.max_rotation_deg, m.saturation_steps, worst_force_error,
+      reference.hold.translation_mm.max, reference.hold.rotation_deg.max,
+      reference.hold.force_error.max_rel);
+}
+
+TEST(GraspControllerTest, HoldsWithBulletsOwnGjkContactsToo) {
+  // A plain user world, without bigrasp's exact fingertip-ellipsoid algorithm: Bullet's GJK
+  // puts the contacts up to 0.25 mm / 1.3 deg off (docs/measurements.md), the plan is a little off
+  // for Bullet, and the grasp must still hold by the validator's thresholds.
+  const HoldOutcome r = HoldRugby(ControllerOptions(), 2200, gfo::Vector6d::Zero(),
+                                  Stepping::kFrames, /*exact_tips=*/false);
+  ASSERT_TRUE(r.enable.ok()) << r.enable.message;
+  ExpectHeld(r.metrics);
+  EXPECT_EQ(r.metrics.saturation_steps, 0);
+  std::printf("GJK contacts: %.6f mm / %.6f deg max\n", r.metrics.max_translation_mm,
+              r.metrics.max_rotation_deg);
+}
+
+INSTANTIATE_TEST_SUITE_P(Stepping, ImpedanceHoldTest,
+                         ::testing::Values(Stepping::kSingle, Stepping::kFrames),
+                         [](const ::testing::TestParamInfo<Stepping>& info) {
+                           return info.param == Stepping::kSingle ? "OneStepPerCall"
+                                                                  : "SixtyHertzFrames";
+                         });
+
+TEST(GraspControllerTest, FramesOfSubStepsGiveTheSameHoldAsSingleSteps) {
+  // Bullet 3.24 clears multibody joint torques once per stepSimulation() call. The controller
+  // takes its torques back out after every internal step, so 1 ms sub-steps inside 1/60 s
+  // frames see exactly the forces of 1 ms single steps: gravity and the user's forces persist
+  // over a call's sub-steps either way, and 0 + tau - tau is exactly 0. Same arithmetic, same
+  // order: the two trajectories agree bit for bit.
+  const HoldOutcome frames =
+      HoldRugby(ControllerOptions(), 500, gfo::Vector6d::Zero(), Stepping::kFrames);
+  ASSERT_TRUE(frames.enable.ok()) << frames.enable.message;
+  const HoldOutcome single = HoldRugby(ControllerOptions(), static_cast<int>(frames.metrics.steps));
+  ASSERT_EQ(single.metrics.steps, frames.metrics.steps);
+  EXPECT_EQ(single.metrics.translation_mm, frames.metrics.translation_mm);
+  EXPECT_EQ(single.metrics.rotation_deg, frames.metrics.rotation_deg);
+  EXPECT_EQ(single.metrics.max_friction_utilization, frames.metrics.max_friction_utilization);
+  EXPECT_EQ(single.metrics.saturation_steps, frames.metrics.saturation_steps);
+  EXPECT_EQ(single.metrics.solves, frames.metrics.solves);
+  for (size_t i = 0; i < frames.metrics.contacts.size(); ++i) {
+    EXPECT_EQ(single.metrics.contacts[i].measured_force_W,
+              frames.metrics.contacts[i].measured_force_W)
+        << i;
+  }
+}
+
+TEST(GraspControllerTest, PdOnlyDropsTheRugbyBall) {
+  // The negative control: without the computed squeeze the ball must fall, so the hold test
+  // above can fail.
+  ControllerOptions options;
+  options.mode = physics::ControlMode::kPdOnly;
+  const HoldOutcome r = HoldRugby(options, 1000);
+  ASSERT_TRUE(r.enable.ok()) << r.enable.message;
+  EXPECT_GT(r.metrics.max_translation_mm, physics::HoldThresholds().max_translation_mm);
+}
+
+TEST(GraspControllerTest, ReSolvesWhenTheLoadChanges) {
+  // 0.5 N sideways (about a quarter of the weight) from t = 1 s, declared to bigrasp.
+  gfo::Vector6d push = gfo::Vector6d::Zero();
+  push[0] = 0.5;
+  const HoldOutcome r = HoldRugby(ControllerOptions(), 1500, push);
+  ASSERT_TRUE(r.enable.ok()) << r.enable.message;
+  const GraspMetrics& m = r.metrics;
+  ExpectHeld(m);
+  EXPECT_GE(m.solves, 2);
+  EXPECT_EQ(m.failed_solves, 0);
+  ASSERT_TRUE(m.plan.has_value());
+  // The plan now balances the weight plus the push: sum f_i = -(w_e force) to the solver's
+  // equality residual (SolveOptions tolerances ~1e-9 N on a ~2 N load; 1e-6 N is loose by 1e3).
+  Eigen::Vector3d total = Eigen::Vector3d::Zero();
+  for (const gfo::ContactSolution& c : m.plan->contacts) total += c.f_W;
+  EXPECT_NEAR(total.x(), -0.5, 1e-6);
+}
+
+/// What a user pre-tick callback sees of the hands' joint torques at the start of each internal
+/// step: Bullet's accumulator before the controller adds this step's command.
+const GraspAttachment* g_watched = nullptr;
+double g_max_leftover_torque = 0.0;
+int g_watched_ticks = 0;
+void WatchTorquesPreTick(btDynamicsWorld*, btScalar) {
+  ++g_watched_ticks;
+  for (int h = 0; h < g_watched->num_hands(); ++h) {
+    const btMultiBody& body = g_watched->hand_body(h);
+    for (int link = 0; link < body.getNumLinks(); ++link) {
+      if (body.getLink(link).m_dofCount != 1) continue;
+      g_max_leftover_torque = std::max(g_max_leftover_torque, std::abs(body.getJointTorque(link)));
+    }
+  }
+}
+
+TEST(GraspControllerTest, NoTorqueIsLeftForTheNextSubStep) {
+  // Bullet 3.24 clears joint torques once per stepSimulation() call, after all sub-steps. In
+  // 1/60 s frames the sub-steps after the first would start with the previous command still
+  // added unless the controller takes it out: they must start with exactly nothing.
+  RugbyInUserWorld scene;
+  {
+    GraspAttachment attachment(scene.w.world);
+    scene.Attach(&attachment);
+    g_watched = &attachment;
+    g_max_leftover_torque = 0.0;
+    g_watched_ticks = 0;
+    scene.w.world.setInternalTickCallback(&WatchTorquesPreTick, nullptr, true);
+    GraspController controller(attachment);
+    ASSERT_TRUE(controller.Enable().ok());
+    int steps = 0;
+    for (int f = 0; f < 6; ++f) steps += scene.w.world.stepSimulation(1.0 / 60.0, 20, 1e-3);
+    EXPECT_GT(steps, 6);  // several sub-steps per call
+    EXPECT_EQ(g_watched_ticks, steps);
+    EXPECT_EQ(controller.metrics().steps, steps);
+    // t + (-t) == 0 exactly in IEEE arithmetic: no tolerance.
+    EXPECT_EQ(g_max_leftover_torque, 0.0);
+    // ... while the commands themselves are not zero (the finger joints do squeeze).
+    EXPECT_GT(controller.metrics().plan->objective, 0.0);
+  }
+  scene.w.world.setInternalTickCallback(nullptr, nullptr, true);
+  g_watched = nullptr;
+}
+
+/// A user pre-tick callback that throws on its third call.
+int g_throwing_calls = 0;
+void ThrowingUserPreTick(btDynamicsWorld*, btScalar) {
+  if (++g_throwing_calls == 3) throw std::runtime_error("user callback failed");
+}
+
+TEST(GraspControllerTest, AChainedUserCallbackThatThrowsFaultsInsteadOfThrowing) {
+  // Bullet's callbacks are C function pointers called from stepSimulation(): an exception may
+  // not pass through them. The chained user callback runs inside the controller's try.
+  RugbyInUserWorld scene;
+  g_throwing_calls = 0;
+  scene.w.world.setInternalTickCallback(&ThrowingUserPreTick, nullptr, true);
+  {
+    GraspAttachment attachment(scene.w.world);
+    scene.Attach(&attachment);
+    GraspController controller(attachment);
+    ASSERT_TRUE(controller.Enable().ok());
+    EXPECT_NO_THROW(scene.w.Step(5));
+    EXPECT_EQ(controller.metrics().state, ControllerState::kFaulted);
+    EXPECT_NE(controller.metrics().message.find("user pre-tick callback: user callback failed"),
+              std::string::npos)
+        << controller.metrics().message;
+    EXPECT_EQ(controller.metrics().steps, 2);  // measured before the fault, not after
+  }
+  EXPECT_EQ(InternalPreTickCallback(scene.w.world), &ThrowingUserPreTick);  // the user's is back
+  scene.w.world.setInternalTickCallback(nullptr, nullptr, true);
+}
+
+TEST(GraspControllerTest, AnErrorInsideTheCallbackFaultsInsteadOfThrowing) {
+  RugbyInUserWorld scene;
+  GraspAttachment attachment(scene.w.world);
+  scene.Attach(&attachment);
+  ControllerOptions options;
+  options.min_steps_between_solves = 1;  // query the contacts every step
+  GraspController controller(attachment, options);
+  ASSERT_TRUE(controller.Enable().ok());
+  scene.w.Step(10);
+  // A NaN object pose makes the contact query throw std::invalid_argument inside the callback.
+  // The installed callback is called directly (as Bullet would), so that Bullet itself never
+  // integrates the NaN; the pose is restored before the next real step.
+  const btTransform X_good = scene.object.body->getWorldTransform();
+  btTransform X_bad = X_good;
+  X_bad.setOrigin(btVector3(std::numeric_limits<double>::quiet_NaN(), 0, 0));
+  scene.object.body->setWorldTransform(X_bad);
+  btInternalTickCallback pre_tick = InternalPreTickCallback(scene.w.world);
+  ASSERT_NE(pre_tick, nullptr);
+  EXPECT_NO_THROW(pre_tick(&scene.w.world, 1e-3));
+  scene.object.body->setWorldTransform(X_good);
+  EXPECT_EQ(controller.metrics().state, ControllerState::kFaulted);
+  EXPECT_NE(controller.metrics().message.find("controller stopped"), std::string::npos)
+      << controller.metrics().message;
+  // From then on nothing of the controller runs: no torques, no measurement.
+  const std::int64_t steps = controller.metrics().steps;
+  scene.w.Step(5);
+  EXPECT_EQ(controller.metrics().steps, steps);  // measurement stopped too
+  controller.Disable();
+  attachment.Detach();
 }
 
 }  // namespace
