@@ -21,6 +21,15 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 include(scripts/cmake/bigraspDependencies.cmake)
 find_package(CLI11 REQUIRED)
+# The post-processing scripts and their tests need Debian's python3 with python3-numpy and
+# python3-matplotlib (scripts/setup installs them). A python3 earlier in PATH (pyenv's, say)
+# may have neither, so the search starts in /usr; -DPython3_EXECUTABLE=... chooses another.
+if(NOT DEFINED Python3_ROOT_DIR AND NOT DEFINED Python3_EXECUTABLE)
+  set(Python3_ROOT_DIR /usr)
+endif()
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+# scripts/reproduce reads this from the cache to run the same interpreter.
+set(BIGRASP_PYTHON3 "${Python3_EXECUTABLE}" CACHE INTERNAL "the Python CMake found")
 
 # Warning and sanitizer flags for project targets only, never for dependencies.
 add_library(bigrasp_warnings INTERFACE)

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Tables after the paper's Tables I and II from `bigrasp export-problem` + `bigrasp solve`.
 
 Usage: scripts/paper_tables.py [--title TEXT] PROBLEM.json ANSWER.json [ANSWER.json ...]

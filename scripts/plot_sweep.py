@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Figures after the paper's Fig. 5 from the CSV of `bigrasp sweep`.
 
 Usage: scripts/plot_sweep.py SWEEP.csv OUT_DIR
@@ -14,7 +14,8 @@ Lines follow the paper: Phi_0 (linf) left red / right blue, solid; Phi_1 (l2) le
 right cyan, dotted; in the FDI panels Phi_0 red, Phi_1 blue. A point whose solve did not end
 `optimal` is marked with a black cross (its forces are plotted as the solver returned them).
 
-Uses Debian's python3-matplotlib (run with /usr/bin/python3), Agg backend, no network.
+Uses Debian's python3-matplotlib (scripts/reproduce runs it with the Python CMake found),
+the Agg backend, and no network.
 """
 import csv
 import math

@@ -29,7 +29,6 @@ add_test(NAME consumer.find_package
 set_tests_properties(consumer.find_package PROPERTIES LABELS "package" TIMEOUT 600)
 
 # Checked-in assets and fixtures equal their generators' output and pass the generators' checks.
-find_package(Python3 COMPONENTS Interpreter REQUIRED)
 foreach(_generator assets/hands/generate_hands.py assets/objects/generate_bottle.py
                    tests/physics/data/generate_fixtures.py)
   get_filename_component(_name ${_generator} NAME_WE)
@@ -41,7 +40,8 @@ add_test(NAME assets.hand_grasp_design
 set_tests_properties(assets.hand_grasp_design PROPERTIES LABELS "assets" TIMEOUT 120)
 
 # Bad input on every CLI entry point: one-line message naming file and field, exit code 2.
-add_test(NAME robustness.cli COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/robustness/run_cases.py $<TARGET_FILE:bigrasp_cli> ${PROJECT_SOURCE_DIR})
+add_test(NAME robustness.cli COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/robustness/run_cases.py
+                                     $<TARGET_FILE:bigrasp_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(robustness.cli PROPERTIES LABELS "robustness" TIMEOUT 900)
 
 add_subdirectory(fuzz)  # libFuzzer targets; only with -DBIGRASP_BUILD_FUZZERS=ON (default OFF)
@@ -56,14 +56,14 @@ add_test(NAME plugin.cli_solve
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/plugin/cli_solve_test.cmake)
 set_tests_properties(plugin.cli_solve PROPERTIES LABELS "cli;plugin" TIMEOUT 300)
 
-# bigrasp validate on several scenarios in parallel: same reports as one thread (issue 6).
+# bigrasp validate on several scenarios in parallel: same reports as one thread.
 add_test(NAME plugin.validate_jobs
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plugin/validate_jobs.py
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/plugin/validate_jobs.py
                  $<TARGET_FILE:bigrasp_cli> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/validate_jobs)
 set_tests_properties(plugin.validate_jobs PROPERTIES LABELS "cli;plugin" TIMEOUT 600)
 
-# The reduced load sweep through the CLI (issue 7 item 5): one scenario, three steps, both
+# The reduced load sweep through the CLI: one scenario, three steps, both
 # costs, the exact method; its CSV is checked by ReducedSweepCsv.ShapeAndCostInvariants.
 add_test(NAME sweep.reduced
          COMMAND ${CMAKE_COMMAND} -DBIGRASP=$<TARGET_FILE:bigrasp_cli>
@@ -71,3 +71,8 @@ add_test(NAME sweep.reduced
                  -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/sweep
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/plugin/reduced_sweep.cmake)
 set_tests_properties(sweep.reduced PROPERTIES LABELS "sweep" TIMEOUT 300)
+
+# The post-processing Python (scripts/*.py) on the small committed sweep in tests/scripts/data/.
+add_test(NAME scripts.post_processing
+         COMMAND Python3::Interpreter -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/scripts -v)
+set_tests_properties(scripts.post_processing PROPERTIES LABELS "scripts" TIMEOUT 600)

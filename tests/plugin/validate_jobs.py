@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """`bigrasp validate A B --jobs 2` gives the same reports as --jobs 1, and one summary table.
 
 Usage: validate_jobs.py BIGRASP SOURCE_DIR WORK_DIR
