@@ -10,7 +10,8 @@
 // achieves when the machine is shared), steps_per_s, and the hold's own metrics
 // (translation_mm, rotation_deg, force_error, friction) so a fast but broken run shows.
 //
-// Where the time went (perf record, Release, before the changes of issue 5's speed work):
+// Where the time went (perf record, Release, without the early exit and the cached gravity
+// compensation):
 //   rugby_symmetric: sequential-impulse iterations 37 % (cone friction rows 22 %), solver setup
 //     13 %, collision 18 %, gravity compensation (kinematics GravityTorques) 14 %.
 //   detergent_a: GJK of hand-link boxes/cylinders against the 1567-point bottle hull 62 %

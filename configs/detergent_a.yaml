@@ -46,7 +46,7 @@ expect:
   #   bigrasp export-problem configs/detergent_a.yaml | bigrasp solve /dev/stdin):
   # capacity 8.425 (x the weight); the bound sits 2 % below it, above what a
   # change of the IK (1e-6 m) or solver (1e-9) tolerances can move it.
-  # verdict and drift: the issue-5 targets for exact-method torques in impedance mode over a
+  # verdict and drift: the hold targets for exact-method torques in impedance mode over a
   # 2 s hold (<= 2 mm, <= 1 deg, no friction violation), not fitted to a run. Measured with
   #   bigrasp validate configs/detergent_a.yaml
   # 0.00035 mm, 0.0002 deg, force error max 0.0025, 0 violations (margin 0: drops).

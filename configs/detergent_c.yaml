@@ -52,7 +52,7 @@ expect:
   #   bigrasp export-problem configs/detergent_c.yaml | bigrasp solve /dev/stdin):
   # capacity 7.230 (x the weight); the bound sits 2 % below it, above what a
   # change of the IK (1e-6 m) or solver (1e-9) tolerances can move it.
-  # verdict and drift: the issue-5 targets for exact-method torques in impedance mode over a
+  # verdict and drift: the hold targets for exact-method torques in impedance mode over a
   # 2 s hold (<= 2 mm, <= 1 deg, no friction violation), not fitted to a run. Measured with
   #   bigrasp validate configs/detergent_c.yaml
   # 0.00013 mm, 0.00014 deg, force error max 0.00054, 0 violations (margin 0: drops).

@@ -39,7 +39,7 @@ expect:
   #   bigrasp export-problem configs/rugby_irregular.yaml | bigrasp solve /dev/stdin):
   # capacity 14.292 (x the weight); the bound sits 2 % below it, above what a
   # change of the IK (1e-6 m) or solver (1e-9) tolerances can move it.
-  # verdict and drift: the issue-5 targets for exact-method torques in impedance mode over a
+  # verdict and drift: the hold targets for exact-method torques in impedance mode over a
   # 2 s hold (<= 2 mm, <= 1 deg, no friction violation), not fitted to a run. Measured with
   #   bigrasp validate configs/rugby_irregular.yaml
   # (exact sphere-ellipsoid contacts): 0.0014 mm, 0.0012 deg, force error max 0.0010, 0 violations.

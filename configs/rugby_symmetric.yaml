@@ -41,7 +41,7 @@ expect:
   #   bigrasp export-problem configs/rugby_symmetric.yaml | bigrasp solve /dev/stdin):
   # capacity 14.906 (x the weight); the bound sits 2 % below it, above what a
   # change of the IK (1e-6 m) or solver (1e-9) tolerances can move it.
-  # verdict and drift: the issue-5 targets for exact-method torques in impedance mode over a
+  # verdict and drift: the hold targets for exact-method torques in impedance mode over a
   # 2 s hold (<= 2 mm, <= 1 deg, no friction violation), not fitted to a run. Measured with
   #   bigrasp validate configs/rugby_symmetric.yaml
   # (exact sphere-ellipsoid contacts): 0.0013 mm, 0.0013 deg, force error max 0.0022, 0 violations.

@@ -6,7 +6,7 @@ if(BIGRASP_BUILD_TESTS)
   add_test(NAME example.embed_in_bullet
            COMMAND embed_in_bullet ${PROJECT_SOURCE_DIR}/assets/hands)
   # The program exits 1 when the ball is not held (the validator's HoldThresholds), so the test
-  # fails then. It steps in 1/60 s frames of 1 ms sub-steps, the case that once dropped the
-  # ball (joint torques piling up over the sub-steps of one stepSimulation call).
+  # fails then. It steps in 1/60 s frames of 1 ms sub-steps, so the joint torques of one
+  # sub-step must not pile up over the sub-steps of one stepSimulation call.
   set_tests_properties(example.embed_in_bullet PROPERTIES LABELS "example" TIMEOUT 120)
 endif()

@@ -81,7 +81,7 @@ Eigen::Matrix<double, 1, kMaxConeBlockSize> TorqueRow(const Contact& c, const Co
   return row * (sc.F / scale);
 }
 
-// Builds the normalised program of design.md 2.2 / socp-notes.md.
+// Builds the normalised program of docs/maths.md.
 ConeProgram BuildProgram(const GraspProblem& pb, const std::vector<ContactMap>& maps,
                          const Scales& sc, ProgramKind kind, double l2_limit_factor) {
   const int nc = pb.num_contacts();

@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 8 item 2). Needs clang: configure a separate build dir with
+# libFuzzer targets. Needs clang: configure a separate build dir with
 #   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DBIGRASP_BUILD_FUZZERS=ON
 #   cmake --build build-fuzz --target bigrasp_fuzz_problem_solve bigrasp_fuzz_scenario_parse
 # (scripts/test --fuzz does this and runs `ctest -L fuzz`).

@@ -41,7 +41,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::string why;
   if (!options.IsValid(&why)) std::abort();
   const bigrasp::gfo::GraspSolution solution = bigrasp::gfo::Solve(problem, options);
-  // The iteration cap is a hard limit (issue 8 item 5); the capacity solve has its own.
+  // The iteration cap is a hard limit; the capacity solve has its own.
   if (solution.iterations > kMaxIterations) {
     std::fprintf(stderr, "solver ran %d iterations, cap %d\n", solution.iterations, kMaxIterations);
     std::abort();

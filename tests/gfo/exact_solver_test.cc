@@ -22,7 +22,7 @@ using testing::CheckPhysics;
 //   optimal point whose value grows linearly away from it is within ~1e-9 too:
 //   kValueTol = 1e-7 (100x margin for the de-normalisation);
 // - residuals of the normalised program are <= 1e-9, i.e. equilibrium
-//   ||G f + w_e|| <= 1e-9 |w_e| (the target of issue 3), cone and torque
+//   ||G f + w_e|| <= 1e-9 |w_e| (the solver's target), cone and torque
 //   violations <= ~1e-9 relative: kFeasTol = 1e-9, kConeTol = 1e-8 (cone rows
 //   carry mu and the tangent basis, a few units of rounding more);
 // - the exact solver accepts the dual residual and the gap at 10 x tolerance

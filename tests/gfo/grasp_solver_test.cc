@@ -102,7 +102,7 @@ TEST(Solve, AntipodalPinchExactMatchesClosedForm) {
     ASSERT_EQ(s.status, SolveStatus::kOptimal) << s.BriefReport();
     EXPECT_EQ(s.method, Method::kExact);
     EXPECT_FALSE(s.paper.has_value());
-    // Target accuracy of the exact solver: 1e-6 relative on the optimum (issue 3).
+    // Target accuracy of the exact solver: 1e-6 relative on the optimum.
     const double tol = 1e-6 * kW;
     EXPECT_NEAR(s.contacts[0].f_W.x(), s_star, tol);
     EXPECT_NEAR(s.contacts[1].f_W.x(), -s_star, tol);
@@ -112,7 +112,7 @@ TEST(Solve, AntipodalPinchExactMatchesClosedForm) {
     EXPECT_NEAR(s.phi1, kL * std::sqrt(2 * (s_star * s_star + kW * kW / 4)), 1e-6 * s.phi1);
     EXPECT_DOUBLE_EQ(s.objective, cost == Cost::kLinf ? s.phi0 : s.phi1);
     EXPECT_NEAR(s.capacity, kTauMax / (kL * s_star), 1e-6 * s.capacity);
-    EXPECT_LE(s.wrench_residual, 1e-9 * kW);  // issue 3 target
+    EXPECT_LE(s.wrench_residual, 1e-9 * kW);  // the solver's target
     // Symmetric grasp: both hands carry sqrt(s*^2 + (W/2)^2).
     EXPECT_NEAR(s.hand_force.at("left"), std::hypot(s_star, kW / 2), tol);
     EXPECT_NEAR(s.fdi, 1.0, 1e-6);

@@ -1,4 +1,4 @@
-// Solver stress (issue 8, item 4): 10,000 seeded random problems, 2-40 contacts,
+// Solver stress: 10,000 seeded random problems, 2-40 contacts,
 // feasible and infeasible, with near-degenerate variants. Every answer is checked
 // against the problem data; statuses and worst residuals are printed.
 

@@ -90,7 +90,7 @@ TEST_F(GraspSceneTest, JacobianMatchesFiniteDifferences) {
   // J_WC: the velocity of the tip link's material point at p_WC per joint rate.
   // Central differences of that point's forward kinematics with h = 1e-6 rad:
   // truncation ~ h^2 |d3x/dq3| < 1e-12 m/rad (links < 0.2 m), rounding
-  // ~ 1e-16 * 0.3 m / 1e-6 = 3e-11; so 1e-7 (issue 4 item 5) has a wide margin.
+  // ~ 1e-16 * 0.3 m / 1e-6 = 3e-11; so 1e-7 has a wide margin.
   for (const SceneContact& c : scene_->contacts()) {
     SCOPED_TRACE(c.hand + "/" + c.finger);
     ArticulatedBody& hand = scene_->hand(c.hand_index);

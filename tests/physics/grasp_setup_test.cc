@@ -69,7 +69,7 @@ TEST_F(GraspSetupTest, AutoCloseStopsWithinATenthOfAMillimetre) {
     const FingerSetupResult r = AutoCloseFinger(*hand_, tip, query_, X_WO_, d, options, contact_);
     ASSERT_EQ(r.status, FingerSetupStatus::kInContact) << r.message;
     // Independent check of the final configuration with the contact query: the
-    // bisection ends in [-0.1 mm, 0] (issue 4 item 6).
+    // bisection ends in [-0.1 mm, 0].
     const SphereContact c = query_.Query(X_WO_, TipCenter_W(*hand_, tip), tip.radius_m);
     EXPECT_LE(c.signed_distance_m, 0.0);
     EXPECT_GE(c.signed_distance_m, -options.tolerance_m);

@@ -63,7 +63,7 @@ TEST(JointControllerTest, GravityCompensatedHandKeepsItsPoseForTwoSeconds) {
   auto hand = TiltedHand();
   ASSERT_EQ(hand->num_dofs(), 16);
   // No stiffness (Kp = 0) so that only the gravity compensation can keep the pose; light
-  // damping 1e-4 N m s/rad. Issue 5: within 1e-3 rad for 2 s.
+  // damping 1e-4 N m s/rad. Target: within 1e-3 rad for 2 s.
   const double err = MaxPoseError(*hand, {0.0, 1e-4}, Eigen::Vector3d(0, 0, -9.81), 2.0);
   std::printf("gravity-compensated hand, 2 s: max |q - q0| = %.3g rad\n", err);
   EXPECT_LT(err, 1e-3);

@@ -59,7 +59,7 @@ std::vector<int> AllDofs(const ArticulatedBody& body) {
 // Central differences with step h: truncation error h^2/6 |d^3 p/dq^3| <= h^2/6 * 0.3 m
 // (lever arms < 0.3 m) = 5e-12 for h = 1e-5, and rounding eps |p| / h = 2.2e-16 * 1 m / 1e-5
 // = 2.2e-11. So the FD reference is good to ~3e-11; the assertion uses 1e-9 (which is tighter
-// than the 1e-7 that issue 4 asks for) and the measured maximum is printed.
+// than the 1e-7 the contact Jacobians need) and the measured maximum is printed.
 constexpr double kFdStep = 1e-5;
 constexpr double kFdTolerance = 1e-9;
 
@@ -281,7 +281,7 @@ Eigen::VectorXd FractionOfRange(const ArticulatedBody& body, double fraction) {
   return q;
 }
 
-// Issue 5: a hand with GravityTorques applied every step (recomputed at the current q) keeps
+// A hand with GravityTorques applied every step (recomputed at the current q) keeps
 // its pose for 2 s within 1e-3 rad, in a rotated pose where gravity loads every joint.
 TEST(Kinematics, GravityCompensatedHandHoldsItsPoseForTwoSeconds) {
   const Eigen::Isometry3d X_WR =

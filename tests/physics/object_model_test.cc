@@ -567,7 +567,7 @@ TEST(ObjectModelTest, DetergentBottleLoadsWithPlausibleMassProperties) {
       mesh.num_vertices(), mesh.num_triangles(), size.x() * 1e3, size.y() * 1e3, size.z() * 1e3,
       bottle.volume_m3(), bottle.hull().num_vertices(), bottle.p_OCom().x() * 1e3,
       bottle.p_OCom().y() * 1e3, bottle.p_OCom().z() * 1e3);
-  // About 90 x 150 x 250 mm (issue 4), so a volume between a third and all of
+  // About 90 x 150 x 250 mm, so a volume between a third and all of
   // its bounding box, and the CoM inside the box.
   EXPECT_GT(size.maxCoeff(), 0.2);
   EXPECT_LT(size.maxCoeff(), 0.3);

@@ -159,7 +159,7 @@ ValidatorOptions ShortHold(ControlMode mode) {
   ValidatorOptions o;
   o.mode = mode;
   // Cartesian fingers: prismatic joints, gains in N/m and N s/m. 2000 N/m at the fingertip is
-  // the prototype's stiff impedance (issue 5). Kd = 5 N s/m damps the 20-40 g finger links at
+  // the prototype's stiff impedance. Kd = 5 N s/m damps the 20-40 g finger links at
   // zeta ~ 0.3-0.4 (Kd / (2 sqrt(Kp m))) and keeps explicit damping stable (Kd dt / m = 0.25 < 2).
   o.impedance_gains = {2000.0, 5.0};
   o.pd_only_gains = {2000.0, 5.0};
@@ -192,7 +192,7 @@ TEST(ValidatorTest, ClosedFormPinchHoldsAndMeasuredForcesMatchThePlan) {
       r.force_error.max_mean_rel, r.max_slip_mm, r.friction.boundary_steps);
   EXPECT_TRUE(r.simulated);
   EXPECT_EQ(r.verdict, Verdict::kPass) << (r.reasons.empty() ? "" : r.reasons[0]);
-  // The issue's hold targets for exact torques: <= 2 mm and <= 1 deg.
+  // The hold targets for exact torques: <= 2 mm and <= 1 deg.
   EXPECT_LE(r.translation_mm.max, 2.0);
   EXPECT_LE(r.rotation_deg.max, 1.0);
   EXPECT_EQ(r.contacts_lost, 0);
@@ -201,7 +201,7 @@ TEST(ValidatorTest, ClosedFormPinchHoldsAndMeasuredForcesMatchThePlan) {
   // measured forces match (checked next), so it stays well inside the cone.
   EXPECT_LT(r.friction.max_utilization, 0.8);
   EXPECT_EQ(r.friction.boundary_steps, 0);
-  // The end-to-end check: the forces Bullet applies equal the plan within the issue's 10%.
+  // The end-to-end check: the forces Bullet applies equal the plan within 10 %, the target.
   EXPECT_LT(r.force_error.max_rel, 0.10);
   // Static balance of the measured forces: the object is at rest, so their sum cancels the
   // weight. The hold-averaged momentum change is < m * (max speed) / T; with sub-millimetre
@@ -279,7 +279,7 @@ TEST(ValidatorTest, ResidualThresholdEndsIterationsEarlyAndIsDeterministic) {
   // With it, never more than the cap, and on average far fewer.
   EXPECT_LE(b.solver_iterations_used.max, early.solver_iterations);
   EXPECT_LT(b.solver_iterations_used.mean, 0.5 * early.solver_iterations);
-  // This interior plan still meets the issue's targets (the same checks as the fixed-count
+  // This interior plan still meets the hold targets (the same checks as the fixed-count
   // closed-form test above). It does NOT reproduce the fully iterated hold (measured: force
   // error 6.6e-4 against 5e-16, 0.024 mm against 1e-15 mm), and the cone-boundary pinch of
   // ExactSolverAnswerMatchesTheClosedFormAndHolds drops with it: why the default is 0.
@@ -392,8 +392,8 @@ TEST(ValidatorTest, ExactSolverAnswerMatchesTheClosedFormAndHolds) {
   EXPECT_NEAR(r.solver.objective, W / effort, 1e-6);
   EXPECT_TRUE(r.solver.contacts[0].f_W.isApprox(Eigen::Vector3d(-W, 0, W / 2), 1e-6));
   EXPECT_TRUE(r.solver.contacts[1].f_W.isApprox(Eigen::Vector3d(W, 0, W / 2), 1e-6));
-  // Measured forces match the exact plan within the issue's 10%, and the hold meets the
-  // issue's exact-torque targets (<= 2 mm, <= 1 deg).
+  // Measured forces match the exact plan within 10 %, and the hold meets the
+  // exact-torque targets (<= 2 mm, <= 1 deg).
   EXPECT_LT(r.hold.force_error.max_rel, 0.10);
   EXPECT_LE(r.hold.translation_mm.max, 2.0);
   EXPECT_LE(r.hold.rotation_deg.max, 1.0);

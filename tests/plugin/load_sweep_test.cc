@@ -79,7 +79,7 @@ double Num(const std::map<std::string, std::string>& row, const std::string& col
   return std::strtod(it->second.c_str(), nullptr);
 }
 
-// The reduced sweep of issue 7 item 5: rugby_symmetric, three steps of +0.1 kg, both costs,
+// The reduced sweep: rugby_symmetric, three steps of +0.1 kg, both costs,
 // the exact method, validated with a 0.5 s hold (the CLI test runs the same arguments).
 LoadSweepOptions ReducedOptions() {
   LoadSweepOptions o;
@@ -92,7 +92,7 @@ LoadSweepOptions ReducedOptions() {
   return o;
 }
 
-// Checks a reduced-sweep CSV: shape (the issue's columns, one row per step, cost and
+// Checks a reduced-sweep CSV: shape (the CSV's columns, one row per step, cost and
 // method, every row as wide as the header) and, at every step, the exact invariants
 // phi1(l2) <= phi1(linf) and phi0(linf) <= phi0(l2).
 void CheckReducedSweepCsv(const std::string& text, int steps, int methods) {
@@ -235,7 +235,7 @@ TEST(LoadSweepOptions, RejectsEachBadFieldByName) {
   o = {};
   o.timing_repeats = 0;
   EXPECT_EQ(why_of(o).rfind("timing_repeats", 0), 0u);
-  // Upper bounds (issue 8 item 5): one past each limit is rejected, the limit itself is not.
+  // Upper bounds: one past each limit is rejected, the limit itself is not.
   o = {};
   o.steps = LoadSweepOptions::kMaxSteps + 1;
   EXPECT_EQ(why_of(o).rfind("steps", 0), 0u);

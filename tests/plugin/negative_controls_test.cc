@@ -1,4 +1,4 @@
-// The validator's negative controls on every paper scenario (issue 5 targets): `pd_only` (the
+// The validator's negative controls on every paper scenario: `pd_only` (the
 // controller without the optimiser's squeeze) fails on every scenario, and a load beyond the
 // grasp's capacity fails validation. Each scenario is read from configs/ with its own
 // `validate:` keys (friction margin included), as `bigrasp validate` reads it.

@@ -1,4 +1,4 @@
-# CTest `sweep.reduced` (issue 7 item 5): runs the reduced load sweep through the CLI and
+# CTest `sweep.reduced`: runs the reduced load sweep through the CLI and
 # checks its CSV with the gtest ReducedSweepCsv.ShapeAndCostInvariants.
 # Variables: BIGRASP (the bigrasp executable), PLUGIN_TESTS (bigrasp_plugin_tests),
 # SOURCE_DIR (the source tree), OUT_DIR (where the CSV and JSON go).

@@ -1,4 +1,4 @@
-# CTest scenario suites (issue 6 item 4): every configs/*.yaml with a top-level `expect:` key is
+# CTest scenario suites: every configs/*.yaml with a top-level `expect:` key is
 # the test scenario.<name> (label `scenario`), run by scenario_check. Drop a file into configs/
 # and re-run cmake (the glob and every scenario file are configure dependencies, so editing or
 # adding one re-runs cmake at the next build).

@@ -1,4 +1,4 @@
-// scenario_check SCENARIO.yaml: the CTest scenario suite (issue 6 item 4). Validates the scenario
+// scenario_check SCENARIO.yaml: the CTest scenario suite. Validates the scenario
 // through the library (the same path as `bigrasp validate`) and checks its `expect:` block,
 // one line per expectation. Exit 0 when every expectation holds, 1 when one does not, 2 when
 // the scenario cannot be run (bad file, URDF, mesh or option).

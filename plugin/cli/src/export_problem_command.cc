@@ -1,6 +1,6 @@
 // bigrasp export-problem SCENARIO.yaml [--out FILE]: builds the scenario's scene
 // (hands from URDF, grasp set-up, FCL contacts, Jacobians) and writes its GFO
-// problem JSON (design.md 3.1), with the object's weight as the wrench.
+// problem JSON (docs/formats.md), with the object's weight as the wrench.
 #include <fstream>
 #include <iostream>
 #include <string>

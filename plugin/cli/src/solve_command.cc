@@ -1,6 +1,6 @@
 // bigrasp solve PROBLEM.json [--cost linf|l2] [--method exact|paper] [--repeat N]
-// [--warm-start ANSWER.json]: solves a GFO problem (design.md 3.1) and prints the
-// answer JSON (design.md 3.2) on stdout.
+// [--warm-start ANSWER.json]: solves a GFO problem (docs/formats.md) and prints the
+// answer JSON (docs/formats.md) on stdout.
 #include <algorithm>
 #include <chrono>
 #include <iostream>
@@ -105,7 +105,7 @@ void RegisterSolve(CLI::App& app, Registry& registry) {
       "status (optimal | infeasible | numerical_error), forces and joint torques per contact,\n"
       "objective, hand force sums, FDI, wrench residual and load capacity. Any answer, whatever\n"
       "its status, exits 0; bad input exits 2 with one line on stderr naming file and field.");
-  sub->add_option("problem", args->problem, "GFO problem JSON file (design.md 3.1)")->required();
+  sub->add_option("problem", args->problem, "GFO problem JSON file (docs/formats.md)")->required();
   sub->add_option("--cost", args->cost,
                   "linf: Phi_0 = max |tau| / tau_max, balanced (default); l2: Phi_1 = ||tau||_2, "
                   "minimum effort");

@@ -1,5 +1,5 @@
 // bigrasp validate SCENARIO.yaml|DIR... [--jobs N]: builds each scenario's scene, solves its GFO
-// problem, holds it in Bullet and prints the verdict (issue 5 item 6).
+// problem, holds it in Bullet and prints the verdict.
 #include <algorithm>
 #include <atomic>
 #include <chrono>

@@ -418,7 +418,7 @@ gfo::GraspProblem ParseProblemJson(const std::string& text, const std::string& f
 
   if (doc.contains("scene")) {
     in.ExpectObject(doc["scene"], "scene",
-                    {"hands", "object"});  // design.md 3.1; contents are opaque here
+                    {"hands", "object"});  // docs/formats.md; contents are opaque here
     problem.scene_json = doc["scene"].dump();
   }
 

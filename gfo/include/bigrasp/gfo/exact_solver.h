@@ -6,7 +6,7 @@
 
 namespace bigrasp::gfo {
 
-/// Conventions of the exact formulation (socp-notes.md):
+/// Conventions of the exact formulation (docs/maths.md):
 /// - Hard finger: f_i in the Coulomb cone ||f_i - (n_i'f_i) n_i|| <= mu n_i'f_i,
 ///   written as c (mu n_i'f, t1_i'f, t2_i'f) in Q^3 (c = max(1, 0.1/mu)) with tangents t1 = unit(n
 ///   x e_k) (e_k the axis of n's smallest |component|) and t2 = n x t1. mu = 0: f_i = f_n n_i with
@@ -28,7 +28,7 @@ namespace bigrasp::gfo {
 /// - l2: solved only when the linf program shows t* <= 1 (+1e-8); minimises
 ///   sum tau_ik^2 under |tau_ik| <= tau_max_ik * max(1, t*); objective = ||tau||_2.
 
-/// The exact formulation (design.md 2.2) as second-order cone programs, solved by
+/// The exact formulation (docs/maths.md) as second-order cone programs, solved by
 /// the interior-point method of cone_program.h. Fills status, reason, message,
 /// contacts (f, m_n, tau = J^T f [+ Jr^T n m_n]), objective, phi0 (the Phi_0 the
 /// grasp needs when infeasible for torque limits), iterations, duality_gap and the

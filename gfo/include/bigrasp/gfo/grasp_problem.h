@@ -28,7 +28,7 @@ struct Contact {
   Eigen::VectorXd tau_max;  ///< per-joint torque limit, m entries (N m or N)
   std::optional<SoftFinger> soft;  ///< set for a soft-finger contact
 
-  // Provenance only; solvers ignore these (design.md 3.1).
+  // Provenance only; solvers ignore these (docs/formats.md).
   std::vector<std::string> joints;  ///< URDF joint names of the Jacobian's columns, or empty
   std::string link;                 ///< fingertip link name, or empty
   std::optional<Eigen::Vector3d> tip_center_W;  ///< fingertip sphere centre (m)

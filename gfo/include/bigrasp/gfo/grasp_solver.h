@@ -11,7 +11,7 @@
 
 namespace bigrasp::gfo {
 
-/// Which formulation to solve (design.md 2.1 and 2.2).
+/// Which formulation to solve (docs/maths.md).
 enum class Method { kExact, kPaper };
 /// Which cost: Phi_0 = max |tau_ik| / tau_max_ik ("linf") or Phi_1 = ||tau||_2 ("l2").
 enum class Cost { kLinf, kL2 };
@@ -81,7 +81,7 @@ struct SolveOptions {
   bool IsValid(std::string* why) const;
 };
 
-/// The answer: design.md 3.2. A grasp that cannot be held is a status, never an exception.
+/// The answer (its JSON form: docs/formats.md). A grasp that cannot be held is a status, never an exception.
 struct GraspSolution {
   SolveStatus status = SolveStatus::kNumericalError;
   InfeasibleReason reason = InfeasibleReason::kNone;

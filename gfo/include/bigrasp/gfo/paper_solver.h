@@ -8,7 +8,7 @@
 namespace bigrasp::gfo {
 
 /// The formulation of the paper (section IV, eq. 12), reproduced as published
-/// (design.md 2.1), in the space of the stacked joint torques T (N m, contact order):
+/// (docs/maths.md), in the space of the stacked joint torques T (N m, contact order):
 ///
 ///     minimise    Phi(T)
 ///     subject to  -tau_max <= T <= tau_max                      (bounds)
@@ -42,7 +42,7 @@ namespace bigrasp::gfo {
 ///    reported objective is Phi_1 = ||T|| (not squared).
 ///  - eq. 17: grad c1 = 2 B T and grad c2 = 2 (G (J+)')' (G (J+)' T + w_e); both exact.
 ///
-/// Known flaws of the published method (design.md 2.1), which this reproduction
+/// Known flaws of the published method (docs/maths.md), which this reproduction
 /// keeps and which GraspSolution's diagnostics (cone_violations, pulling_contacts,
 /// null_space_torque) expose: the summed cone form lets one finger leave its cone
 /// while another compensates; f' M f <= 0 admits -f (pulling); components of T in

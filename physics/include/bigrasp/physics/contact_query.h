@@ -47,7 +47,7 @@ struct SphereContact {
   /// centre (m, world).
   Eigen::Vector3d p_WC = Eigen::Vector3d::Zero();
   /// Unit normal at C pointing INTO the object: the direction the finger may
-  /// push (design.md 2). Ellipsoid: -grad(x'A^-2x)/|grad| at C, exact. Mesh: the
+  /// push (docs/maths.md). Ellipsoid: -grad(x'A^-2x)/|grad| at C, exact. Mesh: the
   /// direction from the sphere centre to C (outside), or the inward face /
   /// pseudo-normal when the centre is on the surface or that direction is
   /// ill-defined (|centre - C| < 1e-12 m).

@@ -177,7 +177,7 @@ struct GraspProblemOptions {
   std::optional<double> soft_gamma_m;
 };
 
-/// The GFO problem of the scene (design.md 3.1): mu, the contacts with their
+/// The GFO problem of the scene (docs/formats.md): mu, the contacts with their
 /// Jacobians and the URDF effort limits as tau_max, the reference point at the
 /// object's CoM, w_e = [mass * gravity_W; 0] (the object's weight), provenance
 /// (link, joints, tip centre and radius) and the "scene" block as JSON text

@@ -1,5 +1,5 @@
 #pragma once
-// The three ways to say where a hand's fingers are (issue 4 item 6): explicit
+// The three ways to say where a hand's fingers are: explicit
 // joint angles, auto-close along a joint-space direction until FCL reports
 // contact, and contact targets reached by damped least-squares IK.
 
@@ -34,7 +34,7 @@ struct AutoCloseOptions {
                            ///< 120 mm from the base moves ~1.2 mm per step, less than its radius
   double max_travel_rad = 4.0;  ///< give up (status kNoContact) after this much travel (rad)
   double tolerance_m = 1e-4;    ///< bisection stops when the final signed distance is in
-                                ///< [-tolerance_m, 0] (m): 0.1 mm, issue 4 item 6
+                                ///< [-tolerance_m, 0] (m): 0.1 mm
   /// IsValid bounds the coarse steps, max_travel_rad / step_rad, so that a tiny step cannot
   /// turn set-up into a run of millions of distance queries (each ~10 us to 1 ms with a mesh).
   /// The default is 400 steps; 1e5 still finishes within seconds on a primitive object.

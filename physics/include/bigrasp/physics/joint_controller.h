@@ -1,5 +1,5 @@
 #pragma once
-// Joint-torque controller of one hand in the validator (issue 5 item 1).
+// Joint-torque controller of one hand in the validator.
 
 #include <Eigen/Core>
 #include <string>

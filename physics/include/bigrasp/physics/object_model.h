@@ -129,11 +129,9 @@ class ConvexMeshHullCreateFunc : public btCollisionAlgorithmCreateFunc {
 /// point of the surface (the ellipsoid, or the MESH, not its hull) to the sphere centre, with
 /// the normal the grasp planner uses (ClosestPointOnEllipsoid's analytic normal,
 /// ContactQuery::ProjectToSurface), so that Bullet pushes where and along what the GFO problem
-/// assumed. Why: Bullet's GJK stops early on the smooth ellipsoid (on rugby_symmetric's index
-/// fingertip it put the contact 0.25 mm and its normal 1.3 deg off, and reported a 55 um gap
-/// for a sphere 1e-7 m from the surface), and on the 1567-vertex bottle hull shrunk by the
-/// margin it put contacts up to 0.2 deg off the planned normals, about 1 % of friction
-/// utilisation that a Phi_0-optimal plan does not have to spare. Other pairs go to `fallback`
+/// assumed. Why: Bullet's GJK stops early on the smooth ellipsoid and approximates the mesh by
+/// its shrunk hull, which moves contacts and turns normals by more than the friction reserve a
+/// Phi_0-optimal plan has (docs/measurements.md). Other pairs go to `fallback`
 /// (Bullet's convex-convex algorithm), which must outlive this object. Register for
 /// (SPHERE_SHAPE_PROXYTYPE, CUSTOM_CONVEX_SHAPE_TYPE) (ellipsoid) or (SPHERE_SHAPE_PROXYTYPE,
 /// CONVEX_HULL_SHAPE_PROXYTYPE) (mesh) and the reverse with

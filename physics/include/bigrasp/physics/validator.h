@@ -1,5 +1,5 @@
 #pragma once
-// The validator (issue 5): applies the optimiser's joint torques to the hands in a Bullet
+// The validator: applies the optimiser's joint torques to the hands in a Bullet
 // double-precision multibody world, with the object a free rigid body under its load, and
 // measures from Bullet's own contact manifolds whether the grasp holds.
 
@@ -36,7 +36,7 @@ struct JointGains {
   double kd = 0.0;  ///< damping (N m s/rad, or N s/m)
 };
 
-/// Pass/fail thresholds of one hold (issue 5 item 5). Each may be overridden per scenario.
+/// Pass/fail thresholds of one hold. Each may be overridden per scenario.
 struct HoldThresholds {
   double max_translation_mm = 5.0;  ///< largest allowed object translation from its start (mm)
   double max_rotation_deg = 3.0;    ///< largest allowed object rotation from its start (deg)
@@ -56,9 +56,8 @@ struct ValidatorOptions {
   /// torque: no stiffness, and only enough damping to remove solver chatter; 2e-4 N m s/rad
   /// damps a 0.1 m finger link at ~2e-2 N s/m at the tip, negligible against the grasp.
   JointGains torque_gains{0.0, 2e-4};
-  /// impedance: 1 N m/rad, 1e-3 N m s/rad. Measured on rugby_symmetric (0.7 N m limits,
-  /// Allegro-sized links): 10 N m/rad saturated the joints (692 steps) and lost 6 contacts,
-  /// 1 N m/rad held to 0.31 mm / 0.30 deg without saturation, 0.3 N m/rad to 0.67 mm.
+  /// impedance: 1 N m/rad, 1e-3 N m s/rad: stiff enough to catch a creeping contact, soft
+  /// enough not to saturate 0.7 N m joints (the measurements: docs/measurements.md).
   JointGains impedance_gains{1.0, 1e-3};
   /// pd_only: the impedance gains, so that pd_only differs from impedance only by tau_gfo.
   JointGains pd_only_gains{1.0, 1e-3};
@@ -75,22 +74,18 @@ struct ValidatorOptions {
   /// velocity in that iteration: m/s for contact normal and friction rows, rad/s (or m/s) for
   /// joint-limit rows; a friction-cone pair reports the sum of its two rows. So 1e-12 stops
   /// once no row's velocity moves by more than 1 um/s (1 nm of motion per 1 ms step).
-  /// Default 0 (off). Accuracy study (table in bench/validator_bench.cc): with 1e-16 the six
-  /// paper scenarios (configs/rugby_*.yaml, detergent_*.yaml) keep their 100-iteration hold
-  /// metrics to 3-4 digits at 17-34 iterations per step (1e-12 let the contact slip grow up to
-  /// 29x, 1e-10 the translation up to 7x). But a small per-iteration change does not mean
-  /// convergence: the closed-form pinch with both contacts on the cone boundary
-  /// (validator_test ExactSolverAnswerMatchesTheClosedFormAndHolds), which holds with any fixed
-  /// count from 99 to 200, drops at 1e-16, 1e-20, 1e-24 and 1e-26 (held at 1e-18, by chance),
-  /// stopping after 7-12 iterations. So the verdict would depend on the exit; opt in per run.
+  /// Default 0 (off): a small change per iteration does not mean convergence, and a grasp with
+  /// contacts on the cone boundary can hold with the fixed count and drop with the early exit,
+  /// so the verdict would depend on the exit; opt in per run (the accuracy study:
+  /// docs/measurements.md and bench/validator_bench.cc).
   double solver_residual_threshold = 0.0;
   double settle_s = 0.2;  ///< settle phase (s): the controller runs, metrics other than motion
                           ///< and saturation are not judged yet
   double hold_s = 2.0;    ///< hold phase after settling (s)
   /// Upper bounds that IsValid enforces, so that a typo cannot start a run that never ends:
   /// each phase at most an hour of simulated time, a step at most 10 ms (Bullet's multibody
-  /// contacts are unusable beyond), and at most 1e7 steps per run (about 40 min of CPU at the
-  /// measured ~4x real time on one core of the development machine).
+  /// contacts are unusable beyond), and at most 1e7 steps per run (about 40 min of CPU at
+  /// 4x real time).
   static constexpr double kMaxPhaseSeconds = 3600.0;
   static constexpr double kMaxTimeStepSeconds = 0.01;
   static constexpr double kMaxStepsPerRun = 1e7;
@@ -100,7 +95,7 @@ struct ValidatorOptions {
   /// correction, beyond which the early exit would stop before any contact is resolved.
   static constexpr double kMaxSolverResidualThreshold = 1e-4;
 
-  // Disturbances (issue 5 item 3).
+  // Disturbances.
   /// 1: the gravity load only. 6: additionally the six-direction test: the load m g acts along
   /// +x, -x, +y, -y, +z, -z of the WORLD frame in turn (the object's own gravity vector is
   /// turned; the hands stay in real gravity), each with its own GFO solve and its own hold.
@@ -149,9 +144,8 @@ struct ValidatorOptions {
   /// answer lowers the squeeze until friction binds, so its loaded contacts sit exactly on the
   /// cone boundary (utilisation 1.000000 on rugby_symmetric and detergent_a), and Bullet's
   /// velocity-level Coulomb friction has no static anchor: a boundary contact creeps under any
-  /// perturbation. Measured (impedance, 2 s, exact fingertip contacts): the three bottle grasps
-  /// drop with 0 and hold with 0.01 (detergent_a to 0.00035 mm); their files use 0.02
-  /// (configs/README.md).
+  /// perturbation; a margin gives it a static reserve (the bottle grasps need one, and their
+  /// files set 0.02: docs/measurements.md, configs/README.md).
   double friction_margin = 0.0;
 
   HoldThresholds thresholds;

@@ -1,5 +1,5 @@
 #pragma once
-// Embedding bigrasp in a Bullet world the user owns (issue 6 item 1): attach hands and the
+// Embedding bigrasp in a Bullet world the user owns: attach hands and the
 // grasped object to the user's btMultiBodyDynamicsWorld, and build / solve the grasp force
 // problem from the world's current state. The controller that applies the torques every step
 // is GraspController (grasp_controller.h).

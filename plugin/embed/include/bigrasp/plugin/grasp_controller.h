@@ -1,5 +1,5 @@
 #pragma once
-// The grasp controller for a user's Bullet world (issue 6 item 1): installed as the world's
+// The grasp controller for a user's Bullet world: installed as the world's
 // internal pre-tick callback, it applies the optimiser's joint torques plus gravity compensation
 // and joint impedance every internal step, re-solves when the load changes or the contacts move,
 // and keeps running metrics (drift, friction use, contacts lost) measured from Bullet's own

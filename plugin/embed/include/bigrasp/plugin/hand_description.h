@@ -1,5 +1,5 @@
 #pragma once
-// What bigrasp needs to know about a hand that the user built as a btMultiBody (issue 6 item 1):
+// What bigrasp needs to know about a hand that the user built as a btMultiBody:
 // which links carry the fingertip spheres, where the spheres are, which joints move each
 // fingertip, and the joint torque limits.
 

@@ -27,7 +27,7 @@ class JsonInputError : public std::runtime_error {
   std::string field_;
 };
 
-/// Parses the GFO problem JSON of design.md 3.1 and validates it
+/// Parses the GFO problem JSON (docs/formats.md) and validates it
 /// (GraspProblem::IsValid). Unknown fields are errors (a misspelt optional field
 /// must not pass silently). `tau_max` is a number (every joint) or an array with one
 /// entry per joint, in contact order. The optional `scene` object is kept verbatim
@@ -37,7 +37,7 @@ gfo::GraspProblem ParseProblemJson(const std::string& text, const std::string& f
 /// Reads `path` and parses it (file name in messages: `path`).
 gfo::GraspProblem ReadProblemJsonFile(const std::string& path);
 
-/// Writes `problem` as design.md 3.1 JSON (2-space indent, number arrays on one line, numbers in
+/// Writes `problem` as problem JSON (docs/formats.md) (2-space indent, number arrays on one line, numbers in
 /// shortest round-trip form, so ParseProblemJson(WriteProblemJson(p)) == p exactly). tau_max is
 /// written as a number when every joint has the same limit.
 std::string WriteProblemJson(const gfo::GraspProblem& problem);
@@ -54,7 +54,7 @@ struct AnswerTiming {
 /// point, each within 1e-9 |w_e|); NaN otherwise or when capacity is not finite.
 double CapacityMassKg(const gfo::GraspProblem& problem, double capacity);
 
-/// Writes the answer JSON of design.md 3.2: status, reason (null unless infeasible),
+/// Writes the answer JSON (docs/formats.md): status, reason (null unless infeasible),
 /// method, cost, objective, contacts [{hand, finger, force, torques, joints (when the
 /// problem named them), moment_n (soft fingers)}], wrench_residual, hand_force, fdi,
 /// capacity, iterations, duality_gap, timing {repeats, median_us, min_us} (null

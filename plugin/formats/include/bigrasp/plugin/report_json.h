@@ -1,5 +1,5 @@
 #pragma once
-// The validation report as JSON (issue 5 item 6), written by `bigrasp validate --json`.
+// The validation report as JSON, written by `bigrasp validate --json`.
 
 #include <string>
 
@@ -9,7 +9,7 @@ namespace bigrasp::plugin {
 
 /// Writes `report` as a JSON object (2-space indent):
 ///   verdict ("pass" | "fail"), reasons [..], method, cost, mode, gains {kp, kd}, mass_kg,
-///   solver (the GFO answer of the gravity load, design.md 3.2, by WriteAnswerJson),
+///   solver (the GFO answer of the gravity load, by WriteAnswerJson),
 ///   hold {load, w_e, mass_kg, simulated, verdict, reasons, translation_mm {max, final},
 ///         rotation_deg {max, final}, friction {max_utilization, violation_steps,
 ///         boundary_steps}, contacts_lost, saturation_steps, slip_mm {max},

@@ -32,7 +32,7 @@ class ScenarioError : public std::runtime_error {
   std::string field_;
 };
 
-/// The `expect:` block: what the scenario's CTest suite checks (issue 6 item 4).
+/// The `expect:` block: what the scenario's CTest suite checks.
 /// Unset fields are not checked.
 struct ScenarioExpect {
   std::optional<std::string> verdict;          ///< "pass" | "fail"
