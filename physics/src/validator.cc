@@ -373,7 +373,8 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   if (load.mass_kg != scene.object->mass_kg()) {
     // Same shape, different density: the inertia scales with the mass.
     const double scale = load.mass_kg / scene.object->mass_kg();
-    object->setMassProps(load.mass_kg, ToBullet(scene.object->principal_moments() * scale));
+    object->setMassProps(load.mass_kg,
+                         ToBullet(Eigen::Vector3d(scene.object->principal_moments() * scale)));
     object->updateInertiaTensor();
   }
   RunGuard guard(world);
@@ -408,8 +409,8 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   guard.AddObject(object.get());
   object->setGravity(ToBullet(load.object_gravity_W));
 
-  const btVector3 extra_force = ToBullet(load.extra_wrench_W.head<3>());
-  const btVector3 extra_moment = ToBullet(load.extra_wrench_W.tail<3>());
+  const btVector3 extra_force = ToBullet(Eigen::Vector3d(load.extra_wrench_W.head<3>()));
+  const btVector3 extra_moment = ToBullet(Eigen::Vector3d(load.extra_wrench_W.tail<3>()));
   const bool apply_extra = !load.extra_wrench_W.isZero(0.0);
 
   const Eigen::Vector3d p_W0 = ToEigen(object->getWorldTransform().getOrigin());
