@@ -301,7 +301,7 @@ TEST(ValidatorTest, ResidualThresholdEndsIterationsEarlyAndIsDeterministic) {
   EXPECT_FALSE(bad.IsValid(&why));
 }
 
-TEST(ValidatorTest, TorqueModeDriftIsMeasured) {
+TEST(ValidatorTest, TorqueModeDriftsOffWhereImpedanceHolds) {
   // Torque mode has no stiffness about q0: nothing restores the object's position, so any
   // imbalance integrates into drift. This is a finding to report, not a failure to tune away.
   auto pinch = MakePinch(0.1, 0.5, 5.0);
@@ -316,9 +316,17 @@ TEST(ValidatorTest, TorqueModeDriftIsMeasured) {
       "%.4g deg, verdict %s; impedance (0.5 s): %.4g mm\n",
       torque.translation_mm.max, torque.translation_mm.final, torque.rotation_deg.max,
       ToString(torque.verdict), impedance.translation_mm.max);
+  // The finding: the same plan that impedance mode holds (to rounding: measured 1.4e-15 mm)
+  // drifts off in torque mode, past the verdict's 5 mm (measured: 403 mm in 1.1 s, the pinch
+  // falls), so the verdict fails. The bounds are the verdict's own thresholds, not the
+  // measured values: impedance within them, torque beyond them.
+  const HoldThresholds limits;
   ASSERT_TRUE(torque.simulated);
-  EXPECT_TRUE(std::isfinite(torque.translation_mm.max));
-  EXPECT_TRUE(std::isfinite(torque.rotation_deg.max));
+  ASSERT_TRUE(impedance.simulated);
+  EXPECT_EQ(impedance.verdict, Verdict::kPass);
+  EXPECT_LT(impedance.translation_mm.max, limits.max_translation_mm);
+  EXPECT_GT(torque.translation_mm.max, limits.max_translation_mm);
+  EXPECT_EQ(torque.verdict, Verdict::kFail);
 }
 
 TEST(ValidatorTest, PyramidFrictionExceedsTheConeAndIsFlagged) {
