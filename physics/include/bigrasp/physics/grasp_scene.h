@@ -18,14 +18,11 @@
 #include "bigrasp/physics/grasp_setup.h"
 #include "bigrasp/physics/kinematics.h"
 #include "bigrasp/physics/object_model.h"
+#include "bigrasp/physics/standard_gravity.h"
 
 class btRigidBody;
 
 namespace bigrasp::physics {
-
-/// Standard gravity used to turn a weight (N) into a mass (kg): g = 9.81 m/s^2,
-/// so the paper's 2.13858 N rugby ball is 0.218 kg and its 2.923 N bottle 0.29796 kg.
-inline constexpr double kStandardGravity = 9.81;
 
 /// One hand: its URDF, where its root link sits, and how its fingers are set.
 struct HandSpec {
@@ -180,7 +177,7 @@ struct GraspProblemOptions {
   std::optional<double> soft_gamma_m;
 };
 
-/// The GFO problem of the scene (design.md 3.1): mu, the contacts with their
+/// The GFO problem of the scene (docs/formats.md): mu, the contacts with their
 /// Jacobians and the URDF effort limits as tau_max, the reference point at the
 /// object's CoM, w_e = [mass * gravity_W; 0] (the object's weight), provenance
 /// (link, joints, tip centre and radius) and the "scene" block as JSON text
