@@ -102,19 +102,26 @@ StiffnessCheck CheckGraspStiffness(const HoldScene& scene, const gfo::GraspSolut
   check.free_motions = n - rank;
   if (check.free_motions == 0) return check;
   const Eigen::MatrixXd N = svd.matrixV().rightCols(check.free_motions);
-  Eigen::MatrixXd D = Eigen::MatrixXd::Identity(n, n);
-  D.topLeftCorner<6, 6>().setZero();
-  const Eigen::MatrixXd B = N.transpose() * D * N;
-  const Eigen::MatrixXd minus_A = -(N.transpose() * K_geo * N);
-  // B is positive definite when no motion of the object keeps every contact without moving a
-  // joint, which the loaded contacts of a plan ensure (they balance the load).
+  // Joint stiffness acts on the joints only: B = N' D N. Motions that keep every contact without
+  // moving a joint (an object turning about the line through two point contacts) are not
+  // resisted by Kp at all; they are left out, as they cannot set a critical Kp.
+  const Eigen::MatrixXd B = N.bottomRows(n - 6).transpose() * N.bottomRows(n - 6);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> joints(B);
+  const double b_max = std::max(1e-300, joints.eigenvalues().maxCoeff());
+  std::vector<int> moving;
+  for (Eigen::Index k = 0; k < joints.eigenvalues().size(); ++k)
+    if (joints.eigenvalues()[k] > 1e-9 * b_max) moving.push_back(static_cast<int>(k));
+  if (moving.empty()) return check;
+  Eigen::MatrixXd V(N.cols(), moving.size());
+  for (size_t k = 0; k < moving.size(); ++k) V.col(k) = joints.eigenvectors().col(moving[k]);
+  const Eigen::MatrixXd N_moving = N * V;
+  const Eigen::MatrixXd B_moving = V.transpose() * B * V;
+  const Eigen::MatrixXd minus_A = -(N_moving.transpose() * K_geo * N_moving);
   const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(
-      0.5 * (minus_A + minus_A.transpose()), 0.5 * (B + B.transpose()));
-  if (eig.info() == Eigen::Success) {
-    check.critical_kp = std::max(0.0, eig.eigenvalues().maxCoeff());
-  } else {
-    check.critical_kp = std::numeric_limits<double>::quiet_NaN();
-  }
+      0.5 * (minus_A + minus_A.transpose()), 0.5 * (B_moving + B_moving.transpose()));
+  check.critical_kp = eig.info() == Eigen::Success
+                          ? std::max(0.0, eig.eigenvalues().maxCoeff())
+                          : std::numeric_limits<double>::quiet_NaN();
   return check;
 }
 

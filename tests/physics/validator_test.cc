@@ -18,6 +18,7 @@
 #include <string>
 
 #include "bigrasp/physics/articulated_body.h"
+#include "bigrasp/physics/grasp_stiffness.h"
 #include "bigrasp/physics/kinematics.h"
 #include "bigrasp/physics/object_model.h"
 #include "bigrasp/physics/urdf_loader.h"
@@ -478,7 +479,9 @@ struct WorldSeen {
   double object_mass_kg = 0.0;
   Eigen::Vector3d p_WCom = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d applied_force_W = Eigen::Vector3d::Zero();  // gravity + forces on the CoM
+  // Forces applied on the CoM before the step (Bullet adds the body's gravity inside the step).
+  Eigen::Vector3d applied_force_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gravity_W = Eigen::Vector3d::Zero();  // the object's own gravity (m/s^2)
   double friction_product = 0.0;  // object friction x fingertip collider friction
 };
 
@@ -495,6 +498,8 @@ WorldSeen RunAndSee(const Pinch& pinch, const gfo::GraspSolution& plan, const Ho
         seen.q_WB = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
         const btVector3 f = object.getTotalForce();
         seen.applied_force_W = Eigen::Vector3d(f.x(), f.y(), f.z());
+        const btVector3& g = object.getGravity();
+        seen.gravity_W = Eigen::Vector3d(g.x(), g.y(), g.z());
         seen.friction_product = object.getFriction() *
                                 pinch.right->Collider(pinch.right->LinkIndex("tip"))->getFriction();
       });
@@ -515,7 +520,8 @@ TEST(ValidatorTest, EachPerturbationChangesTheWorldAsStated) {
   EXPECT_DOUBLE_EQ(base.friction_product, mu);
   EXPECT_DOUBLE_EQ(base.object_mass_kg, mass);
   EXPECT_TRUE(base.p_WCom.isZero(1e-15));
-  EXPECT_NEAR(base.applied_force_W.z(), -mass * kG, 1e-12);
+  EXPECT_TRUE(base.applied_force_W.isZero(0.0));
+  EXPECT_EQ(base.gravity_W, Eigen::Vector3d(0, 0, -kG));
 
   HoldLoad friction = nominal;
   friction.friction_scale = 0.95;
@@ -535,8 +541,10 @@ TEST(ValidatorTest, EachPerturbationChangesTheWorldAsStated) {
   HoldLoad push = nominal;
   push.unplanned_wrench_W << 0.05 * mass * kG, 0, 0, 0, 0, 0;
   const WorldSeen pushed = RunAndSee(*pinch, plan, push, o);
-  EXPECT_NEAR(pushed.applied_force_W.x(), 0.05 * mass * kG, 1e-12);
-  EXPECT_NEAR(pushed.applied_force_W.z(), -mass * kG, 1e-12);
+  EXPECT_NEAR(pushed.applied_force_W.x(), 0.05 * mass * kG, 1e-15);
+  EXPECT_EQ(pushed.applied_force_W.y(), 0.0);
+  EXPECT_EQ(pushed.applied_force_W.z(), 0.0);
+  EXPECT_EQ(pushed.gravity_W, base.gravity_W);
   // The push is not part of the plan's load.
   EXPECT_EQ(push.Wrench(), nominal.Wrench());
 }
@@ -567,6 +575,37 @@ TEST(ValidatorTest, BoundaryPlanFailsTheFrictionPerturbationAndARobustPlanPasses
   ASSERT_FALSE(robust.robustness.empty());
   EXPECT_EQ(robust.robustness[0].verdict, Verdict::kPass);
   EXPECT_LT(robust.robustness[0].hold.translation_mm.max, 0.1);
+}
+
+TEST(GraspStiffnessTest, SqueezedPinchBucklesBelowTheClosedFormStiffness) {
+  // The Cartesian pinch (grasp_stiffness.h's model, prismatic joints: J constant, so the finger
+  // Hessians are 0). Turning the sphere by d about y moves the contacts at +-a x by -+a d along
+  // z, which the lift joints follow: joint energy 2 (Kp/2) (a d)^2. The squeeze N at the
+  // contacts (f . r = -a N each) gives the object term sum_i (f_i . r_i) = -2 a N about y, so
+  // the motion is stable iff Kp a^2 > a N: the critical stiffness is N / a (N/m). Rotation about
+  // the pinch axis moves no joint and is left out; translations are resisted by Kp alone. The
+  // check is linear algebra on exact data (the finite differences of a constant Jacobian are
+  // exactly 0): 1e-9 relative.
+  const double mass = 0.1, mu = 0.5;
+  auto pinch = MakePinch(mass, mu, 5.0);
+  for (double k : {1.0, 1.3, 2.0}) {
+    const HoldLoad load = pinch->Weight(mass);
+    const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), k);
+    const double squeeze = k * 0.5 * mass * kG / mu;
+    const StiffnessCheck check = CheckGraspStiffness(pinch->hold, plan);
+    EXPECT_EQ(check.loaded_contacts, 2);
+    EXPECT_NEAR(check.critical_kp, squeeze / kObjectRadius, 1e-9 * squeeze / kObjectRadius)
+        << "k = " << k;
+    // The rule: nominal, or twice the critical stiffness when that is larger.
+    const StiffnessRule rule{10.0, 2.0};
+    EXPECT_EQ(rule.Kp(check), std::max(10.0, 2.0 * check.critical_kp));
+  }
+  // No load, no forces: nothing to buckle.
+  gfo::GraspSolution idle = AnalyticPinch(pinch->hold, Eigen::Vector3d::Zero(), 1.0);
+  EXPECT_EQ(CheckGraspStiffness(pinch->hold, idle).critical_kp, 0.0);
+  std::string why;
+  EXPECT_FALSE((StiffnessRule{1.0, 0.5}).IsValid(&why));
+  EXPECT_EQ(why, "safety_factor: must be finite and >= 1");
 }
 
 TEST(ValidatorTest, LoadRampFailsAboveCapacity) {

@@ -61,8 +61,8 @@ TEST_P(NegativeControlTest, PdOnlyDropsTheObject) {
 
 TEST_P(NegativeControlTest, LoadBeyondTheCapacityFails) {
   ScenarioHold s(GetParam());
-  // The capacity (x the weight) of the problem as the validator solves it (its friction margin),
-  // and with Bullet's own mu (margin 0): the load below is beyond both.
+  // The capacity (x the weight) of the problem as the validator solves it (its robust planning),
+  // and of the paper's problem (no margin, no minimum force): the load below is beyond both.
   physics::HoldLoad weight;
   weight.mass_kg = s.hold.object->mass_kg();
   weight.object_gravity_W = s.hold.gravity_W;
@@ -70,11 +70,11 @@ TEST_P(NegativeControlTest, LoadBeyondTheCapacityFails) {
       physics::ProblemForLoad(s.hold, weight, s.options.planning), s.options.solve);
   ASSERT_EQ(at_weight.status, gfo::SolveStatus::kOptimal) << at_weight.message;
   const gfo::GraspSolution at_world_mu =
-      gfo::Solve(physics::ProblemForLoad(s.hold, weight, 0.0), s.options.solve);
+      gfo::Solve(physics::ProblemForLoad(s.hold, weight, physics::PlanningOptions::None()), s.options.solve);
   ASSERT_EQ(at_world_mu.status, gfo::SolveStatus::kOptimal) << at_world_mu.message;
   const double capacity = at_weight.capacity;
   ASSERT_TRUE(std::isfinite(capacity) && capacity > 1.0) << capacity;
-  ASSERT_GE(at_world_mu.capacity, capacity);  // more friction never needs more torque
+  ASSERT_GE(at_world_mu.capacity, capacity);  // fewer constraints never hold less
   // 5 % beyond it: the extra force (also applied in Bullet) makes the load 1.05 capacity times
   // the weight. 5 % is far beyond the solver's 1e-9 tolerances, so the solve must say
   // infeasible, and no joint torques within the limits hold the object.
@@ -93,7 +93,7 @@ TEST_P(NegativeControlTest, LoadBeyondTheCapacityFails) {
   physics::HoldLoad at_limit = weight;
   at_limit.extra_wrench_W.head<3>() = (0.999 * capacity - 1.0) * weight_N;
   const gfo::GraspSolution best = gfo::Solve(
-      physics::ProblemForLoad(s.hold, at_limit, s.options.friction_margin), s.options.solve);
+      physics::ProblemForLoad(s.hold, at_limit, s.options.planning), s.options.solve);
   ASSERT_EQ(best.status, gfo::SolveStatus::kOptimal) << best.message;
   physics::HoldLoad overload = weight;
   overload.name = "beyond capacity";

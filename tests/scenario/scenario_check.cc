@@ -94,7 +94,7 @@ int Run(const std::string& path) {
     double translation_mm = 0.0;
     double rotation_deg = 0.0;
     for (const physics::RobustnessCase& c : report.robustness) {
-      if (!c.judged) continue;
+      if (!c.judged || c.verdict != physics::Verdict::kPass) continue;
       translation_mm = std::max(translation_mm, c.hold.translation_mm.max);
       rotation_deg = std::max(rotation_deg, c.hold.rotation_deg.max);
     }
@@ -104,6 +104,9 @@ int Run(const std::string& path) {
       const bool all =
           report.robustness_judged > 0 && report.robustness_passed == report.robustness_judged;
       check.Text("robustness_verdict", *e.robustness_verdict, all ? "pass" : "fail");
+    }
+    if (e.min_robustness_passed) {
+      check.AtLeast("min_robustness_passed", *e.min_robustness_passed, report.robustness_passed);
     }
     if (e.max_robustness_translation_mm) {
       check.AtMost("max_robustness_translation_mm", *e.max_robustness_translation_mm,

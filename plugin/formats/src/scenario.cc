@@ -522,8 +522,8 @@ ScenarioExpect ReadExpect(const Reader& r, const YAML::Node& node, const std::st
   if (node.IsNull()) return e;  // `expect:` with nothing under it: a suite with no checks yet
   r.CheckMap(node, field,
              {"verdict", "solver_status", "max_translation_mm", "max_rotation_deg", "min_capacity",
-              "max_friction_violations", "robustness_verdict", "max_robustness_translation_mm",
-              "max_robustness_rotation_deg"});
+              "max_friction_violations", "robustness_verdict", "min_robustness_passed",
+              "max_robustness_translation_mm", "max_robustness_rotation_deg"});
   auto f = [&](const char* key) { return Reader::Join(field, key); };
   if (node["verdict"]) e.verdict = r.OneOf(node["verdict"], f("verdict"), {"pass", "fail"});
   if (node["solver_status"]) {
@@ -544,6 +544,10 @@ ScenarioExpect ReadExpect(const Reader& r, const YAML::Node& node, const std::st
   if (node["robustness_verdict"]) {
     e.robustness_verdict =
         r.OneOf(node["robustness_verdict"], f("robustness_verdict"), {"pass", "fail"});
+  }
+  if (node["min_robustness_passed"]) {
+    e.min_robustness_passed =
+        r.Integer(node["min_robustness_passed"], f("min_robustness_passed"), 0);
   }
   if (node["max_robustness_translation_mm"]) {
     e.max_robustness_translation_mm =

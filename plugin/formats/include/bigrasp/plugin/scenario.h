@@ -42,13 +42,15 @@ struct ScenarioExpect {
   std::optional<double> min_capacity;          ///< GFO load capacity >= this (x the weight)
   std::optional<int> max_friction_violations;  ///< hold: friction violation steps <= this
   /// The robustness suite (checking any of these runs it): "pass" when every judged case
-  /// passes, and the largest object translation / rotation over its judged cases.
+  /// passes, and the largest object translation / rotation over its judged cases that pass.
   std::optional<std::string> robustness_verdict;
+  std::optional<int> min_robustness_passed;  ///< at least this many judged cases pass
   std::optional<double> max_robustness_translation_mm;
   std::optional<double> max_robustness_rotation_deg;
 
   bool checks_robustness() const {
-    return robustness_verdict || max_robustness_translation_mm || max_robustness_rotation_deg;
+    return robustness_verdict || min_robustness_passed || max_robustness_translation_mm ||
+           max_robustness_rotation_deg;
   }
 
   bool empty() const;
