@@ -119,9 +119,8 @@ StiffnessCheck CheckGraspStiffness(const HoldScene& scene, const gfo::GraspSolut
   const Eigen::MatrixXd minus_A = -(N_moving.transpose() * K_geo * N_moving);
   const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(
       0.5 * (minus_A + minus_A.transpose()), 0.5 * (B_moving + B_moving.transpose()));
-  check.critical_kp = eig.info() == Eigen::Success
-                          ? std::max(0.0, eig.eigenvalues().maxCoeff())
-                          : std::numeric_limits<double>::quiet_NaN();
+  check.critical_kp = eig.info() == Eigen::Success ? std::max(0.0, eig.eigenvalues().maxCoeff())
+                                                   : std::numeric_limits<double>::quiet_NaN();
   return check;
 }
 

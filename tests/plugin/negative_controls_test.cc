@@ -66,11 +66,11 @@ TEST_P(NegativeControlTest, LoadBeyondTheCapacityFails) {
   physics::HoldLoad weight;
   weight.mass_kg = s.hold.object->mass_kg();
   weight.object_gravity_W = s.hold.gravity_W;
-  const gfo::GraspSolution at_weight = gfo::Solve(
-      physics::ProblemForLoad(s.hold, weight, s.options.planning), s.options.solve);
+  const gfo::GraspSolution at_weight =
+      gfo::Solve(physics::ProblemForLoad(s.hold, weight, s.options.planning), s.options.solve);
   ASSERT_EQ(at_weight.status, gfo::SolveStatus::kOptimal) << at_weight.message;
-  const gfo::GraspSolution at_world_mu =
-      gfo::Solve(physics::ProblemForLoad(s.hold, weight, physics::PlanningOptions::None()), s.options.solve);
+  const gfo::GraspSolution at_world_mu = gfo::Solve(
+      physics::ProblemForLoad(s.hold, weight, physics::PlanningOptions::None()), s.options.solve);
   ASSERT_EQ(at_world_mu.status, gfo::SolveStatus::kOptimal) << at_world_mu.message;
   const double capacity = at_weight.capacity;
   ASSERT_TRUE(std::isfinite(capacity) && capacity > 1.0) << capacity;
@@ -92,8 +92,8 @@ TEST_P(NegativeControlTest, LoadBeyondTheCapacityFails) {
   // threshold; it falls that far in 32 ms of free fall, well inside the 0.7 s run).
   physics::HoldLoad at_limit = weight;
   at_limit.extra_wrench_W.head<3>() = (0.999 * capacity - 1.0) * weight_N;
-  const gfo::GraspSolution best = gfo::Solve(
-      physics::ProblemForLoad(s.hold, at_limit, s.options.planning), s.options.solve);
+  const gfo::GraspSolution best =
+      gfo::Solve(physics::ProblemForLoad(s.hold, at_limit, s.options.planning), s.options.solve);
   ASSERT_EQ(best.status, gfo::SolveStatus::kOptimal) << best.message;
   physics::HoldLoad overload = weight;
   overload.name = "beyond capacity";

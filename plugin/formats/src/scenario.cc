@@ -442,10 +442,11 @@ ScenarioSolve ReadSolve(const Reader& r, const YAML::Node& node, const std::stri
 }
 
 ScenarioValidate ReadValidate(const Reader& r, const YAML::Node& node, const std::string& field) {
-  r.CheckMap(node, field,
-             {"mode", "kp", "kd", "time_step_s", "solver_iterations", "settle_s", "hold_s",
-              "directions", "extra_wrench", "ramp_steps", "ramp_increment_kg", "check_determinism",
-              "friction_margin", "solver_residual_threshold", "thresholds", "robustness"});
+  r.CheckMap(
+      node, field,
+      {"mode", "kp", "kd", "time_step_s", "solver_iterations", "settle_s", "hold_s", "directions",
+       "extra_wrench", "ramp_steps", "ramp_increment_kg", "check_determinism", "friction_margin",
+       "solver_residual_threshold", "thresholds", "robustness", "friction_anchors"});
   ScenarioValidate v;
   auto f = [&](const char* key) { return Reader::Join(field, key); };
   if (node["mode"]) v.mode = r.OneOf(node["mode"], f("mode"), {"torque", "impedance", "pd_only"});
@@ -490,6 +491,9 @@ ScenarioValidate ReadValidate(const Reader& r, const YAML::Node& node, const std
                   Limits::kMaxSolverResidualThreshold, "(m/s)^2");
   }
   if (node["robustness"]) v.robustness = r.Bool(node["robustness"], f("robustness"));
+  if (node["friction_anchors"]) {
+    v.friction_anchors = r.Bool(node["friction_anchors"], f("friction_anchors"));
+  }
   if (node["friction_margin"]) {
     v.friction_margin = ReadFrictionMargin(r, node["friction_margin"], f("friction_margin"));
   }
@@ -629,8 +633,9 @@ bool ScenarioExpect::empty() const {
 bool ScenarioValidate::empty() const {
   return !mode && !kp && !kd && !time_step_s && !solver_iterations && !settle_s && !hold_s &&
          !directions && !extra_wrench && !ramp_steps && !ramp_increment_kg && !check_determinism &&
-         !friction_margin && !solver_residual_threshold && !robustness && !max_translation_mm &&
-         !max_rotation_deg && !allow_contact_loss && !allow_friction_violation;
+         !friction_margin && !solver_residual_threshold && !robustness && !friction_anchors &&
+         !max_translation_mm && !max_rotation_deg && !allow_contact_loss &&
+         !allow_friction_violation;
 }
 
 void PlanningOverride::ApplyTo(physics::PlanningOptions* planning) const {
@@ -658,6 +663,7 @@ void ApplyTo(const Scenario& scenario, physics::ValidatorOptions* options) {
   if (v.ramp_increment_kg) options->ramp_increment_kg = *v.ramp_increment_kg;
   if (v.check_determinism) options->check_determinism = *v.check_determinism;
   if (v.robustness) options->robustness = *v.robustness;
+  if (v.friction_anchors) options->friction_anchors = *v.friction_anchors;
   scenario.solve.planning.ApplyTo(&options->planning);
   if (v.solver_residual_threshold) {
     options->solver_residual_threshold = *v.solver_residual_threshold;

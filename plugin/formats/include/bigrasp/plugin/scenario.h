@@ -72,6 +72,7 @@ struct ScenarioValidate {
   std::optional<double> ramp_increment_kg;    ///< load ramp: mass added per step (kg)
   std::optional<bool> check_determinism;      ///< run the gravity hold twice and compare
   std::optional<bool> robustness;             ///< run the robustness suite
+  std::optional<bool> friction_anchors;       ///< Bullet's friction anchors on the object
   /// The older spelling of `solve.friction_margin` (the parser copies it to
   /// ScenarioSolve::planning; a file may give one of the two).
   std::optional<double> friction_margin;
