@@ -86,30 +86,22 @@ TEST_P(NegativeControlTest, LoadBeyondTheCapacityFails) {
   EXPECT_EQ(r.solver.status, gfo::SolveStatus::kInfeasible) << r.solver.message;
   EXPECT_EQ(r.verdict, physics::Verdict::kFail) << physics::Summary(r);
 
-  // The validator does not simulate an infeasible plan, so Bullet must show the drop itself:
-  // the best the grasp can do, the plan for 99.9 % of its capacity (optimal, joints at their
-  // limits), held under the load beyond it. The object leaves the grasp (past the 5 mm verdict
-  // threshold; it falls that far in 32 ms of free fall, well inside the 0.7 s run).
-  physics::HoldLoad at_limit = weight;
-  at_limit.extra_wrench_W.head<3>() = (0.999 * capacity - 1.0) * weight_N;
-  const gfo::GraspSolution best = gfo::Solve(
-      physics::ProblemForLoad(s.hold, at_limit, s.options.friction_margin), s.options.solve);
-  ASSERT_EQ(best.status, gfo::SolveStatus::kOptimal) << best.message;
-  physics::HoldLoad overload = weight;
-  overload.name = "beyond capacity";
-  overload.extra_wrench_W.head<3>() = (beyond - 1.0) * weight_N;
-  physics::ValidatorOptions hold_options = s.options;
-  hold_options.extra_wrench_W.setZero();  // the load carries it
-  const physics::HoldReport dropped = physics::RunHold(s.hold, best, overload, hold_options);
-  ASSERT_TRUE(dropped.simulated);
-  EXPECT_GT(dropped.translation_mm.max, physics::HoldThresholds().max_translation_mm);
-  EXPECT_EQ(dropped.verdict, physics::Verdict::kFail);
-  std::printf(
-      "%s at %.3f x capacity %.3f (%.3f at the world's mu): %s, %s; the plan for 0.999 "
-      "x capacity under it: %.4g mm, %.4g deg, %d saturated steps\n",
-      GetParam().c_str(), kBeyond, capacity, at_world_mu.capacity, gfo::ToString(r.solver.status),
-      physics::ToString(r.verdict), dropped.translation_mm.max, dropped.rotation_deg.max,
-      dropped.saturation_steps);
+  // The validator fails an infeasible solve without simulating it, so the verdict alone cannot
+  // tell a load beyond the capacity from any other infeasibility. The capacity is checked from
+  // both sides instead: 5 % inside it the same solve is optimal. So the infeasibility above is the
+  // load exceeding the capacity, and a capacity off by more than 5 % either way fails here.
+  // (A hold in Bullet cannot show the difference: the plan for 99.9 % of the capacity, its joints
+  // at their limits, drops even under its own load; docs/measurements.md, Known gaps.)
+  constexpr double kInside = 0.95;
+  physics::HoldLoad inside = weight;
+  inside.extra_wrench_W.head<3>() = (kInside * capacity - 1.0) * weight_N;
+  const gfo::GraspSolution below = gfo::Solve(
+      physics::ProblemForLoad(s.hold, inside, s.options.friction_margin), s.options.solve);
+  EXPECT_EQ(below.status, gfo::SolveStatus::kOptimal) << below.message;
+  std::printf("%s: capacity %.3f (%.3f at the world's mu); at %.2f x: %s, %s; at %.2f x: %s\n",
+              GetParam().c_str(), capacity, at_world_mu.capacity, kBeyond,
+              gfo::ToString(r.solver.status), physics::ToString(r.verdict), kInside,
+              gfo::ToString(below.status));
 }
 
 INSTANTIATE_TEST_SUITE_P(PaperScenarios, NegativeControlTest,
