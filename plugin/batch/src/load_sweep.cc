@@ -8,13 +8,16 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
 #include "bigrasp/gfo/exact_solver.h"
+#include "bigrasp/gfo/grasp_quality.h"
 #include "bigrasp/gfo/internal/fail.h"
 #include "bigrasp/physics/grasp_scene.h"
 #include "bigrasp/plugin/internal/parallel_for.h"
+#include "bigrasp/plugin/quality_json.h"
 
 namespace bigrasp::plugin {
 
@@ -50,6 +53,7 @@ bool LoadSweepOptions::IsValid(std::string* why) const {
     return Fail(why, "max_wall_s: must be finite and > 0");
   std::string solve_why;
   if (!solve.IsValid(&solve_why)) return Fail(why, "solve." + solve_why);
+  if (quality_edges < 3) return Fail(why, "quality_edges: must be >= 3");
   return true;
 }
 
@@ -86,12 +90,15 @@ std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
   physics::ValidatorOptions validator;
   ApplyTo(scenario, &validator);
   if (options.hold_s) validator.hold_s = *options.hold_s;
+  options.planning.ApplyTo(&validator.planning);
   validator.progress_period_s = 0.0;
 
   const double base_mass_kg = scenario.scene.object.mass_kg;
   std::vector<LoadSweepRow> rows;
   // The capacity does not depend on the cost or method: one cone program per step.
   std::vector<double> capacity(options.steps, std::numeric_limits<double>::quiet_NaN());
+  // The quality metrics depend on the contacts, not on the load: computed once.
+  std::optional<gfo::GraspQuality> quality;
   for (gfo::Cost cost : options.costs) {
     gfo::GraspSolution previous;
     bool have_previous = false;
@@ -106,7 +113,11 @@ std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
       load.mass_kg = base_mass_kg + k * options.increment_kg;
       load.name = "step " + std::to_string(k);
       load.object_gravity_W = hold.gravity_W;
-      const gfo::GraspProblem problem = physics::ProblemForLoad(hold, load);
+      // The paper method is held as published (its finding is that it drops); the exact rows
+      // are planned as the validator plans them.
+      const physics::PlanningOptions planning =
+          method == gfo::Method::kPaper ? physics::PlanningOptions::None() : validator.planning;
+      const gfo::GraspProblem problem = physics::ProblemForLoad(hold, load, planning);
 
       gfo::SolveOptions solve = options.solve;
       solve.method = method;
@@ -133,7 +144,18 @@ std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
         if (c.status == gfo::SolveStatus::kOptimal) capacity[k] = c.capacity;
       }
 
+      if (options.quality && !quality) {
+        quality =
+            gfo::ComputeGraspQuality(problem, QualityOptionsFor(problem, options.quality_edges));
+      }
       LoadSweepRow row;
+      if (quality) {
+        row.quality_force_closure = quality->force_closure;
+        row.epsilon_l1 = quality->epsilon_l1;
+        row.epsilon_linf = quality->epsilon_linf;
+        row.volume_l1 = quality->volume_l1;
+        row.epsilon_torque_limited = quality->epsilon_torque_limited;
+      }
       row.scenario = scenario.name;
       row.file = scenario.file;
       row.step = k;
@@ -156,6 +178,9 @@ std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
       row.null_space_torque = solution.null_space_torque;
       row.iterations = solution.paper ? solution.paper->evaluations : solution.iterations;
       row.warm_started = warm;
+      row.friction_margin = planning.friction_margin;
+      row.min_normal_force_n = planning.min_normal_force_N;
+      row.achieved_friction_margin = solution.achieved_friction_margin;
       row.solve_us = Median(times_us);
 
       if (options.validate) {
@@ -180,6 +205,7 @@ std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
         row.max_slip_mm = h.max_slip_mm;
         row.force_error_max_rel = h.force_error.max_rel;
         row.hold_wall_s = h.wall_time_s;
+        row.kp = h.gains.kp;
       }
       on_row(row);
       rows.push_back(std::move(row));
@@ -282,7 +308,16 @@ const std::vector<std::string>& LoadSweepCsvColumns() {
                                                    "contacts_lost",
                                                    "saturation_steps",
                                                    "max_slip_mm",
-                                                   "force_error_max_rel"};
+                                                   "force_error_max_rel",
+                                                   "friction_margin",
+                                                   "min_normal_force_n",
+                                                   "achieved_friction_margin",
+                                                   "kp",
+                                                   "quality_force_closure",
+                                                   "epsilon_l1",
+                                                   "epsilon_linf",
+                                                   "volume_l1",
+                                                   "epsilon_torque_limited"};
   return columns;
 }
 
@@ -350,7 +385,16 @@ std::string WriteLoadSweepCsv(const std::vector<LoadSweepRow>& rows) {
         r.validated ? std::to_string(r.contacts_lost) : "",
         r.validated ? std::to_string(r.saturation_steps) : "",
         r.validated ? Number(r.max_slip_mm) : "",
-        r.validated ? Number(r.force_error_max_rel) : ""};
+        r.validated ? Number(r.force_error_max_rel) : "",
+        Number(r.friction_margin),
+        Number(r.min_normal_force_n),
+        Number(r.achieved_friction_margin),
+        r.validated ? Number(r.kp) : "",
+        std::isnan(r.epsilon_l1) ? "" : (r.quality_force_closure ? "1" : "0"),
+        Number(r.epsilon_l1),
+        Number(r.epsilon_linf),
+        Number(r.volume_l1),
+        Number(r.epsilon_torque_limited)};
     for (size_t i = 0; i < fields.size(); ++i) out << (i ? "," : "") << fields[i];
     out << "\n";
   }

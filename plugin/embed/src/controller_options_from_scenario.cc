@@ -17,7 +17,7 @@ void ApplyTo(const Scenario& scenario, ControllerOptions* options) {
     options->gains = gains;
   }
   if (block.settle_s) options->settle_s = *block.settle_s;
-  if (block.friction_margin) options->friction_margin = *block.friction_margin;
+  scenario.solve.planning.ApplyTo(&options->planning);
   options->solve.method = v.solve.method;
   options->solve.cost = v.solve.cost;
 }

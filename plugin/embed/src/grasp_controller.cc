@@ -11,6 +11,7 @@
 #include "bigrasp/gfo/internal/fail.h"
 #include "bigrasp/gfo/internal/math_constants.h"
 #include "bigrasp/physics/internal/bullet_eigen_conversions.h"
+#include "bigrasp/physics/joint_controller.h"
 #include "bigrasp/plugin/internal/tick_callbacks.h"
 
 namespace bigrasp::plugin {
@@ -82,9 +83,8 @@ bool ControllerOptions::IsValid(std::string* why) const {
       return Fail(why, std::string(name) + ": must be finite and >= 0");
     }
   }
-  if (!(friction_margin >= 0.0 && friction_margin < 1.0)) {
-    return Fail(why, "friction_margin: must be in [0, 1)");
-  }
+
+  if (!planning.IsValid(&sub)) return Fail(why, "planning." + sub);
   if (min_steps_between_solves < 1) return Fail(why, "min_steps_between_solves: must be >= 1");
   if (contact_lost_steps < 1) return Fail(why, "contact_lost_steps: must be >= 1");
   return true;
@@ -317,10 +317,10 @@ bool GraspController::Replan(const WorldProblem& now, const std::string& reason)
       metrics_.plan->contacts.size() == now.problem.contacts.size()) {
     solve.warm_start = &*metrics_.plan;
   }
-  // The plan leaves friction_margin of every cone unused; `now` (and so impl.planned, which the
-  // measurement reads) keeps the world's mu.
+  // The plan carries the robust-planning constraints; its mu, like `now`'s (and so
+  // impl.planned's, which the measurement reads), is the world's.
   gfo::GraspProblem problem = now.problem;
-  problem.mu = now.problem.mu * (1.0 - options_.friction_margin);
+  options_.planning.ApplyTo(&problem);
   gfo::GraspSolution solution = gfo::Solve(problem, solve);
   ++metrics_.solves;
   impl.steps_since_solve = 0;
@@ -335,18 +335,13 @@ bool GraspController::Replan(const WorldProblem& now, const std::string& reason)
                        (solution.message.empty() ? "" : "; " + solution.message);
     return false;
   }
-  // tau_ff per hand: the sum of the contacts' J_i^T f_i over each finger's dofs.
-  std::vector<Eigen::VectorXd> tau_ff;
-  for (int h = 0; h < attachment_->num_hands(); ++h) {
-    tau_ff.push_back(Eigen::VectorXd::Zero(attachment_->hand(h).num_dofs()));
-  }
-  if (options_.mode != physics::ControlMode::kPdOnly) {
-    for (size_t i = 0; i < now.sources.size(); ++i) {
-      const ContactSource& s = now.sources[i];
-      for (size_t k = 0; k < s.dofs.size(); ++k)
-        tau_ff[s.hand][s.dofs[k]] += solution.contacts[i].tau[k];
-    }
-  }
+  std::vector<int> num_dofs;
+  for (int h = 0; h < attachment_->num_hands(); ++h)
+    num_dofs.push_back(attachment_->hand(h).num_dofs());
+  std::vector<Eigen::VectorXd> tau_ff = physics::ContactFeedforward(
+      num_dofs,
+      options_.mode != physics::ControlMode::kPdOnly ? now.sources : std::vector<ContactSource>(),
+      solution);
   for (int h = 0; h < attachment_->num_hands(); ++h) attachment_->hand(h).SetFeedforward(tau_ff[h]);
   impl.tau_ff = std::move(tau_ff);
   for (ContactMetrics& c : metrics_.contacts) {
@@ -360,7 +355,7 @@ bool GraspController::Replan(const WorldProblem& now, const std::string& reason)
     c.planned_force_W = solution.contacts[i].f_W;
   }
   metrics_.planned_contacts = static_cast<int>(now.sources.size());
-  metrics_.planning_mu = problem.mu;
+  metrics_.planning_mu = problem.planning_mu();
   metrics_.planned_problem = std::move(problem);
   metrics_.plan = std::move(solution);
   impl.planned = now;

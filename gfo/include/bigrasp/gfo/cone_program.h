@@ -81,9 +81,23 @@ struct ConeSolverOptions {
   /// (nearly singular blocks); iterative refinement removes most of its error.
   double fallback_regularization = 1e-8;
   int max_refinement_steps = 4;  ///< iterative refinement against the exact KKT
-  double min_step = 1e-10;       ///< a shorter step counts as a stall
-  bool use_dense_kkt = false;    ///< reference path: dense LU of the reduced KKT
-  bool verbose = false;          ///< one line per iteration on stderr
+  /// Refinement stops at residual / (1 + |rhs|) below this: two decades under the 1e-9 tolerances.
+  double refinement_tolerance = 1e-11;
+  /// Refinement also stops when a step keeps more than this fraction of the residual.
+  double refinement_stall_ratio = 0.5;
+  /// Added to a singular Schur complement at levels 1-2, times max(1, max |S_ij|).
+  double schur_regularization = 1e-10;
+  /// A level's direction is taken at this KKT error: healthy ones <= 1e-9, broken >= 1e-2.
+  double direction_error_tolerance = 1e-6;
+  /// Warm-start s and z are shifted to this smallest eigenvalue, off the cone boundary.
+  double warm_start_margin = 1e-2;
+  /// Cold-start s, z outside K or nearer its boundary than this x max(1, |s|): shifted (CVXOPT).
+  double initial_interior_margin = 1e-8;
+  /// A certificate's residual, recomputed on the data, may be this x feasibility_tolerance x scale.
+  double certificate_tolerance_factor = 10.0;
+  double min_step = 1e-10;     ///< a shorter step counts as a stall
+  bool use_dense_kkt = false;  ///< reference path: dense LU of the reduced KKT
+  bool verbose = false;        ///< one line per iteration on stderr
 
   bool IsValid(std::string* why) const;
 };
