@@ -66,11 +66,13 @@ TEST_P(NegativeControlTest, LoadBeyondTheCapacityFails) {
   physics::HoldLoad weight;
   weight.mass_kg = s.hold.object->mass_kg();
   weight.object_gravity_W = s.hold.gravity_W;
-  const gfo::GraspSolution at_weight = gfo::Solve(
-      physics::ProblemForLoad(s.hold, weight, s.options.planning), s.options.solve);
+  const gfo::GraspSolution at_weight =
+      gfo::Solve(physics::ProblemForLoad(s.hold, weight, s.options.planning), s.options.solve);
   ASSERT_EQ(at_weight.status, gfo::SolveStatus::kOptimal) << at_weight.message;
+  physics::PlanningOptions world_mu = s.options.planning;
+  world_mu.friction_margin = 0.0;
   const gfo::GraspSolution at_world_mu =
-      gfo::Solve(physics::ProblemForLoad(s.hold, weight, 0.0), s.options.solve);
+      gfo::Solve(physics::ProblemForLoad(s.hold, weight, world_mu), s.options.solve);
   ASSERT_EQ(at_world_mu.status, gfo::SolveStatus::kOptimal) << at_world_mu.message;
   const double capacity = at_weight.capacity;
   ASSERT_TRUE(std::isfinite(capacity) && capacity > 1.0) << capacity;
@@ -95,8 +97,8 @@ TEST_P(NegativeControlTest, LoadBeyondTheCapacityFails) {
   constexpr double kInside = 0.95;
   physics::HoldLoad inside = weight;
   inside.extra_wrench_W.head<3>() = (kInside * capacity - 1.0) * weight_N;
-  const gfo::GraspSolution below = gfo::Solve(
-      physics::ProblemForLoad(s.hold, inside, s.options.friction_margin), s.options.solve);
+  const gfo::GraspSolution below =
+      gfo::Solve(physics::ProblemForLoad(s.hold, inside, s.options.planning), s.options.solve);
   EXPECT_EQ(below.status, gfo::SolveStatus::kOptimal) << below.message;
   std::printf("%s: capacity %.3f (%.3f at the world's mu); at %.2f x: %s, %s; at %.2f x: %s\n",
               GetParam().c_str(), capacity, at_world_mu.capacity, kBeyond,
