@@ -3,17 +3,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "bigrasp/gfo/internal/fail.h"
 #include "interior_point_solver.h"
 
 namespace bigrasp::gfo {
-namespace {
-
-bool Fail(std::string* why, const std::string& message) {
-  if (why != nullptr) *why = message;
-  return false;
-}
-
-}  // namespace
+using bigrasp::internal::Fail;
 
 const char* ToString(ConeStatus s) {
   switch (s) {

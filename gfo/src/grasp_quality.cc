@@ -15,6 +15,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "bigrasp/gfo/internal/math_constants.h"
+
 // qhull's reentrant C API; its headers define macros (True, False, FORALLfacets), so they
 // come last and only into this file.
 extern "C" {
@@ -27,7 +29,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kPi = 3.14159265358979323846;
+using bigrasp::internal::kPi;
 
 /// Singular values below kRankRelTol * (largest) count as zero when deciding whether a point
 /// set spans its space. The wrench coordinates are O(1) (unit normal force, torques over L),

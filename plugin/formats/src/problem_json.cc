@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "bigrasp/plugin/quality_json.h"
+#include "json_number.h"
 #include "one_line.h"
 
 namespace bigrasp::plugin {
@@ -270,8 +271,7 @@ std::string ReadWholeFile(const std::string& path) {
   return buffer.str();
 }
 
-// JSON has no NaN or infinity: write them as null.
-ordered_json Num(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); }
+ordered_json Num(double v) { return internal::JsonNumber(v); }
 
 template <typename Derived>
 ordered_json NumArray(const Eigen::MatrixBase<Derived>& v) {

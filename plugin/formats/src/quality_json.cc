@@ -3,12 +3,14 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "json_number.h"
+
 namespace bigrasp::plugin {
 namespace {
 
 using ordered_json = nlohmann::ordered_json;
 
-ordered_json Num(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); }
+ordered_json Num(double v) { return internal::JsonNumber(v); }
 
 }  // namespace
 
