@@ -61,8 +61,8 @@ TEST_P(NegativeControlTest, PdOnlyDropsTheObject) {
 
 TEST_P(NegativeControlTest, LoadBeyondTheCapacityFails) {
   ScenarioHold s(GetParam());
-  // The capacity (x the weight) of the problem as the validator solves it (its friction margin),
-  // and with Bullet's own mu (margin 0): the load below is beyond both.
+  // The capacity (x the weight) of the problem as the validator solves it (its robust planning),
+  // and of the paper's problem (no margin, no minimum force): the load below is beyond both.
   physics::HoldLoad weight;
   weight.mass_kg = s.hold.object->mass_kg();
   weight.object_gravity_W = s.hold.gravity_W;
@@ -76,7 +76,7 @@ TEST_P(NegativeControlTest, LoadBeyondTheCapacityFails) {
   ASSERT_EQ(at_world_mu.status, gfo::SolveStatus::kOptimal) << at_world_mu.message;
   const double capacity = at_weight.capacity;
   ASSERT_TRUE(std::isfinite(capacity) && capacity > 1.0) << capacity;
-  ASSERT_GE(at_world_mu.capacity, capacity);  // more friction never needs more torque
+  ASSERT_GE(at_world_mu.capacity, capacity);  // fewer constraints never hold less
   // 5 % beyond it: the extra force (also applied in Bullet) makes the load 1.05 capacity times
   // the weight. 5 % is far beyond the solver's 1e-9 tolerances, so the solve must say
   // infeasible, and no joint torques within the limits hold the object.
