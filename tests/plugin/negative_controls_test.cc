@@ -98,7 +98,7 @@ TEST_P(NegativeControlTest, LoadBeyondTheCapacityFails) {
   const gfo::GraspSolution below =
       gfo::Solve(physics::ProblemForLoad(s.hold, inside, s.options.planning), s.options.solve);
   EXPECT_EQ(below.status, gfo::SolveStatus::kOptimal) << below.message;
-  std::printf("%s: capacity %.3f (%.3f at the world's mu); at %.2f x: %s, %s; at %.2f x: %s\n",
+  std::printf("%s: capacity %.3f (%.3f for the paper's problem); at %.2f x: %s, %s; at %.2f x: %s\n",
               GetParam().c_str(), capacity, at_world_mu.capacity, kBeyond,
               gfo::ToString(r.solver.status), physics::ToString(r.verdict), kInside,
               gfo::ToString(below.status));
