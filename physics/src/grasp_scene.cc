@@ -94,7 +94,14 @@ bool HandSpec::IsValid(std::string* why) const {
   for (const auto& [package, dir] : package_paths) {
     if (package.empty() || dir.empty()) return Fail(why, "package_paths: empty name or directory");
   }
+  UrdfLoadOptions load;
+  load.derive_inertia_density_kg_m3 = inertia_density_kg_m3;
+  load.derive_total_mass_kg = mass_kg;
+  load.default_effort_limit = effort_limit_nm;
+  load.effort_limits = effort_limits_nm;
+  load.fingertips = fingertips;
   std::string detail;
+  if (!load.IsValid(&detail)) return Fail(why, detail);
   if (!setup.IsValid(&detail)) return Fail(why, "grasp." + detail);
   return true;
 }
@@ -224,6 +231,11 @@ std::unique_ptr<GraspScene> BuildGraspScene(const SceneSpec& spec,
     load.X_WR = hand.X_WR;
     load.package_paths = hand.package_paths;
     load.friction = options.hand_friction;
+    load.derive_inertia_density_kg_m3 = hand.inertia_density_kg_m3;
+    load.derive_total_mass_kg = hand.mass_kg;
+    load.default_effort_limit = hand.effort_limit_nm;
+    load.effort_limits = hand.effort_limits_nm;
+    load.fingertips = hand.fingertips;
     try {
       scene->hands_.push_back(LoadUrdf(hand.urdf_path, load));
     } catch (const std::exception& e) {
@@ -318,7 +330,8 @@ gfo::GraspProblem ToGraspProblem(const GraspScene& scene, const GraspProblemOpti
         std::ostringstream msg;
         msg << scene.spec().hands[sc.hand_index].urdf_path << ": joint '" << sc.joints[j]
             << "': <limit effort> is " << sc.tau_max[j] << ", must be > 0 (tau_max of hand '"
-            << sc.hand << "' in scenario '" << scene.spec().name << "')";
+            << sc.hand << "' in scenario '" << scene.spec().name
+            << "'; supply it with effort_limits_nm)";
         throw GraspSceneError(msg.str());
       }
     }

@@ -149,8 +149,14 @@ Eigen::VectorXd GravityTorques(const btMultiBody& mb, const Eigen::Vector3d& g_W
 std::vector<Fingertip> FindFingertips(const ArticulatedBody& body) {
   std::vector<Fingertip> tips;
   const std::vector<LinkSphere> spheres = body.Spheres();
+  const std::vector<DeclaredFingertip>& declared = body.declared_fingertips();
   for (int i = 0; i < body.num_links(); ++i) {
-    if (!body.link(i).children.empty()) continue;
+    const DeclaredFingertip* named = nullptr;
+    for (const DeclaredFingertip& d : declared) {
+      if (d.link_index == i) named = &d;
+    }
+    if (!declared.empty() && named == nullptr) continue;
+    if (declared.empty() && !body.link(i).children.empty()) continue;
     const LinkSphere* best = nullptr;
     for (const LinkSphere& s : spheres) {
       if (s.link_index == i && (best == nullptr || s.radius_m > best->radius_m)) best = &s;
@@ -167,6 +173,7 @@ std::vector<Fingertip> FindFingertips(const ArticulatedBody& body) {
         break;
       }
     }
+    if (named != nullptr) tip.finger = named->finger;
     tip.radius_m = best->radius_m;
     tip.p_LS = best->p_LS;
     tip.dofs = body.ChainDofs(i);

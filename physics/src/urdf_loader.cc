@@ -156,7 +156,26 @@ struct BuiltGeometry {
   std::unique_ptr<btCollisionShape> shape;  // in the geometry frame G
   LinkGeometry description;
   MassInertia unit_density;  // mass properties at density 1 kg/m^3, in the link frame
+  bool open_mesh = false;    // an open mesh: unit_density is its convex hull's
 };
+
+// True when `mesh` (scaled, as read) is a closed oriented 2-manifold; a closed mesh wound
+// inside-out (or turned so by a mirroring scale) is flipped to outward winding.
+bool IsClosedSolid(TriangleMesh* mesh, const std::string& source) {
+  try {
+    CheckClosedManifold(*mesh, source);
+  } catch (const MeshError&) {
+    return false;
+  }
+  double six_volume = 0.0;
+  for (const Eigen::Vector3i& t : mesh->triangles) {
+    six_volume += mesh->vertices[t[0]].dot(mesh->vertices[t[1]].cross(mesh->vertices[t[2]]));
+  }
+  if (six_volume < 0.0) {
+    for (Eigen::Vector3i& t : mesh->triangles) std::swap(t[1], t[2]);
+  }
+  return true;
+}
 
 MassInertia SolidInLinkFrame(double volume, const Eigen::Matrix3d& unit_I_G,
                              const Eigen::Vector3d& p_GCom, const Eigen::Isometry3d& X_LG) {
@@ -292,8 +311,16 @@ BuiltGeometry BuildGeometry(const urdf::Collision& collision, const std::string&
       shape->recalcLocalAabb();
       shape->setMargin(margin);
       out.shape = std::move(shape);
-      // Mass properties of the (closed) hull, used only when inertia is derived.
-      const MassProperties mp = ComputeMassProperties(hull);
+      // Mass properties, used only when inertia is derived: the mesh's own (divergence theorem,
+      // exact for the polyhedron) when it is closed, its hull's when it is open (an open
+      // surface encloses no volume).
+      MassProperties mp;
+      if (IsClosedSolid(&mesh, file)) {
+        mp = ComputeMassProperties(mesh);
+      } else {
+        mp = ComputeMassProperties(hull);
+        out.open_mesh = true;
+      }
       out.unit_density = SolidInLinkFrame(mp.volume_m3, mp.unit_inertia_Com, mp.p_OCom, g.X_LG);
       break;
     }
@@ -361,6 +388,31 @@ bool UrdfLoadOptions::IsValid(std::string* why) const {
   if (derive_inertia_density_kg_m3 &&
       !(std::isfinite(*derive_inertia_density_kg_m3) && *derive_inertia_density_kg_m3 > 0.0)) {
     return fail("derive_inertia_density_kg_m3 must be > 0");
+  }
+  if (derive_total_mass_kg &&
+      !(std::isfinite(*derive_total_mass_kg) && *derive_total_mass_kg > 0.0)) {
+    return fail("derive_total_mass_kg must be > 0");
+  }
+  if (derive_total_mass_kg && derive_inertia_density_kg_m3) {
+    return fail("derive_total_mass_kg and derive_inertia_density_kg_m3 exclude each other");
+  }
+  if (default_effort_limit &&
+      !(std::isfinite(*default_effort_limit) && *default_effort_limit > 0.0)) {
+    return fail("default_effort_limit must be > 0");
+  }
+  for (const auto& [joint, limit] : effort_limits) {
+    if (!(std::isfinite(limit) && limit > 0.0)) {
+      return fail("effort_limits." + joint + " must be > 0");
+    }
+  }
+  std::set<std::string> fingers;
+  for (const FingertipOverride& f : fingertips) {
+    if (f.finger.empty()) return fail("fingertips: empty finger name");
+    if (!fingers.insert(f.finger).second) return fail("fingertips." + f.finger + ": repeated");
+    if (f.link.empty()) return fail("fingertips." + f.finger + ".link: empty");
+    if (!(std::isfinite(f.radius_m) && f.radius_m > 0.0)) {
+      return fail("fingertips." + f.finger + ".tip_radius_m must be > 0");
+    }
   }
   if (!(std::isfinite(collision_margin_m) && collision_margin_m >= 0.0 &&
         collision_margin_m <= 0.01)) {
@@ -479,6 +531,7 @@ std::unique_ptr<ArticulatedBody> LoadUrdf(const std::string& urdf_path,
     }
     if (uj.limits) {
       j.effort = uj.limits->effort;
+      j.urdf_effort = uj.limits->effort;
       j.velocity = uj.limits->velocity;
       if (j.type == JointType::kRevolute || j.type == JointType::kPrismatic) {
         if (uj.limits->lower > uj.limits->upper) {
@@ -494,6 +547,29 @@ std::unique_ptr<ArticulatedBody> LoadUrdf(const std::string& urdf_path,
       j.damping = uj.dynamics->damping;
       j.friction = uj.dynamics->friction;
     }
+    const auto supplied = options.effort_limits.find(j.name);
+    if (supplied != options.effort_limits.end()) {
+      if (j.type == JointType::kFixed) {
+        throw UrdfError(where + ": effort_limits_nm names a fixed joint");
+      }
+      if (j.urdf_effort > 0.0) {
+        std::ostringstream msg;
+        msg << where << ": effort_limits_nm names a joint whose URDF effort is " << j.urdf_effort
+            << " (it fills only an effort of 0 or none)";
+        throw UrdfError(msg.str());
+      }
+      j.effort = supplied->second;
+      j.effort_supplied = true;
+    } else if (j.type != JointType::kFixed && !(j.urdf_effort > 0.0) &&
+               options.default_effort_limit) {
+      j.effort = *options.default_effort_limit;
+      j.effort_supplied = true;
+    }
+  }
+  for (const auto& [name, limit] : options.effort_limits) {
+    bool known = false;
+    for (const JointInfo& j : joints) known = known || j.name == name;
+    if (!known) throw UrdfError(urdf_path + ": effort_limits_nm: no joint named '" + name + "'");
   }
 
   // Collision geometry and mass properties per link.
@@ -502,27 +578,59 @@ std::unique_ptr<ArticulatedBody> LoadUrdf(const std::string& urdf_path,
   for (int k = 0; k <= num_links; ++k) {
     const urdf::Link& link = *order[k];
     const int index = k - 1;
-    const std::string where = LinkWhere(urdf_path, link.name);
     for (const urdf::CollisionSharedPtr& c : Collisions(link)) {
       if (c) geometry[k].push_back(BuildGeometry(*c, link.name, index, urdf_path, options));
     }
+    for (const BuiltGeometry& g : geometry[k]) {
+      links[k].collision_volume_m3 += g.unit_density.mass;
+      if (g.open_mesh) links[k].open_meshes.push_back(g.description.mesh_file);
+    }
+  }
+  // The density given to links without <inertial>: as set, or from the total mass.
+  std::optional<DerivedInertia> derived;
+  if (options.derive_inertia_density_kg_m3) {
+    derived = DerivedInertia{*options.derive_inertia_density_kg_m3, false, 0.0};
+  } else if (options.derive_total_mass_kg) {
+    double urdf_mass = 0.0, derived_volume = 0.0;
+    for (int k = 0; k <= num_links; ++k) {
+      if (order[k]->inertial) {
+        urdf_mass += UrdfInertial(*order[k]->inertial, LinkWhere(urdf_path, order[k]->name)).mass;
+      } else {
+        derived_volume += links[k].collision_volume_m3;
+      }
+    }
+    const double rest = *options.derive_total_mass_kg - urdf_mass;
+    if (!(rest > 0.0 && derived_volume > 0.0)) {
+      std::ostringstream msg;
+      msg << urdf_path << ": mass_kg " << *options.derive_total_mass_kg
+          << " leaves no mass for the links without <inertial> (their <inertial> links weigh "
+          << urdf_mass << " kg, their collision volume is " << derived_volume << " m^3)";
+      throw UrdfError(msg.str());
+    }
+    derived = DerivedInertia{rest / derived_volume, true, *options.derive_total_mass_kg};
+  }
+  for (int k = 0; k <= num_links; ++k) {
+    const urdf::Link& link = *order[k];
+    const int index = k - 1;
+    const std::string where = LinkWhere(urdf_path, link.name);
     MassInertia mi;
     if (link.inertial) {
       mi = UrdfInertial(*link.inertial, where);
-    } else if (options.derive_inertia_density_kg_m3) {
+    } else if (derived) {
       // Uniform density over the collision solids (overlapping solids count twice).
       std::vector<MassInertia> parts;
       for (const BuiltGeometry& g : geometry[k]) {
         MassInertia p = g.unit_density;
-        p.mass *= *options.derive_inertia_density_kg_m3;
-        p.I_Com_L *= *options.derive_inertia_density_kg_m3;
+        p.mass *= derived->density_kg_m3;
+        p.I_Com_L *= derived->density_kg_m3;
         parts.push_back(p);
       }
       mi = Combine(parts);
+      links[k].inertia_derived = true;
     } else {
       throw UrdfError(where +
-                      ": no <inertial> (give it mass and inertia, or set "
-                      "derive_inertia_density_kg_m3 to derive them from the collision geometry)");
+                      ": no <inertial> (give it mass and inertia, or derive them from the "
+                      "collision geometry: inertia_density_kg_m3 or mass_kg)");
     }
     LinkInfo& info = links[k];
     info.name = link.name;
@@ -543,6 +651,49 @@ std::unique_ptr<ArticulatedBody> LoadUrdf(const std::string& urdf_path,
   for (int k = 1; k <= num_links; ++k) {
     links[links[k].parent_index + 1].children.push_back(links[k].index);
   }
+  // The user's fingertips: each link's largest sphere collider, or a sphere added at the link
+  // origin (after the mass properties, so that it adds no mass).
+  std::vector<DeclaredFingertip> declared;
+  for (const FingertipOverride& f : options.fingertips) {
+    const std::string at = urdf_path + ": fingertips." + f.finger;
+    const auto found = index_of.find(f.link);
+    if (found == index_of.end()) throw UrdfError(at + ".link: no link named '" + f.link + "'");
+    if (found->second < 0) throw UrdfError(at + ".link: '" + f.link + "' is the root link");
+    for (const DeclaredFingertip& other : declared) {
+      if (other.link == f.link) {
+        throw UrdfError(at + ".link: '" + f.link + "' is also finger '" + other.finger + "'");
+      }
+    }
+    const int k = found->second + 1;
+    const BuiltGeometry* sphere = nullptr;
+    for (const BuiltGeometry& g : geometry[k]) {
+      if (g.description.shape == LinkGeometry::Shape::kSphere &&
+          (sphere == nullptr || g.description.radius_m > sphere->description.radius_m)) {
+        sphere = &g;
+      }
+    }
+    DeclaredFingertip tip{f.finger, f.link, found->second, f.radius_m, sphere == nullptr};
+    if (sphere != nullptr && std::abs(sphere->description.radius_m - f.radius_m) > 1e-6) {
+      std::ostringstream msg;
+      msg << at << ".tip_radius_m: " << f.radius_m << " m, but link '" << f.link
+          << "' has a sphere collider of radius " << sphere->description.radius_m << " m";
+      throw UrdfError(msg.str());
+    }
+    if (sphere == nullptr) {
+      BuiltGeometry g;
+      g.description.link = f.link;
+      g.description.link_index = found->second;
+      g.description.shape = LinkGeometry::Shape::kSphere;
+      g.description.radius_m = f.radius_m;
+      g.shape = std::make_unique<btSphereShape>(f.radius_m);
+      geometry[k].push_back(std::move(g));
+    }
+    declared.push_back(tip);
+  }
+  std::sort(declared.begin(), declared.end(),
+            [](const DeclaredFingertip& a, const DeclaredFingertip& b) {
+              return a.link_index < b.link_index;
+            });
 
   // The multibody. Bullet's base and link frames are the CoM (principal) frames C.
   const LinkInfo& root_info = links[0];
@@ -658,8 +809,52 @@ std::unique_ptr<ArticulatedBody> LoadUrdf(const std::string& urdf_path,
     limit->setMaxAppliedImpulse(options.limit_max_impulse);
     body->AddLimitConstraint(std::move(limit));
   }
+  if (derived) body->SetDerivedInertia(*derived);
+  body->SetDeclaredFingertips(std::move(declared));
   body->UpdateKinematics();
   return body;
+}
+
+std::vector<UrdfGap> FindUrdfGaps(const std::string& urdf_path, const UrdfLoadOptions& options) {
+  const urdf::ModelInterfaceSharedPtr model = ParseUrdfOrThrow(urdf_path);
+  std::vector<UrdfGap> gaps;
+  const bool mass_supplied =
+      options.derive_inertia_density_kg_m3.has_value() || options.derive_total_mass_kg.has_value();
+  std::vector<urdf::LinkSharedPtr> links;
+  model->getLinks(links);
+  std::sort(links.begin(), links.end(),
+            [](const auto& a, const auto& b) { return a->name < b->name; });
+  for (const urdf::LinkSharedPtr& link : links) {
+    if (link->inertial) continue;
+    gaps.push_back({"inertial", link->name, mass_supplied,
+                    LinkWhere(urdf_path, link->name) +
+                        ": no <inertial> (supply inertia_density_kg_m3 or mass_kg)"});
+  }
+  const std::map<std::string, int> file_order = JointFileOrder(urdf_path);
+  std::vector<urdf::JointSharedPtr> joints;
+  for (const auto& [name, joint] : model->joints_) joints.push_back(joint);
+  auto rank = [&file_order](const urdf::JointSharedPtr& j) {
+    const auto it = file_order.find(j->name);
+    return it == file_order.end() ? 1 << 30 : it->second;
+  };
+  std::stable_sort(joints.begin(), joints.end(),
+                   [&](const auto& a, const auto& b) { return rank(a) < rank(b); });
+  for (const urdf::JointSharedPtr& joint : joints) {
+    if (joint->type == urdf::Joint::FIXED) continue;
+    if (joint->limits && joint->limits->effort > 0.0) continue;
+    const bool supplied =
+        options.effort_limits.count(joint->name) > 0 || options.default_effort_limit.has_value();
+    gaps.push_back({"effort", joint->name, supplied,
+                    urdf_path + ": joint '" + joint->name + "': <limit effort> is " +
+                        (joint->limits ? "0" : "missing") + " (supply effort_limits_nm)"});
+  }
+  for (const FingertipOverride& f : options.fingertips) {
+    if (model->getLink(f.link)) continue;
+    gaps.push_back(
+        {"fingertip_link", f.link, false,
+         urdf_path + ": fingertips." + f.finger + ".link: no link named '" + f.link + "'"});
+  }
+  return gaps;
 }
 
 }  // namespace bigrasp::physics

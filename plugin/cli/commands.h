@@ -23,6 +23,7 @@ class Registry {
 // One function per subcommand, defined in <name>_command.cc and called from
 // RegisterCommands in main.cc.
 void RegisterExportProblem(CLI::App& app, Registry& registry);
+void RegisterHandInfo(CLI::App& app, Registry& registry);
 void RegisterSolve(CLI::App& app, Registry& registry);
 void RegisterSweep(CLI::App& app, Registry& registry);
 void RegisterValidate(CLI::App& app, Registry& registry);

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bigrasp/plugin/hand_info.h"
 #include "bigrasp/plugin/problem_json.h"
 
 namespace bigrasp::plugin {
@@ -84,6 +85,14 @@ std::string WriteReportJson(const physics::HoldScene& scene,
                     {"solver", AnswerJson(scene, c.hold, c.solution)},
                     {"hold", HoldJson(c.hold)}});
   }
+  // Per hand, every value the simulation used where a URDF may have none: mass properties and
+  // their source, effort limits, fingertips.
+  json hands = json::array();
+  for (const physics::HoldHand& hand : scene.hands) {
+    if (hand.body != nullptr) {
+      hands.push_back(json::parse(HandInfoJson(DescribeLoadedHand(*hand.body, hand.name))));
+    }
+  }
   json out = {
       {"verdict", physics::ToString(report.verdict)},
       {"reasons", report.reasons},
@@ -101,7 +110,8 @@ std::string WriteReportJson(const physics::HoldScene& scene,
       {"solver_iterations", report.solver_iterations},
       {"solver_residual_threshold", report.solver_residual_threshold},
       {"deterministic", report.determinism_checked ? json(report.deterministic) : json(nullptr)},
-      {"wall_time_s", report.wall_time_s}};
+      {"wall_time_s", report.wall_time_s},
+      {"hands", hands}};
   return out.dump(2);
 }
 

@@ -393,7 +393,9 @@ physics::GraspSetup ReadGrasp(const Reader& r, const YAML::Node& node, const std
 }
 
 physics::HandSpec ReadHand(const Reader& r, const YAML::Node& node, const std::string& field) {
-  r.CheckMap(node, field, {"name", "urdf", "base_pose", "package_paths", "grasp"});
+  r.CheckMap(node, field,
+             {"name", "urdf", "base_pose", "package_paths", "grasp", "inertia_density_kg_m3",
+              "mass_kg", "effort_limits_nm", "fingertips"});
   physics::HandSpec hand;
   hand.name = r.String(r.Required(node, field, "name"), Reader::Join(field, "name"));
   if (hand.name.empty()) r.Fail(node["name"], Reader::Join(field, "name"), "empty name");
@@ -406,6 +408,46 @@ physics::HandSpec ReadHand(const Reader& r, const YAML::Node& node, const std::s
     }
   }
   hand.setup = ReadGrasp(r, r.Required(node, field, "grasp"), Reader::Join(field, "grasp"));
+  // What the URDF lacks (physics::UrdfLoadOptions of the same meaning).
+  if (node["inertia_density_kg_m3"]) {
+    const std::string f = Reader::Join(field, "inertia_density_kg_m3");
+    hand.inertia_density_kg_m3 = r.Positive(node["inertia_density_kg_m3"], f);
+  }
+  if (node["mass_kg"]) {
+    const std::string f = Reader::Join(field, "mass_kg");
+    if (hand.inertia_density_kg_m3) {
+      r.Fail(node["mass_kg"], f, "give inertia_density_kg_m3 or mass_kg, not both");
+    }
+    hand.mass_kg = r.Positive(node["mass_kg"], f);
+  }
+  if (node["effort_limits_nm"]) {
+    const std::string f = Reader::Join(field, "effort_limits_nm");
+    const YAML::Node limits = node["effort_limits_nm"];
+    if (limits.IsScalar()) {
+      hand.effort_limit_nm = r.Positive(limits, f);
+    } else if (limits.IsMap()) {
+      for (const auto& [joint, value] : r.Entries(limits, f)) {
+        hand.effort_limits_nm[joint] = r.Positive(value, f + "." + joint);
+      }
+    } else {
+      r.Fail(limits, f, "expected a number or a mapping joint -> number");
+    }
+  }
+  if (node["fingertips"]) {
+    const std::string f = Reader::Join(field, "fingertips");
+    for (const auto& [finger, value] : r.Entries(node["fingertips"], f)) {
+      const std::string g = f + "." + finger;
+      r.CheckMap(value, g, {"link", "tip_radius_m"});
+      physics::FingertipOverride tip;
+      tip.finger = finger;
+      tip.link = r.String(r.Required(value, g, "link"), Reader::Join(g, "link"));
+      if (tip.link.empty()) r.Fail(value["link"], Reader::Join(g, "link"), "empty link name");
+      tip.radius_m =
+          r.Positive(r.Required(value, g, "tip_radius_m"), Reader::Join(g, "tip_radius_m"));
+      hand.fingertips.push_back(tip);
+    }
+    if (hand.fingertips.empty()) r.Fail(node["fingertips"], f, "expected at least one finger");
+  }
   return hand;
 }
 

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,10 +32,14 @@ struct JointInfo {
   Eigen::Vector3d axis_J = Eigen::Vector3d::UnitX();  ///< unit axis in the joint (= child) frame
   bool has_position_limits = false;  ///< true when a btMultiBodyJointLimitConstraint is added
   double lower = 0.0, upper = 0.0;   ///< position limits (rad or m), valid if has_position_limits
-  double effort = 0.0;               ///< URDF effort limit (N m or N); 0 if the URDF gives none
-  double velocity = 0.0;  ///< URDF velocity limit (rad/s or m/s); 0 if the URDF gives none
-  double damping = 0.0;   ///< URDF <dynamics damping>, stored only (Bullet ignores it)
-  double friction = 0.0;  ///< URDF <dynamics friction>, stored only (Bullet ignores it)
+  double effort = 0.0;  ///< effort limit (N m or N): the URDF's, or the one supplied (below)
+  /// The URDF's own effort limit (0 if the URDF gives none); differs from `effort` only when
+  /// UrdfLoadOptions supplied one (default_effort_limit, effort_limits).
+  double urdf_effort = 0.0;
+  bool effort_supplied = false;  ///< `effort` came from UrdfLoadOptions, not from the URDF
+  double velocity = 0.0;         ///< URDF velocity limit (rad/s or m/s); 0 if the URDF gives none
+  double damping = 0.0;          ///< URDF <dynamics damping>, stored only (Bullet ignores it)
+  double friction = 0.0;         ///< URDF <dynamics friction>, stored only (Bullet ignores it)
 };
 
 /// One URDF link as loaded.
@@ -48,6 +53,30 @@ struct LinkInfo {
   /// link and base world transforms are this C frame: X_WL = X_WC * X_LC.inverse().
   Eigen::Isometry3d X_LC = Eigen::Isometry3d::Identity();
   std::vector<int> children;  ///< Bullet indices of the child links
+  /// Mass and inertia were derived from the collision geometry (the link has no <inertial>).
+  bool inertia_derived = false;
+  /// Volume of the link's collision solids (m^3; overlapping solids count twice). A mesh counts
+  /// with its own volume when it is closed, with its convex hull's otherwise.
+  double collision_volume_m3 = 0.0;
+  /// Names of the link's collision meshes that are open (their hull's volume was used).
+  std::vector<std::string> open_meshes;
+};
+
+/// How the loader completed a URDF that lacks mass properties (UrdfLoadOptions).
+struct DerivedInertia {
+  double density_kg_m3 = 0.0;  ///< uniform density given to the links without <inertial>
+  /// The density came from a total mass (derive_total_mass_kg), not a given density.
+  bool from_total_mass = false;
+  double total_mass_kg = 0.0;  ///< derive_total_mass_kg when from_total_mass
+};
+
+/// A fingertip named by the user (UrdfLoadOptions::fingertips), as the loader resolved it.
+struct DeclaredFingertip {
+  std::string finger;
+  std::string link;
+  int link_index = -1;
+  double radius_m = 0.0;
+  bool sphere_added = false;  ///< the link had no sphere collider; the loader added one
 };
 
 /// A sphere collider, described for FCL / contact computation.
@@ -161,12 +190,21 @@ class ArticulatedBody {
   double TotalMass() const;
   /// The URDF file the body was loaded from.
   const std::string& source_path() const { return source_path_; }
+  /// Set when links without <inertial> got mass properties from their collision geometry.
+  const std::optional<DerivedInertia>& derived_inertia() const { return derived_inertia_; }
+  /// The user's fingertips (UrdfLoadOptions::fingertips), in Bullet link order; empty when the
+  /// naming convention of FindFingertips applies.
+  const std::vector<DeclaredFingertip>& declared_fingertips() const { return declared_fingertips_; }
 
   // Used by the loader while building the body.
   void AddCollider(int link, std::unique_ptr<btMultiBodyLinkCollider> collider,
                    std::vector<std::unique_ptr<btCollisionShape>> shapes,
                    std::vector<LinkGeometry> geometries, bool placeholder = false);
   void AddLimitConstraint(std::unique_ptr<btMultiBodyJointLimitConstraint> limit);
+  void SetDerivedInertia(const DerivedInertia& derived) { derived_inertia_ = derived; }
+  void SetDeclaredFingertips(std::vector<DeclaredFingertip> tips) {
+    declared_fingertips_ = std::move(tips);
+  }
   /// Recomputes Bullet's kinematic caches and collider transforms from the current q.
   void UpdateKinematics();
 
@@ -184,6 +222,8 @@ class ArticulatedBody {
   std::vector<bool> collider_placeholder_;  // parallel to colliders_
   std::vector<LinkGeometry> geometries_;
   std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits_;
+  std::optional<DerivedInertia> derived_inertia_;
+  std::vector<DeclaredFingertip> declared_fingertips_;
   btMultiBodyDynamicsWorld* world_ = nullptr;  // borrowed while added
 };
 

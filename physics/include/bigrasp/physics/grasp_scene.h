@@ -18,6 +18,7 @@
 #include "bigrasp/physics/grasp_setup.h"
 #include "bigrasp/physics/kinematics.h"
 #include "bigrasp/physics/object_model.h"
+#include "bigrasp/physics/urdf_loader.h"
 
 class btRigidBody;
 
@@ -34,6 +35,17 @@ struct HandSpec {
   Eigen::Isometry3d X_WR = Eigen::Isometry3d::Identity();  ///< pose of the URDF root link in W
   std::map<std::string, std::string> package_paths;  ///< package name -> directory (package://)
   GraspSetup setup;
+  // What the URDF lacks, supplied here (UrdfLoadOptions of the same meaning).
+  /// Density (kg/m^3) of the collision geometry of links without <inertial>.
+  std::optional<double> inertia_density_kg_m3;
+  /// Total hand mass (kg), spread over the links without <inertial> by collision volume.
+  std::optional<double> mass_kg;
+  /// Effort limit (N m) of every movable joint whose URDF effort is 0 or absent.
+  std::optional<double> effort_limit_nm;
+  /// Effort limit (N m) per joint, for joints whose URDF effort is 0 or absent.
+  std::map<std::string, double> effort_limits_nm;
+  /// Fingertips by name, instead of the link naming convention (FindFingertips).
+  std::vector<FingertipOverride> fingertips;
 
   bool IsValid(std::string* why) const;
 };

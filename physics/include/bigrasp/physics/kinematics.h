@@ -52,7 +52,9 @@ struct Fingertip {
 /// (the first in URDF order on ties). Returned in Bullet link order. The finger name is the link
 /// name without a trailing "_fingertip", "_tip", "tip" or "_link" (e.g. "index_tip" -> "index");
 /// a link name without such a suffix is used as is; a leading "left_" or "right_" is then removed
-/// too ("right_index_tip" -> "index"), since the hand is named separately.
+/// too ("right_index_tip" -> "index"), since the hand is named separately. A body loaded with
+/// UrdfLoadOptions::fingertips has exactly those fingertips instead (declared_fingertips(): the
+/// user's finger names, leaf links or not, each link's largest sphere).
 std::vector<Fingertip> FindFingertips(const ArticulatedBody& body);
 
 /// World position of a fingertip sphere's centre at the body's current configuration.

@@ -18,6 +18,14 @@ class UrdfError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A fingertip named by the user, for a URDF whose link names the naming convention of
+/// FindFingertips does not read (or reads as the wrong finger names).
+struct FingertipOverride {
+  std::string finger;     ///< the finger's name ("index"); unique within the hand
+  std::string link;       ///< URDF link that carries the tip
+  double radius_m = 0.0;  ///< tip sphere radius (m), > 0
+};
+
 /// Options of LoadUrdf().
 struct UrdfLoadOptions {
   /// Pose of the URDF ROOT LINK frame in world (not of a centre-of-mass frame).
@@ -27,6 +35,21 @@ struct UrdfLoadOptions {
   /// When set, links without <inertial> get mass and inertia from their collision geometry at
   /// this uniform density (kg/m^3). Otherwise a missing <inertial> is a UrdfError naming the link.
   std::optional<double> derive_inertia_density_kg_m3;
+  /// When set (and derive_inertia_density_kg_m3 is not), the hand's total mass (kg): links with
+  /// <inertial> keep theirs, and the rest of the mass is spread over the links without one in
+  /// proportion to their collision volume (one uniform density). The rest must be > 0.
+  std::optional<double> derive_total_mass_kg;
+  /// Effort limit (N m, or N for a prismatic joint) of every movable joint whose URDF effort is 0
+  /// or absent and that effort_limits does not name. Unset: such joints keep 0.
+  std::optional<double> default_effort_limit;
+  /// Effort limit per movable joint name, for joints whose URDF effort is 0 or absent. Naming a
+  /// joint that is unknown, fixed, or has a positive URDF effort is a UrdfError.
+  std::map<std::string, double> effort_limits;
+  /// When non-empty, exactly these are the body's fingertips (FindFingertips), whatever the link
+  /// names. A link with sphere colliders keeps its largest one, whose radius must be radius_m
+  /// (within 1e-6 m); a link without one gets a sphere collider of radius_m at its link origin
+  /// (not counted in derived mass properties).
+  std::vector<FingertipOverride> fingertips;
   /// Bullet collision margin of boxes, cylinders and convex hulls (m). Boxes and cylinders keep
   /// their exact outer size (Bullet shrinks the core); convex hulls are inflated by this margin.
   /// Spheres and capsules are exact (their radius is the margin).
@@ -69,6 +92,23 @@ struct UrdfLoadOptions {
 /// Throws UrdfError (bad file / content) or std::invalid_argument (bad options).
 std::unique_ptr<ArticulatedBody> LoadUrdf(const std::string& urdf_path,
                                           const UrdfLoadOptions& options = UrdfLoadOptions());
+
+/// Something a URDF lacks that LoadUrdf needs (or that a grasp needs), with what supplies it.
+struct UrdfGap {
+  /// "inertial" (a link without <inertial>), "effort" (a movable joint with effort 0 or none),
+  /// "fingertip_link" (a FingertipOverride naming an unknown link).
+  std::string kind;
+  std::string element;    ///< the link or joint name (empty for "fingertips")
+  bool supplied = false;  ///< the options supply it (density / mass, effort limits, fingertips)
+  std::string message;    ///< one line: file, element, what is missing, which option supplies it
+};
+
+/// Lists what the URDF lacks for a grasp: links without <inertial>, movable joints without a
+/// positive effort, and fingertip overrides naming an unknown link, each marked as supplied or
+/// not by `options`. (Whether fingertips are found needs the loaded body: FindFingertips.) Parses
+/// the file only (no meshes are read). Throws UrdfError for a file that does not parse.
+std::vector<UrdfGap> FindUrdfGaps(const std::string& urdf_path,
+                                  const UrdfLoadOptions& options = UrdfLoadOptions());
 
 /// Resolves a URDF mesh filename: package://pkg/rest via package_paths, file:// and relative
 /// paths against the URDF's directory. Throws UrdfError naming the URI if the package is unknown.

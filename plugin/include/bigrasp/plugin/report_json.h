@@ -19,7 +19,9 @@ namespace bigrasp::plugin {
 ///         force_error_max_rel, force_error_mean_rel}]},
 ///   directions [{load, solver, hold}] (empty unless the six-direction test ran),
 ///   ramp [{load, mass_kg, solver, hold}], time_step_s, solver_iterations,
-///   deterministic (true | false, null when not checked), wall_time_s.
+///   deterministic (true | false, null when not checked), wall_time_s,
+///   hands [HandInfoJson of each hand (hand_info.h): mass source and density, link masses,
+///   effort limits used and their source, fingertips].
 /// `scene` supplies the GFO problem of each load case (its w_e is the case's load), so the
 /// answers carry capacity_kg and joint names. NaN and infinity are written as null.
 std::string WriteReportJson(const physics::HoldScene& scene,
