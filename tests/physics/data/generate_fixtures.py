@@ -181,6 +181,11 @@ def allegro_meshes():
         v, t = box_mesh(*segment_box(offset))
         name = "link_12.0_right.stl" if k == 0 else "link_%d.0.stl" % (12 + k)
         meshes[name] = binary_stl(v, t, "allegro_style %s, metres" % name[:-4])
+        if k == 0:
+            # The left hand's thumb base: the mirror image (y -> -y, winding reversed).
+            mv = [(x, -y, z) for x, y, z in v]
+            mt = [(a, c, b) for a, b, c in t]
+            meshes["link_12.0_left.stl"] = binary_stl(mv, mt, "allegro_style link_12.0_left, metres")
     return meshes
 
 
@@ -335,6 +340,138 @@ def allegro_urdf():
         out += transmission("joint_%d.0" % n)
     for tip in ("link_3.0_tip", "link_7.0_tip", "link_11.0_tip", "link_15.0_tip"):
         out += ['  <gazebo reference="%s">' % tip, '    <mu1>1.0</mu1>', '    <mu2>1.0</mu2>', '  </gazebo>']
+    out.append('</robot>')
+    return ("\n".join(out) + "\n").encode("ascii")
+
+
+# ---------------------------------------------------------------------------------------------
+# The same hand as the public description writes it: no <inertial> anywhere, effort="0" on every
+# joint, package:// STL meshes for the visuals only, boxes (and the tip spheres) for collision,
+# unit axes. A right hand and its mirror image, the left hand.
+# ---------------------------------------------------------------------------------------------
+
+
+def link_box(offset):
+    """A public description's collider of a link along +z: a box of the link's cross-section
+    from the joint to the next joint (or the tip centre), not padded at its ends; other
+    segments: segment_box."""
+    if offset[0] == 0.0 and offset[1] == 0.0:
+        return ("box", (-0.5 * W, -0.5 * W, 0.0), (0.5 * W, 0.5 * W, offset[2]))
+    return ("box",) + segment_box(offset)
+
+
+def public_model():
+    """The right hand: links {name: (visual mesh, collision)} and joints, in file order.
+    collision: ("box", lo, hi) or ("sphere",)."""
+    palm_lo = tuple(c - 0.5 * s for c, s in zip(PALM_CENTER, PALM_SIZE))
+    palm_hi = tuple(c + 0.5 * s for c, s in zip(PALM_CENTER, PALM_SIZE))
+    links = [("base_link", "base_link.stl", ("box", palm_lo, palm_hi))]
+    joints = []
+    fingers = ((0, (0.0, 0.0435, -0.001542), (-0.0872664626, 0.0, 0.0)),
+               (4, (0.0, 0.0, 0.0007), (0.0, 0.0, 0.0)),
+               (8, (0.0, -0.0435, -0.001542), (0.0872664626, 0.0, 0.0)))
+    for first, xyz, rpy in fingers:
+        parent = "base_link"
+        for k in range(4):
+            child = "link_%d.0" % (first + k)
+            links.append((child, "link_%d.0.stl" % k, link_box((0.0, 0.0, FINGER_LENGTHS[k]))))
+            if k == 0:
+                joints.append(("joint_%d.0" % first, "revolute", parent, child, xyz, rpy, (0.0, 0.0, 1.0),
+                               FINGER_LIMITS[0]))
+            else:
+                joints.append(("joint_%d.0" % (first + k), "revolute", parent, child,
+                               (0.0, 0.0, FINGER_LENGTHS[k - 1]), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), FINGER_LIMITS[k]))
+            parent = child
+        tip = "link_%d.0_tip" % (first + 3)
+        links.append((tip, "link_3.0_tip.stl", ("sphere",)))
+        joints.append(("joint_%d.0_tip" % (first + 3), "fixed", parent, tip, (0.0, 0.0, FINGER_LENGTHS[3]),
+                       (0.0, 0.0, 0.0), None, None))
+    parent = "base_link"
+    joint_xyz = [(-0.0182, 0.019333, -0.045987)] + list(THUMB_OFFSETS[:3])
+    joint_rpy = [(3.14159265359, -1.48352986419, 1.57079632679)] + [(0.0, 0.0, 0.0)] * 3
+    axes = ((-1.0, 0.0, 0.0), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.0))
+    for k in range(4):
+        child = "link_%d.0" % (12 + k)
+        mesh = "link_12.0_right.stl" if k == 0 else "link_%d.0.stl" % (12 + k)
+        links.append((child, mesh, link_box(THUMB_OFFSETS[k])))
+        joints.append(("joint_%d.0" % (12 + k), "revolute", parent, child, joint_xyz[k], joint_rpy[k], axes[k],
+                       THUMB_LIMITS[k]))
+        parent = child
+    links.append(("link_15.0_tip", "link_15.0_tip.stl", ("sphere",)))
+    joints.append(("joint_15.0_tip", "fixed", parent, "link_15.0_tip", THUMB_OFFSETS[3], (0.0, 0.0, 0.0),
+                   None, None))
+    return links, joints
+
+
+def public_mirrored(links, joints):
+    """The left hand: every frame X -> M X M with M = diag(1, -1, 1) (as generate_hands.py's
+    mirrored()): points (x, -y, z), rpy (-roll, pitch, -yaw), axes (-ax, ay, -az); boxes mirror
+    into boxes (lo, hi) -> ((lo_x, -hi_y, lo_z), (hi_x, -lo_y, hi_z)); the thumb base visual is
+    the mirrored mesh link_12.0_left.stl."""
+    def p(v):
+        return (v[0], -v[1], v[2])
+
+    def box(c):
+        if c[0] != "box":
+            return c
+        lo, hi = c[1], c[2]
+        return ("box", (lo[0], -hi[1], lo[2]), (hi[0], -lo[1], hi[2]))
+    out_links = [(n, "link_12.0_left.stl" if m == "link_12.0_right.stl" else m, box(c)) for n, m, c in links]
+    out_joints = [(n, kind, parent, child, p(xyz), (-rpy[0], rpy[1], -rpy[2]),
+                   None if axis is None else (-axis[0], axis[1], -axis[2]), lim)
+                  for n, kind, parent, child, xyz, rpy, axis, lim in joints]
+    return out_links, out_joints
+
+
+def public_urdf(side):
+    links, joints = public_model()
+    if side == "left":
+        links, joints = public_mirrored(links, joints)
+    out = ['<?xml version="1.0" ?>',
+           '<!-- allegro_style_description, public-description style (%s hand): no <inertial>, effort 0, -->' % side,
+           '<!-- package:// STL visuals, box and sphere colliders. Test fixture of bigrasp, generated by -->',
+           '<!-- tests/physics/data/generate_fixtures.py.                                               -->',
+           '<robot name="allegro_style_public_%s">' % side,
+           '  <material name="black">',
+           '    <color rgba="0.2 0.2 0.2 1"/>',
+           '  </material>',
+           '  <material name="white">',
+           '    <color rgba="0.9 0.9 0.9 1"/>',
+           '  </material>']
+    parents = {j[3]: j for j in joints}
+    for name, mesh, collision in links:
+        scale = "0.001 0.001 0.001" if name == "base_link" else None
+        if collision[0] == "box":
+            lo, hi = collision[1], collision[2]
+            geom = '<box size="%s"/>' % vec(tuple(h - l for h, l in zip(hi, lo)))
+            origin = vec(tuple(0.5 * (h + l) for h, l in zip(hi, lo)))
+        else:
+            geom, origin = '<sphere radius="%s"/>' % fmt(TIP_RADIUS), "0 0 0"
+        out += ['  <link name="%s">' % name,
+                '    <visual>',
+                '      <geometry>',
+                '        %s' % mesh_geometry(mesh, scale),
+                '      </geometry>',
+                '      <material name="%s"/>' % ("white" if collision[0] == "sphere" else "black"),
+                '    </visual>',
+                '    <collision>',
+                '      <geometry>',
+                '        %s' % geom,
+                '      </geometry>',
+                '      <origin rpy="0 0 0" xyz="%s"/>' % origin,
+                '    </collision>',
+                '  </link>']
+        if name in parents:
+            n, kind, parent, child, xyz, rpy, axis, lim = parents[name]
+            out.append('  <joint name="%s" type="%s">' % (n, kind))
+            if axis is not None:
+                out.append('    <axis xyz="%s"/>' % vec(axis))
+            if lim is not None:
+                out.append('    <limit effort="0" lower="%s" upper="%s" velocity="7"/>' % (fmt(lim[0]), fmt(lim[1])))
+            out += ['    <parent link="%s"/>' % parent,
+                    '    <child link="%s"/>' % child,
+                    '    <origin rpy="%s" xyz="%s"/>' % (vec(rpy), vec(xyz)),
+                    '  </joint>']
     out.append('</robot>')
     return ("\n".join(out) + "\n").encode("ascii")
 
@@ -604,11 +741,17 @@ def require(cond, what):
         raise CheckError(what)
 
 
-def parse_urdf(path):
+def parse_urdf(path, inertials=True):
     root = ET.parse(path).getroot()
     links, joints = {}, {}
     for le in root.findall("link"):
         ie = le.find("inertial")
+        if not inertials:
+            require(ie is None, "%s: link %s has an inertial" % (path, le.get("name")))
+            links[le.get("name")] = {"meshes": [m.get("filename") for m in le.iter("mesh")],
+                                     "collisions": [g[0].tag for g in le.iter("geometry")
+                                                    if g in [c.find("geometry") for c in le.iter("collision")]]}
+            continue
         require(ie is not None, "%s: link %s has no inertial" % (path, le.get("name")))
         com, r_in = la.parse_origin(ie)
         t = ie.find("inertia")
@@ -756,6 +899,8 @@ def build_all():
     pkg = PACKAGE + "/"
     files[pkg + "package.xml"] = PACKAGE_XML.encode("ascii")
     files[pkg + "urdf/allegro_style_right.urdf"] = allegro_urdf()
+    files[pkg + "urdf/allegro_style_public_right.urdf"] = public_urdf("right")
+    files[pkg + "urdf/allegro_style_public_left.urdf"] = public_urdf("left")
     for name, data in allegro_meshes().items():
         files[pkg + "meshes/" + name] = data
     files["urdf/pendulum_rotated_inertia.urdf"] = pendulum_urdf()
@@ -816,6 +961,32 @@ def check(root):
     require(abs(d - sum(FINGER_LENGTHS)) < 1e-12, "index finger length %g" % d)
     for rel in ("urdf/pendulum_rotated_inertia.urdf", "urdf/prismatic_slider.urdf"):
         parse_urdf(os.path.join(root, rel))
+    # The public-style pair: no inertials, effort 0, package:// visual meshes only, box colliders
+    # except the four tip spheres; the left hand is the right one's mirror image (link frames
+    # M X M) at the same joint values.
+    pub = {side: parse_urdf(os.path.join(root, PACKAGE, "urdf", "allegro_style_public_%s.urdf" % side),
+                            inertials=False) for side in ("right", "left")}
+    for side, model in pub.items():
+        require(sorted(n for n, j in model["joints"].items() if j["type"] == "revolute") ==
+                sorted("joint_%d.0" % k for k in range(16)), "public %s: joint names" % side)
+        require(all(j["limit"]["effort"] == 0.0 for j in model["joints"].values() if "limit" in j),
+                "public %s: effort 0" % side)
+        for name, ln in model["links"].items():
+            want = ["sphere"] if name.endswith("_tip") else ["box"]
+            require(ln["collisions"] == want, "public %s: %s colliders %s" % (side, name, ln["collisions"]))
+            for uri in ln["meshes"]:
+                require(uri.startswith("package://%s/" % PACKAGE), "public %s: %s" % (side, uri))
+                require(os.path.exists(os.path.join(root, uri[len("package://"):])), "public %s: %s" % (side, uri))
+    mirror = ((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0))
+    for q in joint_vectors(pub["right"], 3, seed=7):
+        right, left = link_poses(pub["right"], q), link_poses(pub["left"], q)
+        for name, (r, p) in right.items():
+            r_m = la.mat_mul(mirror, la.mat_mul(r, mirror))
+            p_m = la.mat_vec(mirror, p)
+            lr, lp = left[name]
+            worst = max(max(abs(a - b) for a, b in zip(ra, rb)) for ra, rb in zip(r_m, lr))
+            worst = max(worst, max(abs(a - b) for a, b in zip(p_m, lp)))
+            require(worst < 1e-9, "public left %s is not the mirror of right (%g)" % (name, worst))
     # Each bad file: parses (except malformed) and shows its defect.
     bad = os.path.join(root, "bad")
     try:
