@@ -63,6 +63,13 @@ add_test(NAME plugin.validate_jobs
                  ${CMAKE_CURRENT_BINARY_DIR}/validate_jobs)
 set_tests_properties(plugin.validate_jobs PROPERTIES LABELS "cli;plugin" TIMEOUT 600)
 
+# `bigrasp hand-info` on the shipped hands (against their generator's stated values) and on the
+# public-description-style fixture (missing inertials and efforts named, then supplied).
+add_test(NAME plugin.hand_info_cli
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plugin/hand_info_cli.py
+                 $<TARGET_FILE:bigrasp_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(plugin.hand_info_cli PROPERTIES LABELS "cli;plugin" TIMEOUT 120)
+
 # The reduced load sweep through the CLI (issue 7 item 5): one scenario, three steps, both
 # costs, the exact method; its CSV is checked by ReducedSweepCsv.ShapeAndCostInvariants.
 add_test(NAME sweep.reduced

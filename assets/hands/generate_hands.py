@@ -22,6 +22,7 @@ digit towards its pad. Units: m, kg, kg m^2, rad, N m, rad/s.
 
 import argparse
 import difflib
+import json
 import math
 import os
 import random
@@ -385,6 +386,30 @@ def urdf_text(model, side):
         out.append("  </joint>")
     out.append("</robot>")
     return "\n".join(out) + "\n"
+
+
+def describe(side):
+    """What the generator states about one hand, in the terms of `bigrasp hand-info --json`:
+    fingers (name, tip link, tip radius, the movable joints to the tip), movable joints (limits,
+    effort), link masses and the total mass. Taken from the model, not from the written file."""
+    model = right_hand_model() if side == "right" else mirrored(right_hand_model())
+    pre = side + "_"
+    parent_joint = {jt["child"]: jt for jt in model["joints"]}
+    fingers = []
+    for name in [f[0] for f in FINGERS] + ["thumb"]:
+        chain, link_name = [], name + "_tip"
+        while link_name in parent_joint:
+            jt = parent_joint[link_name]
+            if jt["kind"] != "fixed":
+                chain.insert(0, pre + jt["name"])
+            link_name = jt["parent"]
+        fingers.append({"name": name, "link": pre + name + "_tip", "tip_radius_m": TIP_RADIUS,
+                        "joints": chain})
+    joints = [{"name": pre + jt["name"], "lower": jt["limits"]["lower"], "upper": jt["limits"]["upper"],
+               "effort": jt["limits"]["effort"]} for jt in model["joints"] if jt["kind"] != "fixed"]
+    links = {pre + ln["name"]: ln["mass"] for ln in model["links"]}
+    return {"fingers": fingers, "joints": joints, "links": links,
+            "total_mass_kg": sum(ln["mass"] for ln in model["links"])}
 
 
 def write_all(out_dir):
@@ -843,7 +868,13 @@ def main():
     ap.add_argument("--grasp-check", action="store_true",
                     help="design check: all four digits of the right hand reach the rugby ball and the bottle "
                          "from each placement in GRASP_PLACEMENTS (exit 1 otherwise)")
+    ap.add_argument("--describe", choices=("right", "left"),
+                    help="print what the generator states about that hand as JSON (fingers, joints, "
+                         "link masses, total mass), to compare with `bigrasp hand-info --json`")
     args = ap.parse_args()
+    if args.describe:
+        print(json.dumps(describe(args.describe), indent=1, sort_keys=True))
+        return 0
     if args.grasp_check:
         failures = grasp_check(args.out)
         print("grasp check: %s" % ("all digits touch in every placement" if not failures else

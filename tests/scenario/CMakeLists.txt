@@ -1,11 +1,13 @@
-# CTest scenario suites (issue 6 item 4): every configs/*.yaml with a top-level `expect:` key is
+# CTest scenario suites: every configs/*.yaml and tests/scenario/*.yaml with a top-level `expect:` key is
 # the test scenario.<name> (label `scenario`), run by scenario_check. Drop a file into configs/
 # and re-run cmake (the glob and every scenario file are configure dependencies, so editing or
 # adding one re-runs cmake at the next build).
 add_executable(bigrasp_scenario_check scenario_check.cc)
 target_link_libraries(bigrasp_scenario_check PRIVATE bigrasp::plugin bigrasp_warnings)
 
-file(GLOB _bigrasp_scenarios CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/configs/*.yaml)
+# Test-only scenarios (fixture hands, objects that are not in configs/) live beside this file.
+file(GLOB _bigrasp_scenarios CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/configs/*.yaml
+     ${CMAKE_CURRENT_SOURCE_DIR}/*.yaml)
 foreach(_file IN LISTS _bigrasp_scenarios)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_file})
   file(STRINGS ${_file} _expect REGEX "^expect:")
