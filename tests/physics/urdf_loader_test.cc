@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 
 #include "bigrasp/physics/kinematics.h"
 #include "bigrasp/physics/simulation_world.h"
@@ -757,5 +758,269 @@ TEST(UrdfFixtures, BadFilesNameTheirDefect) {
   EXPECT_GT(body->link(body->LinkIndex("proximal")).mass_kg, 0.0);
 }
 
+// --- what a URDF lacks, supplied by UrdfLoadOptions ------------------------------------------
+
+// A two-link arm: base (with <inertial>) and "arm" (without), whose collision is the given XML.
+std::string ArmWithCollision(const std::string& file, const std::string& collision_xml,
+                             double effort = 0.7) {
+  TestRobot robot;
+  TestLink base;
+  base.name = "base";
+  TestLink arm;
+  arm.name = "arm";
+  arm.has_inertial = false;
+  arm.extra_xml = collision_xml;
+  robot.links = {base, arm};
+  TestJoint hinge{"hinge", "revolute", "base", "arm"};
+  hinge.effort = effort;
+  robot.joints = {hinge};
+  return Load(robot, file);
+}
+
+// An L-shaped closed solid: the union of [0, 0.04] x [0, 0.01] x [0, 0.01] and
+// [0, 0.01] x [0.01, 0.04] x [0, 0.01] (m), 12 vertices, outward winding, as OBJ text. It is not
+// convex: its hull (the profile without the corner (0.01, 0.01), area 11.5 cm^2) has volume
+// 1.15e-5 m^3 against its own 7e-6 m^3.
+std::string LShapeObj() {
+  // Profile in x-y (counter-clockwise seen from +z), extruded over z in [0, 0.01].
+  const double p[6][2] = {{0, 0}, {0.04, 0}, {0.04, 0.01}, {0.01, 0.01}, {0.01, 0.04}, {0, 0.04}};
+  std::ostringstream out;
+  out.precision(17);
+  for (double z : {0.0, 0.01}) {
+    for (const auto& v : p) out << "v " << v[0] << " " << v[1] << " " << z << "\n";
+  }
+  // Bottom (z = 0, outward -z: clockwise seen from +z) and top as fans over convex pieces.
+  out << "f 1 4 2\nf 2 4 3\nf 1 6 4\nf 4 6 5\n";         // bottom: 1-based, reversed
+  out << "f 7 8 10\nf 8 9 10\nf 7 10 12\nf 10 11 12\n";  // top
+  for (int i = 0; i < 6; ++i) {                          // sides
+    const int a = i + 1, b = (i + 1) % 6 + 1;
+    out << "f " << a << " " << b << " " << b + 6 << "\nf " << a << " " << b + 6 << " " << a + 6
+        << "\n";
+  }
+  return out.str();
+}
+
+// Mass properties from a closed mesh collider are the mesh's own (divergence theorem), not its
+// convex hull's: the L-shape weighs rho * 7e-6 m^3 with the CoM and inertia of its two boxes
+// (parallel-axis theorem). An open mesh encloses no volume and counts with its hull.
+TEST(UrdfLoader, ClosedMeshColliderMassIsTheMeshVolumeNotItsHull) {
+  const std::string obj = WriteTempFile("l_shape.obj", LShapeObj());
+  const std::string path =
+      ArmWithCollision("l_shape.urdf", "    <collision><geometry><mesh filename=\"" + obj +
+                                           "\"/></geometry></collision>\n");
+  UrdfLoadOptions options;
+  options.derive_inertia_density_kg_m3 = 2000.0;
+  const auto body = LoadUrdf(path, options);
+  const LinkInfo& arm = body->link(0);
+  const double rho = 2000.0;
+  // Two boxes: A = 0.04 x 0.01 x 0.01 at (0.02, 0.005, 0.005), B = 0.01 x 0.03 x 0.01 at
+  // (0.005, 0.025, 0.005).
+  const double mA = rho * 4e-6, mB = rho * 3e-6;
+  const Eigen::Vector3d cA(0.02, 0.005, 0.005), cB(0.005, 0.025, 0.005);
+  const Eigen::Vector3d com = (mA * cA + mB * cB) / (mA + mB);
+  auto box = [](double m, double a, double b, double c) -> Eigen::Matrix3d {
+    return (m / 12.0 * Eigen::Vector3d(b * b + c * c, a * a + c * c, a * a + b * b)).asDiagonal();
+  };
+  auto shift = [](double m, const Eigen::Vector3d& d) -> Eigen::Matrix3d {
+    return m * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+  };
+  const Eigen::Matrix3d I_ref = box(mA, 0.04, 0.01, 0.01) + shift(mA, cA - com) +
+                                box(mB, 0.01, 0.03, 0.01) + shift(mB, cB - com);
+  // Rounding only: the OBJ holds the vertices to 17 digits.
+  EXPECT_NEAR(arm.mass_kg, mA + mB, 1e-15);
+  EXPECT_NEAR(arm.collision_volume_m3, 7e-6, 1e-20);
+  EXPECT_LT((arm.X_LC.translation() - com).norm(), 1e-15);
+  const Eigen::Matrix3d R = arm.X_LC.linear();
+  EXPECT_LT((R * arm.principal_inertia.asDiagonal() * R.transpose() - I_ref).norm(),
+            1e-12 * I_ref.norm());
+  EXPECT_TRUE(arm.inertia_derived);
+  EXPECT_TRUE(arm.open_meshes.empty());
+  EXPECT_FALSE(body->link(-1).inertia_derived);
+
+  // The same L without its top face: open, so the hull's volume (1.15e-5 m^3) is used. The hull's
+  // vertices are the input points (ConvexHull), so only rounding separates it from the value.
+  std::string open = LShapeObj();
+  open.replace(open.find("f 7 8 10\nf 8 9 10\nf 7 10 12\nf 10 11 12\n"), 40, "");
+  const std::string open_obj = WriteTempFile("l_shape_open.obj", open);
+  const auto open_body = LoadUrdf(
+      ArmWithCollision("l_shape_open.urdf", "    <collision><geometry><mesh filename=\"" +
+                                                open_obj + "\"/></geometry></collision>\n"),
+      options);
+  EXPECT_NEAR(open_body->link(0).collision_volume_m3, 1.15e-5, 1e-18);
+  ASSERT_EQ(open_body->link(0).open_meshes.size(), 1u);
+  EXPECT_TRUE(Contains(open_body->link(0).open_meshes[0], "l_shape_open.obj"));
+}
+
+// derive_total_mass_kg: links with <inertial> keep theirs, the rest of the total is spread by
+// collision volume at one density; the body then weighs exactly the total.
+TEST(UrdfLoader, TotalMassIsSpreadOverLinksWithoutInertialByVolume) {
+  TestRobot robot = TestTree();
+  for (TestLink& l : robot.links) {
+    if (l.name == "l1" || l.name == "l2") {
+      l.has_inertial = false;
+      l.box_size = Eigen::Vector3d(0.02, 0.01, 0.01);
+    }
+  }
+  robot.links[2].box_size = Eigen::Vector3d(0.03, 0.01, 0.01);  // l2: 1.5 x l1's volume
+  const std::string path = Load(robot, "total_mass.urdf");
+  double urdf_mass = 0.0;
+  for (const TestLink& l : robot.links) urdf_mass += l.has_inertial ? l.mass : 0.0;
+  UrdfLoadOptions options;
+  options.derive_total_mass_kg = urdf_mass + 0.05;
+  const auto body = LoadUrdf(path, options);
+  EXPECT_NEAR(body->TotalMass(), urdf_mass + 0.05, 1e-15);
+  const LinkInfo& l1 = body->link(body->LinkIndex("l1"));
+  const LinkInfo& l2 = body->link(body->LinkIndex("l2"));
+  EXPECT_NEAR(l1.mass_kg, 0.02, 1e-15);  // 0.05 kg in the volume ratio 2 : 3
+  EXPECT_NEAR(l2.mass_kg, 0.03, 1e-15);
+  ASSERT_TRUE(body->derived_inertia().has_value());
+  EXPECT_TRUE(body->derived_inertia()->from_total_mass);
+  EXPECT_NEAR(body->derived_inertia()->density_kg_m3, 0.05 / 5e-6, 1e-9);
+  // A total below the <inertial> links' mass leaves nothing to spread: an error naming it.
+  options.derive_total_mass_kg = 0.5 * urdf_mass;
+  const std::string error = LoadError(path, options);
+  EXPECT_TRUE(Contains(error, "total_mass.urdf") && Contains(error, "mass_kg")) << error;
+  // Both ways at once are refused by the options.
+  options.derive_inertia_density_kg_m3 = 1000.0;
+  std::string why;
+  EXPECT_FALSE(options.IsValid(&why));
+}
+
+// Effort limits fill only a URDF effort of 0 or none; naming an unknown or fixed joint, or one
+// with a positive URDF effort, is an error naming the joint.
+TEST(UrdfLoader, EffortLimitsFillOnlyMissingEfforts) {
+  TestRobot robot = TestTree();
+  for (TestJoint& j : robot.joints) j.effort = 0.0;
+  robot.joints[1].effort = 2.5;
+  const std::string path = Load(robot, "zero_effort.urdf");
+  const std::string with_effort = robot.joints[1].name;
+  UrdfLoadOptions options;
+  const auto plain = LoadUrdf(path, options);
+  EXPECT_EQ(plain->joints()[plain->JointLinkIndex(robot.joints[0].name)].effort, 0.0);
+  options.default_effort_limit = 0.7;
+  options.effort_limits[robot.joints[0].name] = 1.2;
+  const auto body = LoadUrdf(path, options);
+  for (const JointInfo& j : body->joints()) {
+    if (j.type == JointType::kFixed) continue;
+    const double want = j.name == robot.joints[0].name ? 1.2 : j.name == with_effort ? 2.5 : 0.7;
+    EXPECT_EQ(j.effort, want) << j.name;
+    EXPECT_EQ(j.effort_supplied, j.name != with_effort) << j.name;
+    EXPECT_EQ(j.urdf_effort, j.name == with_effort ? 2.5 : 0.0) << j.name;
+  }
+  UrdfLoadOptions bad;
+  bad.effort_limits[with_effort] = 1.0;
+  std::string error = LoadError(path, bad);
+  EXPECT_TRUE(Contains(error, "'" + with_effort + "'") && Contains(error, "effort_limits_nm"))
+      << error;
+  bad.effort_limits = {{"no_such_joint", 1.0}};
+  error = LoadError(path, bad);
+  EXPECT_TRUE(Contains(error, "no_such_joint") && Contains(error, "zero_effort.urdf")) << error;
+  bad.effort_limits = {{"a", -1.0}};
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_TRUE(Contains(why, "effort_limits.a")) << why;
+}
+
+// Fingertips by name: a link's own sphere (radius checked), or a sphere added at the link origin;
+// exactly the named fingers, leaf links or not.
+TEST(UrdfLoader, FingertipsByNameOverrideTheNamingConvention) {
+  TestRobot robot;
+  TestLink base;
+  base.name = "base";
+  TestLink a;
+  a.name = "finger_a";
+  a.sphere_radius = 0.01;
+  a.sphere_xyz = {0.0, 0.0, 0.03};
+  TestLink b;
+  b.name = "finger_b";
+  b.box_size = Eigen::Vector3d(0.01, 0.01, 0.02);
+  robot.links = {base, a, b};
+  robot.joints = {TestJoint{"ja", "revolute", "base", "finger_a"},
+                  TestJoint{"jb", "revolute", "base", "finger_b"}};
+  const std::string path = Load(robot, "named_tips.urdf");
+  const auto plain = LoadUrdf(path);
+  ASSERT_EQ(FindFingertips(*plain).size(), 1u);  // only finger_a has a sphere
+  EXPECT_EQ(FindFingertips(*plain)[0].finger, "finger_a");
+  UrdfLoadOptions options;
+  options.fingertips = {{"thumb", "finger_b", 0.008}, {"index", "finger_a", 0.01}};
+  const auto body = LoadUrdf(path, options);
+  const std::vector<Fingertip> tips = FindFingertips(*body);
+  ASSERT_EQ(tips.size(), 2u);
+  EXPECT_EQ(tips[0].finger, "index");
+  EXPECT_EQ(tips[0].link, "finger_a");
+  EXPECT_LT((tips[0].p_LS - Eigen::Vector3d(0, 0, 0.03)).norm(), 1e-15);
+  EXPECT_EQ(tips[1].finger, "thumb");
+  EXPECT_EQ(tips[1].radius_m, 0.008);
+  EXPECT_LT(tips[1].p_LS.norm(), 1e-15);
+  ASSERT_EQ(body->declared_fingertips().size(), 2u);
+  EXPECT_TRUE(body->declared_fingertips()[1].sphere_added);
+  EXPECT_EQ(body->Spheres().size(), 2u);  // the added sphere is a real collider
+  // The added sphere adds no mass.
+  EXPECT_EQ(body->link(body->LinkIndex("finger_b")).mass_kg,
+            plain->link(plain->LinkIndex("finger_b")).mass_kg);
+
+  UrdfLoadOptions bad;
+  bad.fingertips = {{"index", "finger_a", 0.012}};
+  std::string error = LoadError(path, bad);
+  EXPECT_TRUE(Contains(error, "fingertips.index.tip_radius_m") && Contains(error, "0.01")) << error;
+  bad.fingertips = {{"index", "no_link", 0.01}};
+  error = LoadError(path, bad);
+  EXPECT_TRUE(Contains(error, "fingertips.index.link") && Contains(error, "no_link")) << error;
+  bad.fingertips = {{"index", "base", 0.01}};
+  error = LoadError(path, bad);
+  EXPECT_TRUE(Contains(error, "root link")) << error;
+  bad.fingertips = {{"index", "finger_a", 0.01}, {"index", "finger_b", 0.01}};
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_TRUE(Contains(why, "fingertips.index")) << why;
+}
+
+// The public description's style (tests/physics/data README): nothing but package paths fails
+// on the first link without <inertial>; the gaps are listed; the hand keys load it completely.
+TEST(UrdfFixtures, PublicStyleHandLoadsWithTheHandKeysAndNothingElse) {
+  if (DataDir().empty()) GTEST_SKIP() << "tests/physics/data not checked in";
+  for (const std::string side : {"right", "left"}) {
+    const std::string urdf =
+        DataDir() + "/allegro_style_description/urdf/allegro_style_public_" + side + ".urdf";
+    UrdfLoadOptions options;
+    options.package_paths["allegro_style_description"] = DataDir() + "/allegro_style_description";
+    const std::string error = LoadError(urdf, options);
+    EXPECT_TRUE(Contains(error, "'base_link'") && Contains(error, "<inertial>")) << error;
+    int inertial_gaps = 0, effort_gaps = 0;
+    for (const UrdfGap& gap : FindUrdfGaps(urdf, options)) {
+      inertial_gaps += gap.kind == "inertial" && !gap.supplied;
+      effort_gaps += gap.kind == "effort" && !gap.supplied;
+    }
+    EXPECT_EQ(inertial_gaps, 21) << side;  // every link
+    EXPECT_EQ(effort_gaps, 16) << side;    // every movable joint
+
+    options.derive_inertia_density_kg_m3 = 1100.0;
+    options.default_effort_limit = 0.7;
+    const char* fingers[4][2] = {{"index", "link_3.0_tip"},
+                                 {"middle", "link_7.0_tip"},
+                                 {"ring", "link_11.0_tip"},
+                                 {"thumb", "link_15.0_tip"}};
+    for (const auto& f : fingers) options.fingertips.push_back({f[0], f[1], 0.012});
+    for (const UrdfGap& gap : FindUrdfGaps(urdf, options)) EXPECT_TRUE(gap.supplied) << gap.message;
+    const auto body = LoadUrdf(urdf, options);
+    EXPECT_EQ(body->num_dofs(), 16);
+    for (const JointInfo& j : body->joints()) {
+      if (j.type != JointType::kFixed) {
+        EXPECT_EQ(j.effort, 0.7) << j.name;
+      }
+    }
+    // Box colliders: mass = density x box volume (link_1.0: 19.6 mm square, 54 mm long).
+    EXPECT_NEAR(body->link(body->LinkIndex("link_1.0")).mass_kg, 1100.0 * 0.0196 * 0.0196 * 0.054,
+                1e-15);
+    const std::vector<Fingertip> tips = FindFingertips(*body);
+    ASSERT_EQ(tips.size(), 4u);
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_EQ(tips[k].finger, fingers[k][0]) << side;
+      EXPECT_EQ(tips[k].link, fingers[k][1]) << side;
+      EXPECT_EQ(tips[k].dofs.size(), 4u) << side;
+      EXPECT_EQ(tips[k].radius_m, 0.012);
+    }
+  }
+}
 }  // namespace
 }  // namespace bigrasp::physics
