@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "bigrasp/gfo/grasp_solver.h"
@@ -334,6 +335,114 @@ TEST(ScenarioTest, SixPaperScenariosHaveEightContactsAndSolveOptimal) {
     const gfo::GraspSolution solution = gfo::Solve(problem, options);
     EXPECT_EQ(solution.status, gfo::SolveStatus::kOptimal) << solution.message;
     EXPECT_GE(solution.capacity, *s.expect.min_capacity);
+  }
+}
+
+// The hand keys for a URDF that lacks what the simulation needs.
+TEST(ScenarioTest, HandKeysForMissingUrdfValues) {
+  const std::string hand_keys =
+      "    grasp:\n"
+      "      mode: contact_targets\n"
+      "      targets:\n"
+      "        index: {angles_deg: [-110, -30]}\n"
+      "    inertia_density_kg_m3: 1100\n"
+      "    effort_limits_nm: {right_index_joint_0: 0.5, right_index_joint_1: 0.6}\n"
+      "    fingertips:\n"
+      "      index: {link: right_index_tip, tip_radius_m: 0.012}\n"
+      "      thumb: {link: right_thumb_tip, tip_radius_m: 0.012}\n";
+  const std::string text = Edit(ValidText(),
+                                "    grasp:\n"
+                                "      mode: contact_targets\n"
+                                "      targets:\n"
+                                "        index: {angles_deg: [-110, -30]}\n",
+                                hand_keys);
+  const Scenario s = ParseScenario(text, "configs/x.yaml", kSource);
+  const physics::HandSpec& hand = s.scene.hands[0];
+  EXPECT_EQ(hand.inertia_density_kg_m3, std::optional<double>(1100.0));
+  EXPECT_FALSE(hand.mass_kg.has_value());
+  EXPECT_FALSE(hand.effort_limit_nm.has_value());
+  EXPECT_EQ(hand.effort_limits_nm.size(), 2u);
+  EXPECT_EQ(hand.effort_limits_nm.at("right_index_joint_1"), 0.6);
+  ASSERT_EQ(hand.fingertips.size(), 2u);
+  EXPECT_EQ(hand.fingertips[1].finger, "thumb");
+  EXPECT_EQ(hand.fingertips[1].link, "right_thumb_tip");
+  EXPECT_EQ(hand.fingertips[1].radius_m, 0.012);
+
+  const std::string one_number =
+      Edit(text, "effort_limits_nm: {right_index_joint_0: 0.5, right_index_joint_1: 0.6}",
+           "effort_limits_nm: 0.9");
+  EXPECT_EQ(ParseScenario(one_number, "configs/x.yaml", kSource).scene.hands[0].effort_limit_nm,
+            std::optional<double>(0.9));
+  const std::string by_mass = Edit(text, "inertia_density_kg_m3: 1100", "mass_kg: 1.08");
+  EXPECT_EQ(ParseScenario(by_mass, "configs/x.yaml", kSource).scene.hands[0].mass_kg,
+            std::optional<double>(1.08));
+
+  // Each bad value: one line naming the file, the line and the field.
+  int line = 0;
+  std::string e =
+      ErrorOf(Edit(text, "inertia_density_kg_m3: 1100", "inertia_density_kg_m3: -1"), &line);
+  EXPECT_NE(e.find("configs/x.yaml:15: hands[0].inertia_density_kg_m3: must be > 0"),
+            std::string::npos)
+      << e;
+  e = ErrorOf(Edit(text, "    inertia_density_kg_m3: 1100\n",
+                   "    inertia_density_kg_m3: 1100\n    mass_kg: 1\n"));
+  EXPECT_NE(e.find("hands[0].mass_kg: give inertia_density_kg_m3 or mass_kg, not both"),
+            std::string::npos)
+      << e;
+  e = ErrorOf(Edit(text, "right_index_joint_1: 0.6", "right_index_joint_1: 0"));
+  EXPECT_NE(e.find("hands[0].effort_limits_nm.right_index_joint_1: must be > 0"), std::string::npos)
+      << e;
+  e = ErrorOf(Edit(text, "effort_limits_nm: {right_index_joint_0: 0.5, right_index_joint_1: 0.6}",
+                   "effort_limits_nm: [0.5]"));
+  EXPECT_NE(e.find("hands[0].effort_limits_nm: expected a number or a mapping"), std::string::npos)
+      << e;
+  e = ErrorOf(
+      Edit(text, "{link: right_thumb_tip, tip_radius_m: 0.012}", "{link: right_thumb_tip}"));
+  EXPECT_NE(e.find("hands[0].fingertips.thumb.tip_radius_m: required key is missing"),
+            std::string::npos)
+      << e;
+  e = ErrorOf(Edit(text, "{link: right_thumb_tip, tip_radius_m: 0.012}",
+                   "{link: right_thumb_tip, tip_radius_m: 0.012, radius: 1}"));
+  EXPECT_NE(e.find("hands[0].fingertips.thumb.radius: unknown key"), std::string::npos) << e;
+}
+
+// The keys reach the loaded hands (rugby_symmetric's right hand): renamed fingertips name the
+// contacts; an effort limit for a joint whose URDF gives one is refused, naming the joint and key.
+TEST(ScenarioTest, HandKeysReachTheLoadedHands) {
+  std::ifstream in(ConfigPath("rugby_symmetric"));
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  // Only the right hand, its index fingertip named "first".
+  std::string text = buffer.str();
+  text = text.substr(0, text.find("  - name: left")) + "solve: {method: exact, cost: linf}\n";
+  text = Edit(text, "    grasp:\n",
+              "    fingertips:\n"
+              "      first: {link: right_index_tip, tip_radius_m: 0.012}\n"
+              "    grasp:\n");
+  text = Edit(text, "        index:  {angles_deg: [-110, -30]}",
+              "        first:  {angles_deg: [-110, -30]}");
+  text = Edit(text, "        middle: {angles_deg: [-115, 0]}\n", "");
+  text = Edit(text, "        ring:   {angles_deg: [-110, 30]}\n", "");
+  text = Edit(text, "        thumb:  {angles_deg: [-60, -45]}\n", "");
+  const std::string dir = kSource + "/configs";
+  const Scenario s = ParseScenario(text, "configs/x.yaml", dir);
+  const std::unique_ptr<physics::GraspScene> scene = physics::BuildGraspScene(s.scene);
+  ASSERT_EQ(scene->fingertips(0).size(), 1u);
+  EXPECT_EQ(scene->fingertips(0)[0].finger, "first");
+  ASSERT_EQ(scene->contacts().size(), 1u);
+  EXPECT_EQ(scene->contacts()[0].finger, "first");
+
+  const std::string refill = Edit(text, "    grasp:\n",
+                                  "    effort_limits_nm: {right_index_joint_0: 1.0}\n"
+                                  "    grasp:\n");
+  try {
+    physics::BuildGraspScene(ParseScenario(refill, "configs/x.yaml", dir).scene);
+    ADD_FAILURE() << "a positive URDF effort was replaced";
+  } catch (const physics::GraspSceneError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("right_hand.urdf: joint 'right_index_joint_0': effort_limits_nm"),
+              std::string::npos)
+        << what;
   }
 }
 
