@@ -1,0 +1,165 @@
+#include "bigrasp/physics/convex_decomposition.h"
+
+#include <HACD/hacdHACD.h>
+
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <mutex>
+#include <numeric>
+#include <stdexcept>
+
+namespace bigrasp::physics {
+namespace {
+
+// FNV-1a over raw bytes.
+void Hash(std::uint64_t* h, const void* data, std::size_t size) {
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) {
+    *h ^= bytes[i];
+    *h *= 1099511628211ull;
+  }
+}
+
+std::uint64_t ContentHash(const TriangleMesh& mesh, const ConvexDecompositionOptions& options) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const Eigen::Vector3d& v : mesh.vertices) Hash(&h, v.data(), 3 * sizeof(double));
+  for (const Eigen::Vector3i& t : mesh.triangles) Hash(&h, t.data(), 3 * sizeof(int));
+  Hash(&h, &options.concavity_fraction, sizeof(double));
+  Hash(&h, &options.convex_volume_tolerance, sizeof(double));
+  Hash(&h, &options.max_pieces_per_component, sizeof(int));
+  return h;
+}
+
+// HACD's model scale: it normalises the mesh to this size, and its concavity is in these units.
+constexpr double kHacdScale = 1000.0;
+
+std::vector<TriangleMesh> DecomposeComponent(const TriangleMesh& component,
+                                             const ConvexDecompositionOptions& options) {
+  const TriangleMesh hull = ConvexHull(component);
+  const double volume = ComputeMassProperties(component).volume_m3;
+  if (ComputeMassProperties(hull).volume_m3 <= volume * (1.0 + options.convex_volume_tolerance)) {
+    return {hull};
+  }
+  std::vector<HACD::Vec3<HACD::Real>> points;
+  points.reserve(component.vertices.size());
+  for (const Eigen::Vector3d& v : component.vertices) points.emplace_back(v.x(), v.y(), v.z());
+  std::vector<HACD::Vec3<long>> triangles;
+  triangles.reserve(component.triangles.size());
+  for (const Eigen::Vector3i& t : component.triangles) triangles.emplace_back(t[0], t[1], t[2]);
+  HACD::HACD hacd;
+  hacd.SetPoints(points.data());
+  hacd.SetNPoints(points.size());
+  hacd.SetTriangles(triangles.data());
+  hacd.SetNTriangles(triangles.size());
+  hacd.SetScaleFactor(kHacdScale);
+  hacd.SetConcavity(options.concavity_fraction * kHacdScale);
+  hacd.SetNClusters(1);
+  hacd.SetCompacityWeight(0.1);
+  hacd.SetVolumeWeight(0.0);
+  hacd.SetNVerticesPerCH(1000);
+  hacd.SetAddExtraDistPoints(true);
+  hacd.SetAddNeighboursDistPoints(true);
+  hacd.SetAddFacesPoints(true);
+  if (!hacd.Compute(/*fullCH=*/true)) throw MeshError("mesh", "convex decomposition failed");
+  // Each piece: the hull of the mesh vertices of one cluster (HACD's partition of the
+  // triangles), so that every triangle is inside its piece.
+  const long* partition = hacd.GetPartition();
+  const std::size_t clusters = hacd.GetNClusters();
+  if (partition == nullptr || clusters == 0) {
+    throw MeshError("mesh", "convex decomposition gave no pieces");
+  }
+  if (static_cast<int>(clusters) > options.max_pieces_per_component) {
+    throw MeshError("mesh", "convex decomposition needs " + std::to_string(clusters) +
+                                " pieces, more than max_pieces_per_component");
+  }
+  std::map<long, TriangleMesh> by_cluster;
+  for (std::size_t t = 0; t < component.triangles.size(); ++t) {
+    TriangleMesh& cluster = by_cluster[partition[t]];
+    for (int k = 0; k < 3; ++k) cluster.vertices.push_back(component.vertices[component.triangles[t][k]]);
+  }
+  std::vector<TriangleMesh> pieces;
+  for (auto& [id, cluster] : by_cluster) pieces.push_back(ConvexHull(cluster));
+  return pieces;
+}
+
+}  // namespace
+
+bool ConvexDecompositionOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (!(std::isfinite(concavity_fraction) && concavity_fraction > 0.0 && concavity_fraction < 1.0)) {
+    return fail("concavity_fraction must be in (0, 1)");
+  }
+  if (!(std::isfinite(convex_volume_tolerance) && convex_volume_tolerance >= 0.0)) {
+    return fail("convex_volume_tolerance must be >= 0");
+  }
+  if (max_pieces_per_component < 1) return fail("max_pieces_per_component must be >= 1");
+  return true;
+}
+
+std::vector<TriangleMesh> ConnectedComponents(const TriangleMesh& mesh) {
+  std::vector<int> parent(mesh.vertices.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&parent](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    parent[find(t[1])] = find(t[0]);
+    parent[find(t[2])] = find(t[0]);
+  }
+  std::map<int, std::size_t> component_of_root;
+  std::vector<TriangleMesh> components;
+  std::vector<std::map<int, int>> index_in(0);
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const int root = find(t[0]);
+    auto [it, added] = component_of_root.emplace(root, components.size());
+    if (added) {
+      components.emplace_back();
+      index_in.emplace_back();
+    }
+    TriangleMesh& c = components[it->second];
+    std::map<int, int>& index = index_in[it->second];
+    Eigen::Vector3i local;
+    for (int k = 0; k < 3; ++k) {
+      auto [v, fresh] = index.emplace(t[k], static_cast<int>(c.vertices.size()));
+      if (fresh) c.vertices.push_back(mesh.vertices[t[k]]);
+      local[k] = v->second;
+    }
+    c.triangles.push_back(local);
+  }
+  return components;
+}
+
+ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh,
+                                    const ConvexDecompositionOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("ConvexDecompositionOptions: " + why);
+  if (mesh.triangles.empty()) throw MeshError("mesh", "no triangles to decompose");
+  static std::mutex mutex;
+  static std::map<std::uint64_t, std::vector<TriangleMesh>> cache;
+  ConvexDecomposition out;
+  out.content_hash = ContentHash(mesh, options);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    const auto it = cache.find(out.content_hash);
+    if (it != cache.end()) {
+      out.pieces = it->second;
+      out.from_cache = true;
+      return out;
+    }
+  }
+  for (const TriangleMesh& component : ConnectedComponents(mesh)) {
+    for (TriangleMesh& piece : DecomposeComponent(component, options)) {
+      out.pieces.push_back(std::move(piece));
+    }
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  cache.emplace(out.content_hash, out.pieces);
+  return out;
+}
+
+}  // namespace bigrasp::physics
