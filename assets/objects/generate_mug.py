@@ -6,7 +6,8 @@ on the +x side, in the x-z plane. Units: metres. Two closed shells (genus 0 and 
 do not touch, one rigid object:
   body    a surface of revolution: outer radius 40 mm, height 95 mm, wall 6 mm (inner radius
           34 mm), floor 6 mm thick (inner floor at z = 6 mm); SEGMENTS vertices per ring.
-  handle  a rectangular frame in the x-z plane, 12 mm deep in y: outer x in [41, 85] mm, z in
+  handle  a rectangular frame in the x-z plane (a square-section tube, 8 stations per side),
+          12 mm deep in y: outer x in [41, 85] mm, z in
           [15, 90] mm, bars 7 mm thick, so its opening is x in [48, 78] mm, z in [22, 83] mm
           (30 mm x 61 mm); 1 mm clear of the wall.
 Python 3 standard library only.
@@ -28,6 +29,7 @@ import tempfile
 SEGMENTS = 48
 R_OUT, R_IN, HEIGHT, FLOOR = 0.040, 0.034, 0.095, 0.006
 HANDLE_X, HANDLE_Z, HANDLE_BAR, HANDLE_DEPTH = (0.041, 0.085), (0.015, 0.090), 0.007, 0.012
+HANDLE_STATIONS = 8
 
 
 def body():
@@ -54,24 +56,30 @@ def body():
 
 
 def handle():
-    """A rectangular frame: outer rectangle minus the opening, extruded over y."""
+    """A rectangular frame: a tube of square section swept round the rectangle between the outer
+    and inner outlines, HANDLE_STATIONS stations per side (so that the convex decomposition sees
+    its long bars as bars), over y in [-d, d]."""
     (x0, x1), (z0, z1), t, d = HANDLE_X, HANDLE_Z, HANDLE_BAR, 0.5 * HANDLE_DEPTH
     outer = ((x0, z0), (x1, z0), (x1, z1), (x0, z1))
     inner = ((x0 + t, z0 + t), (x1 - t, z0 + t), (x1 - t, z1 - t), (x0 + t, z1 - t))
     verts = []
-    for y in (-d, d):
-        verts += [(x, y, z) for x, z in outer] + [(x, y, z) for x, z in inner]
-    # index: 8 * side + (0..3 outer, 4..7 inner); side 0 at y = -d, side 1 at y = +d.
-    tris = []
     for k in range(4):
-        o0, o1, i0, i1 = k, (k + 1) % 4, 4 + k, 4 + (k + 1) % 4
-        # The x-z rectangle runs counter-clockwise seen from -y, so on the y = -d face (normal -y)
-        # the outward winding is (o0, o1, i1); on y = +d it is reversed.
-        tris += [(o0, o1, i1), (o0, i1, i0)]
-        tris += [(8 + o0, 8 + i1, 8 + o1), (8 + o0, 8 + i0, 8 + i1)]
-        # Outer side (normal away from the frame) and inner side (normal into the opening).
-        tris += [(o0, 8 + o1, o1), (o0, 8 + o0, 8 + o1)]
-        tris += [(i0, i1, 8 + i1), (i0, 8 + i1, 8 + i0)]
+        for s in range(HANDLE_STATIONS):
+            f = s / HANDLE_STATIONS
+            (ox, oz), (ox1, oz1) = outer[k], outer[(k + 1) % 4]
+            (ix, iz), (ix1, iz1) = inner[k], inner[(k + 1) % 4]
+            o = (ox + f * (ox1 - ox), oz + f * (oz1 - oz))
+            i = (ix + f * (ix1 - ix), iz + f * (iz1 - iz))
+            # Section corners, going round: outer -y, outer +y, inner +y, inner -y.
+            verts += [(o[0], -d, o[1]), (o[0], d, o[1]), (i[0], d, i[1]), (i[0], -d, i[1])]
+    n = 4 * HANDLE_STATIONS
+    tris = []
+    for s in range(n):
+        a, b = 4 * s, 4 * ((s + 1) % n)
+        for c in range(4):
+            p, q = a + c, a + (c + 1) % 4
+            r, w = b + (c + 1) % 4, b + c
+            tris += [(p, r, w), (p, q, r)]
     return verts, tris
 
 

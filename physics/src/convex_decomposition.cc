@@ -2,6 +2,8 @@
 
 #include <HACD/hacdHACD.h>
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -73,13 +75,41 @@ std::vector<TriangleMesh> DecomposeComponent(const TriangleMesh& component,
     throw MeshError("mesh", "convex decomposition needs " + std::to_string(clusters) +
                                 " pieces, more than max_pieces_per_component");
   }
+  // A flat cluster (one triangle, or a planar patch such as a fan of the floor) has no volume:
+  // it is thickened inward, against its triangles' outward normals, by the concavity bound.
+  Eigen::Vector3d lo = component.vertices.front(), hi = lo;
+  for (const Eigen::Vector3d& v : component.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const double thickness = options.concavity_fraction * (hi - lo).norm();
   std::map<long, TriangleMesh> by_cluster;
+  std::map<long, TriangleMesh> thickened;
   for (std::size_t t = 0; t < component.triangles.size(); ++t) {
+    const Eigen::Vector3i& tri = component.triangles[t];
+    const Eigen::Vector3d& a = component.vertices[tri[0]];
+    const Eigen::Vector3d& b = component.vertices[tri[1]];
+    const Eigen::Vector3d& c = component.vertices[tri[2]];
+    const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
+    // ConvexHull reads the vertices that triangles use: each cluster keeps its triangles.
     TriangleMesh& cluster = by_cluster[partition[t]];
-    for (int k = 0; k < 3; ++k) cluster.vertices.push_back(component.vertices[component.triangles[t][k]]);
+    TriangleMesh& thick = thickened[partition[t]];
+    const int k = cluster.num_vertices(), m = thick.num_vertices();
+    cluster.vertices.insert(cluster.vertices.end(), {a, b, c});
+    cluster.triangles.emplace_back(k, k + 1, k + 2);
+    thick.vertices.insert(thick.vertices.end(),
+                          {a, b, c, a - thickness * n, b - thickness * n, c - thickness * n});
+    thick.triangles.emplace_back(m, m + 1, m + 2);
+    thick.triangles.emplace_back(m + 3, m + 5, m + 4);
   }
   std::vector<TriangleMesh> pieces;
-  for (auto& [id, cluster] : by_cluster) pieces.push_back(ConvexHull(cluster));
+  for (auto& [id, cluster] : by_cluster) {
+    try {
+      pieces.push_back(ConvexHull(cluster));
+    } catch (const MeshError&) {
+      pieces.push_back(ConvexHull(thickened[id]));
+    }
+  }
   return pieces;
 }
 
@@ -90,7 +120,8 @@ bool ConvexDecompositionOptions::IsValid(std::string* why) const {
     if (why != nullptr) *why = m;
     return false;
   };
-  if (!(std::isfinite(concavity_fraction) && concavity_fraction > 0.0 && concavity_fraction < 1.0)) {
+  if (!(std::isfinite(concavity_fraction) && concavity_fraction > 0.0 &&
+        concavity_fraction < 1.0)) {
     return fail("concavity_fraction must be in (0, 1)");
   }
   if (!(std::isfinite(convex_volume_tolerance) && convex_volume_tolerance >= 0.0)) {

@@ -214,7 +214,8 @@ std::unique_ptr<GraspScene> BuildGraspScene(const SceneSpec& spec,
     scene->object_ = std::make_unique<ObjectModel>(
         spec.object.shape == ObjectShape::kEllipsoid
             ? ObjectModel::Ellipsoid(spec.object.semi_axes_m, spec.object.mass_kg)
-            : ObjectModel::FromMeshFile(spec.object.mesh_file, spec.object.mass_kg));
+            : ObjectModel::FromMeshFile(spec.object.mesh_file, spec.object.mass_kg,
+                                        spec.object.mesh_collision));
   } catch (const std::exception& e) {
     throw GraspSceneError(Prefix(spec) + "object: " + e.what());
   }

@@ -3,7 +3,9 @@
 #include <BulletCollision/BroadphaseCollision/btDispatcher.h>
 #include <BulletCollision/CollisionDispatch/btActivatingCollisionAlgorithm.h>
 #include <BulletCollision/CollisionDispatch/btCollisionObjectWrapper.h>
+#include <BulletCollision/CollisionDispatch/btEmptyCollisionAlgorithm.h>
 #include <BulletCollision/CollisionDispatch/btManifoldResult.h>
+#include <BulletCollision/CollisionShapes/btCompoundShape.h>
 #include <BulletCollision/CollisionShapes/btConvexHullShape.h>
 #include <BulletCollision/CollisionShapes/btSphereShape.h>
 #include <BulletDynamics/Dynamics/btRigidBody.h>
@@ -16,6 +18,7 @@
 #include <utility>
 
 #include "bigrasp/physics/contact_query.h"
+#include "bigrasp/physics/convex_decomposition.h"
 
 namespace bigrasp::physics {
 namespace {
@@ -242,7 +245,17 @@ btCollisionAlgorithm* CreateSphereSurfaceAlgorithm(btCollisionAlgorithmCreateFun
   const bool pair =
       (a->getShapeType() == SPHERE_SHAPE_PROXYTYPE && dynamic_cast<const Shape*>(b) != nullptr) ||
       (b->getShapeType() == SPHERE_SHAPE_PROXYTYPE && dynamic_cast<const Shape*>(a) != nullptr);
-  if (!pair) return fallback.CreateCollisionAlgorithm(info, body0, body1);
+  if (!pair) {
+    // A sphere touches a decomposed mesh object through its spheres-only hull, never its pieces.
+    const bool sphere_piece =
+        (a->getShapeType() == SPHERE_SHAPE_PROXYTYPE && dynamic_cast<const MeshPieceShape*>(b)) ||
+        (b->getShapeType() == SPHERE_SHAPE_PROXYTYPE && dynamic_cast<const MeshPieceShape*>(a));
+    if (sphere_piece) {
+      void* memory = info.m_dispatcher1->allocateCollisionAlgorithm(sizeof(btEmptyAlgorithm));
+      return new (memory) btEmptyAlgorithm(info);
+    }
+    return fallback.CreateCollisionAlgorithm(info, body0, body1);
+  }
   using Algorithm = SphereSurfaceAlgorithm<Shape>;
   void* memory = info.m_dispatcher1->allocateCollisionAlgorithm(sizeof(Algorithm));
   return new (memory) Algorithm(info, body0, body1);
@@ -419,6 +432,14 @@ btCollisionAlgorithm* ConvexMeshHullCreateFunc::CreateCollisionAlgorithm(
     const btCollisionObjectWrapper* body1) {
   const btCollisionShape* a = body0->getCollisionShape();
   const btCollisionShape* b = body1->getCollisionShape();
+  // The spheres-only hull of a decomposed object: its pieces collide instead.
+  const auto* hull_a = dynamic_cast<const MeshHullShape*>(a);
+  const auto* hull_b = dynamic_cast<const MeshHullShape*>(b);
+  if ((hull_a != nullptr && hull_a->spheres_only()) ||
+      (hull_b != nullptr && hull_b->spheres_only())) {
+    void* memory = info.m_dispatcher1->allocateCollisionAlgorithm(sizeof(btEmptyAlgorithm));
+    return new (memory) btEmptyAlgorithm(info);
+  }
   btCollisionAlgorithmCreateFunc* bullet =
       configuration_->getCollisionAlgorithmCreateFunc(a->getShapeType(), b->getShapeType());
   btCollisionAlgorithm* algorithm = bullet->CreateCollisionAlgorithm(info, body0, body1);
@@ -489,6 +510,45 @@ ObjectModel ObjectModel::FromMeshFile(const std::string& path, double mass_kg,
   }
   CheckMass(mass_kg, path);
   return FromMesh(LoadTriangleMesh(path, options), mass_kg, path);
+}
+
+ObjectModel ObjectModel::FromMeshFile(const std::string& path, double mass_kg,
+                                      MeshCollision collision) {
+  CheckMass(mass_kg, path);
+  return FromMesh(LoadTriangleMesh(path, MeshLoadOptions()), mass_kg, path, collision);
+}
+
+ObjectModel ObjectModel::FromMesh(TriangleMesh mesh, double mass_kg, const std::string& source,
+                                  MeshCollision collision) {
+  ObjectModel model = FromMesh(std::move(mesh), mass_kg, source);
+  if (collision == MeshCollision::kConvexHull) return model;
+  try {
+    model.pieces_ = DecomposeConvex(*model.mesh_).pieces;
+  } catch (const MeshError& e) {
+    throw MeshError(source, e.what());
+  }
+  model.mesh_collision_ = MeshCollision::kConvexDecomposition;
+  // The compound, in B: the hull (spheres only, with the exact mesh query) and the pieces,
+  // each shrunk by the margin like the hull so that Bullet's rounded surface lies on its faces.
+  auto compound = std::make_unique<btCompoundShape>(/*enableDynamicAabbTree=*/true,
+                                                    static_cast<int>(model.pieces_.size()) + 1);
+  auto* hull = static_cast<MeshHullShape*>(model.bullet_shape_.get());
+  hull->set_spheres_only(true);
+  compound->addChildShape(btTransform::getIdentity(), hull);
+  model.bullet_children_.push_back(std::move(model.bullet_shape_));
+  const Eigen::Isometry3d X_BO = model.X_OB_.inverse();
+  for (const TriangleMesh& piece : model.pieces_) {
+    auto shape = std::make_unique<MeshPieceShape>();
+    const TriangleMesh core = ConvexHull(piece, kBulletMarginM);
+    for (const Eigen::Vector3d& p_O : core.vertices) shape->addPoint(ToBt(X_BO * p_O), false);
+    shape->recalcLocalAabb();
+    shape->setMargin(kBulletMarginM);
+    shape->initializePolyhedralFeatures();
+    compound->addChildShape(btTransform::getIdentity(), shape.get());
+    model.bullet_children_.push_back(std::move(shape));
+  }
+  model.bullet_shape_ = std::move(compound);
+  return model;
 }
 
 ObjectModel ObjectModel::FromMesh(TriangleMesh mesh, double mass_kg, const std::string& source) {

@@ -228,7 +228,8 @@ Eigen::Isometry3d ReadPose(const Reader& r, const YAML::Node& node, const std::s
 }
 
 physics::ObjectSpec ReadObject(const Reader& r, const YAML::Node& node, const std::string& field) {
-  r.CheckMap(node, field, {"shape", "semi_axes", "mesh_file", "mass_kg", "weight_n", "pose"});
+  r.CheckMap(node, field,
+             {"shape", "semi_axes", "mesh_file", "mass_kg", "weight_n", "pose", "bullet_shape"});
   physics::ObjectSpec object;
   const std::string shape = r.OneOf(r.Required(node, field, "shape"), Reader::Join(field, "shape"),
                                     {"ellipsoid", "mesh"});
@@ -250,6 +251,16 @@ physics::ObjectSpec ReadObject(const Reader& r, const YAML::Node& node, const st
     }
     object.mesh_file =
         r.ExistingPath(r.Required(node, field, "mesh_file"), Reader::Join(field, "mesh_file"));
+    if (node["bullet_shape"]) {
+      const std::string kind = r.OneOf(node["bullet_shape"], Reader::Join(field, "bullet_shape"),
+                                       {"convex_hull", "convex_decomposition"});
+      object.mesh_collision = kind == "convex_hull"
+                                  ? physics::ObjectModel::MeshCollision::kConvexHull
+                                  : physics::ObjectModel::MeshCollision::kConvexDecomposition;
+    }
+  }
+  if (object.shape == physics::ObjectShape::kEllipsoid && node["bullet_shape"]) {
+    r.Fail(node["bullet_shape"], Reader::Join(field, "bullet_shape"), "only for shape: mesh");
   }
   const bool has_mass = static_cast<bool>(node["mass_kg"]);
   const bool has_weight = static_cast<bool>(node["weight_n"]);

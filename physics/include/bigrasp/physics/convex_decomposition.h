@@ -33,7 +33,8 @@ struct ConvexDecomposition {
 /// Convex decomposition of a closed triangle mesh for collision (Bullet's HACD, Khaled Mamou's
 /// hierarchical approximate convex decomposition, shipped in Bullet's Extras). Each connected
 /// component is decomposed on its own; a convex component is one piece. Every piece is the
-/// convex hull (ConvexHull) of its cluster's mesh vertices, so each mesh triangle lies in a piece;
+/// convex hull (ConvexHull) of its cluster's mesh vertices, so each mesh triangle lies in a piece
+/// (a flat cluster is thickened inward by the concavity bound);
 /// a piece may stick out of the mesh by up to the concavity bound where it bridges a concave
 /// region. Results are cached in memory by a hash of the mesh's vertices, triangles and the
 /// options, so that loading the same object again costs a lookup. Thread-safe. Throws MeshError

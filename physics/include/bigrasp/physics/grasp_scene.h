@@ -59,6 +59,8 @@ struct ObjectSpec {
   ObjectShape shape = ObjectShape::kEllipsoid;
   Eigen::Vector3d semi_axes_m = Eigen::Vector3d(0.14, 0.09, 0.09);  ///< ellipsoid (m)
   std::string mesh_file;  ///< mesh: OBJ or STL, in metres, object frame O
+  /// mesh: Bullet's shape of it (ObjectModel::MeshCollision); FCL always has the exact mesh.
+  ObjectModel::MeshCollision mesh_collision = ObjectModel::MeshCollision::kConvexHull;
   double mass_kg = 0.218;
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< pose of the object frame O in W
 

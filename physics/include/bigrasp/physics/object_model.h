@@ -89,6 +89,12 @@ class MeshHullShape : public btConvexHullShape {
   /// fixed directions; rounding is far below ObjectModel's margins.
   double SeparationLowerBound(const btConvexShape& other, const btTransform& X_BC) const;
 
+  /// With a convex decomposition (MeshPieceShape children beside this hull in one compound), the
+  /// hull only carries the exact mesh query for spheres and collides with nothing else
+  /// (ConvexMeshHullCreateFunc gives other pairs no contact).
+  void set_spheres_only(bool spheres_only) { spheres_only_ = spheres_only; }
+  bool spheres_only() const { return spheres_only_; }
+
   /// A lower bound (m) of the distance from the point p_B (frame B) to the MESH surface when
   /// p_B is outside the mesh, from the mesh's own support planes (the Bullet hull may lie up to
   /// a grid cell inside the mesh, see ConvexHull); <= 0 when p_B may be inside or on it.
@@ -100,6 +106,16 @@ class MeshHullShape : public btConvexHullShape {
   btAlignedObjectArray<btVector3> directions_B_;  // unit, fixed
   std::vector<double> hull_support_;  // max over hull points of p.u + margin, per direction
   std::vector<double> mesh_support_;  // max over mesh vertices of p_B.u, per direction
+  bool spheres_only_ = false;
+};
+
+/// One convex piece of a decomposed mesh object (ConvexDecomposition), in the body frame B. It
+/// collides with every collider except spheres: those touch the exact mesh through the object's
+/// spheres-only MeshHullShape (SphereMeshCreateFunc gives a sphere-piece pair no contact), so
+/// that a fingertip has one contact, on the mesh, whatever the pieces near it.
+class MeshPieceShape : public btConvexHullShape {
+ public:
+  BT_DECLARE_ALIGNED_ALLOCATOR();
 };
 
 /// Bullet collision-algorithm factory for a convex collider that is not a sphere (a box or
@@ -167,6 +183,10 @@ extern template class SphereSurfaceCreateFunc<MeshHullShape>;
 class ObjectModel {
  public:
   enum class Shape { kEllipsoid, kMesh };
+  /// The Bullet shape of a mesh object: its convex hull (concavities filled), or a compound of
+  /// the convex pieces of DecomposeConvex (other colliders) and the spheres-only hull (fingertip
+  /// spheres, on the exact mesh). FCL queries (ContactQuery) always use the exact mesh.
+  enum class MeshCollision { kConvexHull, kConvexDecomposition };
 
   /// Bullet collision margin used by every object shape (m). Small and known,
   /// and folded into the core so Bullet's rounded surface matches the object:
@@ -193,6 +213,16 @@ class ObjectModel {
 
   /// A closed triangle mesh already in memory; `source` names it in errors.
   static ObjectModel FromMesh(TriangleMesh mesh, double mass_kg, const std::string& source);
+
+  /// The same with the choice of Bullet shape (MeshCollision).
+  static ObjectModel FromMesh(TriangleMesh mesh, double mass_kg, const std::string& source,
+                              MeshCollision collision);
+  static ObjectModel FromMeshFile(const std::string& path, double mass_kg, MeshCollision collision);
+
+  /// The Bullet shape kind of a mesh object (kConvexHull for an ellipsoid).
+  MeshCollision mesh_collision() const { return mesh_collision_; }
+  /// The convex pieces (in O) of a decomposed mesh object; empty otherwise.
+  const std::vector<TriangleMesh>& pieces() const { return pieces_; }
 
   ObjectModel(ObjectModel&&) noexcept;
   ObjectModel& operator=(ObjectModel&&) noexcept;
@@ -262,6 +292,10 @@ class ObjectModel {
   Eigen::Isometry3d X_OB_ = Eigen::Isometry3d::Identity();
   Eigen::Vector3d principal_moments_ = Eigen::Vector3d::Zero();
   std::unique_ptr<btCollisionShape> bullet_shape_;
+  // With a decomposition: the compound's children (the spheres-only hull, the pieces).
+  std::vector<std::unique_ptr<btCollisionShape>> bullet_children_;
+  MeshCollision mesh_collision_ = MeshCollision::kConvexHull;
+  std::vector<TriangleMesh> pieces_;
   double bullet_surface_offset_m_ = 0.0;
 };
 
