@@ -69,15 +69,16 @@ hands:
         thumb:  {angles_deg: [60, -45]}
 solve: {method: exact, cost: linf}
 expect:
-  # solver_status and min_capacity measured on the exported problem with the exact method
+  # solver_status and min_capacity measured on the exported problem with the exact method and
+  # the default friction margin 0.05:
   #   bigrasp export-problem tests/scenario/allegro_style_pair.yaml | bigrasp solve /dev/stdin
-  # capacity 13.944 (x the weight); the bound sits 2 % below it.
+  # capacity 13.581 (x the weight); the bound sits 2 % below it.
   # verdict and drift: the same targets as configs/rugby_symmetric.yaml (<= 2 mm, <= 1 deg, no
   # friction violation over the 2 s impedance hold), not fitted to a run. Measured with
   #   bigrasp validate tests/scenario/allegro_style_pair.yaml
-  # 0.00095 mm, 0.00073 deg, force error max 0.00025, 0 violations.
+  # 7.4e-5 mm, 3.3e-5 deg, friction utilisation max 0.95, force error max 6.5e-5, 0 violations.
   solver_status: optimal
-  min_capacity: 13.6
+  min_capacity: 13.3
   verdict: pass
   max_translation_mm: 2.0
   max_rotation_deg: 1.0
