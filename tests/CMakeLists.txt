@@ -31,6 +31,7 @@ set_tests_properties(consumer.find_package PROPERTIES LABELS "package" TIMEOUT 6
 # Checked-in assets and fixtures equal their generators' output and pass the generators' checks.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 foreach(_generator assets/hands/generate_hands.py assets/objects/generate_bottle.py
+                   assets/objects/generate_mug.py
                    tests/physics/data/generate_fixtures.py)
   get_filename_component(_name ${_generator} NAME_WE)
   add_test(NAME assets.${_name} COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/${_generator} --check)
