@@ -533,7 +533,7 @@ ObjectModel ObjectModel::FromMesh(TriangleMesh mesh, double mass_kg, const std::
   for (const TriangleMesh& piece : model.pieces_) {
     auto shape = std::make_unique<MeshPieceShape>();
     const TriangleMesh core = ConvexHull(piece, kBulletMarginM);
-    for (const Eigen::Vector3d& p_O : core.vertices) shape->addPoint(ToBt(X_BO * p_O), false);
+    for (const Eigen::Vector3d& p_O : core.vertices) shape->addPoint(ToBullet(X_BO * p_O), false);
     shape->recalcLocalAabb();
     shape->setMargin(kBulletMarginM);
     shape->initializePolyhedralFeatures();

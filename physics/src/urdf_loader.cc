@@ -391,27 +391,27 @@ bool UrdfLoadOptions::IsValid(std::string* why) const {
   }
   if (derive_total_mass_kg &&
       !(std::isfinite(*derive_total_mass_kg) && *derive_total_mass_kg > 0.0)) {
-    return fail("derive_total_mass_kg must be > 0");
+    return Fail(why, "derive_total_mass_kg must be > 0");
   }
   if (derive_total_mass_kg && derive_inertia_density_kg_m3) {
-    return fail("derive_total_mass_kg and derive_inertia_density_kg_m3 exclude each other");
+    return Fail(why, "derive_total_mass_kg and derive_inertia_density_kg_m3 exclude each other");
   }
   if (default_effort_limit &&
       !(std::isfinite(*default_effort_limit) && *default_effort_limit > 0.0)) {
-    return fail("default_effort_limit must be > 0");
+    return Fail(why, "default_effort_limit must be > 0");
   }
   for (const auto& [joint, limit] : effort_limits) {
     if (!(std::isfinite(limit) && limit > 0.0)) {
-      return fail("effort_limits." + joint + " must be > 0");
+      return Fail(why, "effort_limits." + joint + " must be > 0");
     }
   }
   std::set<std::string> fingers;
   for (const FingertipOverride& f : fingertips) {
-    if (f.finger.empty()) return fail("fingertips: empty finger name");
-    if (!fingers.insert(f.finger).second) return fail("fingertips." + f.finger + ": repeated");
-    if (f.link.empty()) return fail("fingertips." + f.finger + ".link: empty");
+    if (f.finger.empty()) return Fail(why, "fingertips: empty finger name");
+    if (!fingers.insert(f.finger).second) return Fail(why, "fingertips." + f.finger + ": repeated");
+    if (f.link.empty()) return Fail(why, "fingertips." + f.finger + ".link: empty");
     if (!(std::isfinite(f.radius_m) && f.radius_m > 0.0)) {
-      return fail("fingertips." + f.finger + ".tip_radius_m must be > 0");
+      return Fail(why, "fingertips." + f.finger + ".tip_radius_m must be > 0");
     }
   }
   if (!(std::isfinite(collision_margin_m) && collision_margin_m >= 0.0 &&
