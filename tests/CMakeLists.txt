@@ -30,6 +30,7 @@ set_tests_properties(consumer.find_package PROPERTIES LABELS "package" TIMEOUT 6
 
 # Checked-in assets and fixtures equal their generators' output and pass the generators' checks.
 foreach(_generator assets/hands/generate_hands.py assets/objects/generate_bottle.py
+                   assets/objects/generate_mug.py
                    tests/physics/data/generate_fixtures.py)
   get_filename_component(_name ${_generator} NAME_WE)
   add_test(NAME assets.${_name} COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/${_generator} --check)
@@ -62,6 +63,13 @@ add_test(NAME plugin.validate_jobs
                  $<TARGET_FILE:bigrasp_cli> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/validate_jobs)
 set_tests_properties(plugin.validate_jobs PROPERTIES LABELS "cli;plugin" TIMEOUT 600)
+
+# `bigrasp hand-info` on the shipped hands (against their generator's stated values) and on the
+# public-description-style fixture (missing inertials and efforts named, then supplied).
+add_test(NAME plugin.hand_info_cli
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plugin/hand_info_cli.py
+                 $<TARGET_FILE:bigrasp_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(plugin.hand_info_cli PROPERTIES LABELS "cli;plugin" TIMEOUT 120)
 
 # The reduced load sweep through the CLI: one scenario, three steps, both
 # costs, the exact method; its CSV is checked by ReducedSweepCsv.ShapeAndCostInvariants.

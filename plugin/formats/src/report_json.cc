@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "bigrasp/gfo/grasp_quality.h"
+#include "bigrasp/plugin/hand_info.h"
 #include "bigrasp/plugin/problem_json.h"
 #include "bigrasp/plugin/quality_json.h"
 
@@ -94,6 +95,14 @@ std::string WriteReportJson(const physics::HoldScene& scene,
                     {"solver", AnswerJson(scene, report.planning, c.hold, c.solution)},
                     {"hold", HoldJson(c.hold)}});
   }
+  // Per hand, every value the simulation used where a URDF may have none: mass properties and
+  // their source, effort limits, fingertips.
+  json hands = json::array();
+  for (const physics::HoldHand& hand : scene.hands) {
+    if (hand.body != nullptr) {
+      hands.push_back(json::parse(HandInfoJson(DescribeLoadedHand(*hand.body, hand.name))));
+    }
+  }
   json robustness = json::array();
   for (const physics::RobustnessCase& c : report.robustness) {
     robustness.push_back({{"case", c.name},
@@ -138,7 +147,8 @@ std::string WriteReportJson(const physics::HoldScene& scene,
       {"solver_iterations", report.solver_iterations},
       {"solver_residual_threshold", report.solver_residual_threshold},
       {"deterministic", report.determinism_checked ? json(report.deterministic) : json(nullptr)},
-      {"wall_time_s", report.wall_time_s}};
+      {"wall_time_s", report.wall_time_s},
+      {"hands", hands}};
   out["quality"] = std::move(quality);
   return out.dump(2);
 }
