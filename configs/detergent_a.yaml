@@ -36,18 +36,21 @@ hands:
         thumb:  {point: [0.05, 0.025, -0.13]}
 solve: {method: exact, cost: linf}
 expect:
-  # solver_status and min_capacity measured on the exported problem with the exact
-  # method (gfo::SolveExact + ComputeCapacity; check with
-  #   bigrasp export-problem configs/detergent_a.yaml | bigrasp solve /dev/stdin):
-  # capacity 8.425 (x the weight); the bound sits 2 % below it, above what a
-  # change of the IK (1e-6 m) or solver (1e-9) tolerances can move it.
-  # verdict and drift: the hold targets for exact-method torques in impedance mode over a
-  # 2 s hold (<= 2 mm, <= 1 deg, no friction violation), not fitted to a run. Measured with
-  #   bigrasp validate configs/detergent_a.yaml
-  # 0.00035 mm, 0.0002 deg, force error max 0.0025, 0 violations (margin 0: drops).
+  # Measured with the default planning (friction margin 0.1, minimum normal force 0.2 N):
+  #   bigrasp export-problem configs/detergent_a.yaml | bigrasp solve /dev/stdin
+  # capacity 8.043 (x the weight) under the planning constraints; the bound sits 2 %
+  # below it, above what the IK (1e-6 m) or solver (1e-9) tolerances can move.
+  # The gravity hold: the hold targets (<= 2 mm, <= 1 deg, no friction violation), not
+  # fitted to a run; measured 0.00025 mm, 0.00012 deg, Kp 1 N m/rad.
+  #   bigrasp validate configs/detergent_a.yaml --robustness
+  # passes 10 of 11 judged robustness cases (fails: pose); not judged: direction+x, direction+y, direction-y, direction+z (no equilibrium);
+  # the passing ones move the object at most 0.28 mm and 0.21 deg.
   solver_status: optimal
-  min_capacity: 8.2
+  min_capacity: 7.8
   verdict: pass
   max_translation_mm: 2.0
   max_rotation_deg: 1.0
   max_friction_violations: 0
+  min_robustness_passed: 10
+  max_robustness_translation_mm: 2.0
+  max_robustness_rotation_deg: 1.0

@@ -34,18 +34,21 @@ hands:
         thumb:  {angles_deg: [75, -48]}
 solve: {method: exact, cost: linf}
 expect:
-  # solver_status and min_capacity measured on the exported problem with the exact
-  # method (gfo::SolveExact + ComputeCapacity; check with
-  #   bigrasp export-problem configs/rugby_irregular.yaml | bigrasp solve /dev/stdin):
-  # capacity 14.292 (x the weight); the bound sits 2 % below it, above what a
-  # change of the IK (1e-6 m) or solver (1e-9) tolerances can move it.
-  # verdict and drift: the hold targets for exact-method torques in impedance mode over a
-  # 2 s hold (<= 2 mm, <= 1 deg, no friction violation), not fitted to a run. Measured with
-  #   bigrasp validate configs/rugby_irregular.yaml
-  # (exact sphere-ellipsoid contacts): 0.0014 mm, 0.0012 deg, force error max 0.0010, 0 violations.
+  # Measured with the default planning (friction margin 0.1, minimum normal force 0.2 N):
+  #   bigrasp export-problem configs/rugby_irregular.yaml | bigrasp solve /dev/stdin
+  # capacity 13.789 (x the weight) under the planning constraints; the bound sits 2 %
+  # below it, above what the IK (1e-6 m) or solver (1e-9) tolerances can move.
+  # The gravity hold: the hold targets (<= 2 mm, <= 1 deg, no friction violation), not
+  # fitted to a run; measured 0.00041 mm, 0.00017 deg, Kp 1 N m/rad.
+  #   bigrasp validate configs/rugby_irregular.yaml --robustness
+  # passes 15 of 15 judged robustness cases;
+  # the passing ones move the object at most 0.48 mm and 0.35 deg.
   solver_status: optimal
-  min_capacity: 14.0
+  min_capacity: 13.5
   verdict: pass
   max_translation_mm: 2.0
   max_rotation_deg: 1.0
   max_friction_violations: 0
+  robustness_verdict: pass
+  max_robustness_translation_mm: 2.0
+  max_robustness_rotation_deg: 1.0

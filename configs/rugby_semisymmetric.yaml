@@ -35,18 +35,21 @@ hands:
         thumb:  {angles_deg: [72, -40]}
 solve: {method: exact, cost: linf}
 expect:
-  # solver_status and min_capacity measured on the exported problem with the exact
-  # method (gfo::SolveExact + ComputeCapacity; check with
-  #   bigrasp export-problem configs/rugby_semisymmetric.yaml | bigrasp solve /dev/stdin):
-  # capacity 12.535 (x the weight); the bound sits 2 % below it, above what a
-  # change of the IK (1e-6 m) or solver (1e-9) tolerances can move it.
-  # verdict and drift: the hold targets for exact-method torques in impedance mode over a
-  # 2 s hold (<= 2 mm, <= 1 deg, no friction violation), not fitted to a run. Measured with
-  #   bigrasp validate configs/rugby_semisymmetric.yaml
-  # (exact sphere-ellipsoid contacts): 0.0007 mm, 0.0006 deg, force error max 0.0001, 0 violations.
+  # Measured with the default planning (friction margin 0.1, minimum normal force 0.2 N):
+  #   bigrasp export-problem configs/rugby_semisymmetric.yaml | bigrasp solve /dev/stdin
+  # capacity 12.178 (x the weight) under the planning constraints; the bound sits 2 %
+  # below it, above what the IK (1e-6 m) or solver (1e-9) tolerances can move.
+  # The gravity hold: the hold targets (<= 2 mm, <= 1 deg, no friction violation), not
+  # fitted to a run; measured 0.00012 mm, 0.00011 deg, Kp 1 N m/rad.
+  #   bigrasp validate configs/rugby_semisymmetric.yaml --robustness
+  # passes 15 of 15 judged robustness cases;
+  # the passing ones move the object at most 0.73 mm and 0.28 deg.
   solver_status: optimal
-  min_capacity: 12.2
+  min_capacity: 11.9
   verdict: pass
   max_translation_mm: 2.0
   max_rotation_deg: 1.0
   max_friction_violations: 0
+  robustness_verdict: pass
+  max_robustness_translation_mm: 2.0
+  max_robustness_rotation_deg: 1.0

@@ -36,18 +36,21 @@ hands:
         thumb:  {angles_deg: [60, -45]}
 solve: {method: exact, cost: linf}
 expect:
-  # solver_status and min_capacity measured on the exported problem with the exact
-  # method (gfo::SolveExact + ComputeCapacity; check with
-  #   bigrasp export-problem configs/rugby_symmetric.yaml | bigrasp solve /dev/stdin):
-  # capacity 14.906 (x the weight); the bound sits 2 % below it, above what a
-  # change of the IK (1e-6 m) or solver (1e-9) tolerances can move it.
-  # verdict and drift: the hold targets for exact-method torques in impedance mode over a
-  # 2 s hold (<= 2 mm, <= 1 deg, no friction violation), not fitted to a run. Measured with
-  #   bigrasp validate configs/rugby_symmetric.yaml
-  # (exact sphere-ellipsoid contacts): 0.0013 mm, 0.0013 deg, force error max 0.0022, 0 violations.
+  # Measured with the default planning (friction margin 0.1, minimum normal force 0.2 N):
+  #   bigrasp export-problem configs/rugby_symmetric.yaml | bigrasp solve /dev/stdin
+  # capacity 14.538 (x the weight) under the planning constraints; the bound sits 2 %
+  # below it, above what the IK (1e-6 m) or solver (1e-9) tolerances can move.
+  # The gravity hold: the hold targets (<= 2 mm, <= 1 deg, no friction violation), not
+  # fitted to a run; measured 0.00014 mm, 9.7e-05 deg, Kp 1 N m/rad.
+  #   bigrasp validate configs/rugby_symmetric.yaml --robustness
+  # passes 15 of 15 judged robustness cases;
+  # the passing ones move the object at most 0.64 mm and 0.32 deg.
   solver_status: optimal
-  min_capacity: 14.6
+  min_capacity: 14.2
   verdict: pass
   max_translation_mm: 2.0
   max_rotation_deg: 1.0
   max_friction_violations: 0
+  robustness_verdict: pass
+  max_robustness_translation_mm: 2.0
+  max_robustness_rotation_deg: 1.0
