@@ -70,15 +70,15 @@ hands:
 solve: {method: exact, cost: linf}
 expect:
   # solver_status and min_capacity measured on the exported problem with the exact method and
-  # the default friction margin 0.05:
+  # the default planning (friction margin 0.1, minimum normal force 0.2 N):
   #   bigrasp export-problem tests/scenario/allegro_style_pair.yaml | bigrasp solve /dev/stdin
-  # capacity 13.581 (x the weight); the bound sits 2 % below it.
+  # capacity 13.226 (x the weight); the bound sits 2 % below it.
   # verdict and drift: the same targets as configs/rugby_symmetric.yaml (<= 2 mm, <= 1 deg, no
   # friction violation over the 2 s impedance hold), not fitted to a run. Measured with
   #   bigrasp validate tests/scenario/allegro_style_pair.yaml
-  # 7.4e-5 mm, 3.3e-5 deg, friction utilisation max 0.95, force error max 6.5e-5, 0 violations.
+  # (friction margin 0.05) 7.4e-5 mm, 3.3e-5 deg, force error max 6.5e-5, 0 violations.
   solver_status: optimal
-  min_capacity: 13.3
+  min_capacity: 12.9
   verdict: pass
   max_translation_mm: 2.0
   max_rotation_deg: 1.0
