@@ -47,7 +47,9 @@ expect:
   # the passing ones move the object at most 0.34 mm and 0.19 deg.
   solver_status: optimal
   min_capacity: 7.1
-  verdict: pass
+  # The robustness suite's failing cases (above) fail the whole validation's verdict; the
+  # gravity hold itself is bounded by the drift and friction keys below.
+  verdict: fail
   max_translation_mm: 2.0
   max_rotation_deg: 1.0
   max_friction_violations: 0

@@ -89,6 +89,10 @@ LoadSweepOptions ReducedOptions() {
   o.methods = {gfo::Method::kExact};
   o.validate = true;
   o.hold_s = 0.5;
+  // Planned with the default friction margin but no minimum normal force: a margin keeps the
+  // program homogeneous in the load (the cones are still cones), a fixed minimum force does not,
+  // and CheckReducedSweepCsv checks that homogeneity.
+  o.planning.min_normal_force_N = 0.0;
   return o;
 }
 
@@ -160,8 +164,9 @@ void CheckReducedSweepCsv(const std::string& text, int steps, int methods) {
     // Each objective column is its own cost's value.
     EXPECT_EQ(Num(linf, "objective"), linf_phi0);
     EXPECT_EQ(Num(l2, "objective"), l2_phi1);
-    // Homogeneity: w_e = m g and the cones are homogeneous, so f*(s w_e) = s f*(w_e) and
-    // the optimal costs grow in proportion to the mass. For l2 this holds while no torque
+    // Homogeneity: w_e = m g and the cones are homogeneous (the friction margin narrows them,
+    // ReducedOptions sets no minimum normal force), so f*(s w_e) = s f*(w_e) and the optimal
+    // costs grow in proportion to the mass. For l2 this holds while no torque
     // bound is active (phi0 of the l2 answer < 1), which the rugby grasp meets here.
     if (step > 0) {
       const auto& first = exact.at(0);

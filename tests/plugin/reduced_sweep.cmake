@@ -15,7 +15,8 @@ file(REMOVE ${_csv} ${_json})
 # The same arguments as ReducedOptions() in load_sweep_test.cc.
 execute_process(
   COMMAND ${BIGRASP} sweep ${SOURCE_DIR}/configs/rugby_symmetric.yaml --steps 3
-          --increment-kg 0.1 --method exact --hold-s 0.5 --csv ${_csv} --json ${_json}
+          --increment-kg 0.1 --method exact --hold-s 0.5 --min-normal-force 0
+          --csv ${_csv} --json ${_json}
   RESULT_VARIABLE _rc)
 if(NOT _rc EQUAL 0)
   message(FATAL_ERROR "bigrasp sweep exited with ${_rc}")

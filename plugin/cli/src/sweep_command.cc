@@ -183,7 +183,10 @@ void RegisterSweep(CLI::App& app, Registry& registry) {
       "  pulling_contacts, max_cone_violation, null_space_torque, iterations, warm_started,\n"
       "  solve_us, verdict, translation_mm, rotation_deg, friction_violations,\n"
       "  friction_boundary_steps, contacts_lost, saturation_steps, max_slip_mm,\n"
-      "  force_error_max_rel. Units: kg, N, N m, us, mm, deg.\n"
+      "  force_error_max_rel, friction_margin, min_normal_force_n, achieved_friction_margin,\n"
+      "  kp, and the quality columns (docs/formats.md). Units: kg, N, N m, us, mm, deg.\n"
+      "The exact rows are planned with the robust defaults (--friction-margin,\n"
+      "--min-normal-force); the paper rows as published.\n"
       "Exit codes: 0 done (whatever the verdicts), 2 bad input (one line on stderr naming\n"
       "the file and field).");
   registry.Add(sub, [args] { return RunSweep(*args); });
