@@ -16,12 +16,15 @@
 #include "bigrasp/gfo/grasp_quality.h"
 #include "bigrasp/gfo/internal/fail.h"
 #include "bigrasp/physics/grasp_scene.h"
+#include "bigrasp/plugin/internal/csv_text.h"
 #include "bigrasp/plugin/internal/parallel_for.h"
 #include "bigrasp/plugin/quality_json.h"
 
 namespace bigrasp::plugin {
 
 using bigrasp::internal::Fail;
+using internal::CsvField;
+using internal::CsvNumber;
 
 bool LoadSweepOptions::IsValid(std::string* why) const {
   if (steps < 1 || steps > kMaxSteps)
@@ -323,25 +326,6 @@ const std::vector<std::string>& LoadSweepCsvColumns() {
 
 namespace {
 
-/// Shortest text that reads back to the same double; "nan" / "inf" / "-inf" otherwise.
-std::string Number(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buffer[64];
-  const auto r = std::to_chars(buffer, buffer + sizeof(buffer), v);
-  return std::string(buffer, r.ptr);
-}
-
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string quoted = "\"";
-  for (char c : s) {
-    if (c == '"') quoted += '"';
-    quoted += c;
-  }
-  return quoted + "\"";
-}
-
 nlohmann::json JsonNumber(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
@@ -357,44 +341,44 @@ std::string WriteLoadSweepCsv(const std::vector<LoadSweepRow>& rows) {
     const std::vector<std::string> fields = {
         CsvField(r.scenario),
         std::to_string(r.step),
-        Number(r.mass_kg),
+        CsvNumber(r.mass_kg),
         gfo::ToString(r.cost),
         gfo::ToString(r.method),
         gfo::ToString(r.status),
         gfo::ToString(r.reason),
-        Number(r.objective),
-        Number(r.phi0),
-        Number(r.phi1),
-        Number(r.h_left),
-        Number(r.h_right),
-        Number(r.fdi),
-        Number(r.capacity),
-        Number(r.wrench_residual),
+        CsvNumber(r.objective),
+        CsvNumber(r.phi0),
+        CsvNumber(r.phi1),
+        CsvNumber(r.h_left),
+        CsvNumber(r.h_right),
+        CsvNumber(r.fdi),
+        CsvNumber(r.capacity),
+        CsvNumber(r.wrench_residual),
         std::to_string(r.cone_violations),
         std::to_string(r.pulling_contacts),
-        Number(r.max_cone_violation),
-        Number(r.null_space_torque),
+        CsvNumber(r.max_cone_violation),
+        CsvNumber(r.null_space_torque),
         std::to_string(r.iterations),
         r.warm_started ? "1" : "0",
-        Number(r.solve_us),
+        CsvNumber(r.solve_us),
         r.validated ? physics::ToString(r.verdict) : "skipped",
-        r.validated ? Number(r.translation_mm) : "",
-        r.validated ? Number(r.rotation_deg) : "",
+        r.validated ? CsvNumber(r.translation_mm) : "",
+        r.validated ? CsvNumber(r.rotation_deg) : "",
         r.validated ? std::to_string(r.friction_violations) : "",
         r.validated ? std::to_string(r.friction_boundary_steps) : "",
         r.validated ? std::to_string(r.contacts_lost) : "",
         r.validated ? std::to_string(r.saturation_steps) : "",
-        r.validated ? Number(r.max_slip_mm) : "",
-        r.validated ? Number(r.force_error_max_rel) : "",
-        Number(r.friction_margin),
-        Number(r.min_normal_force_n),
-        Number(r.achieved_friction_margin),
-        r.validated ? Number(r.kp) : "",
+        r.validated ? CsvNumber(r.max_slip_mm) : "",
+        r.validated ? CsvNumber(r.force_error_max_rel) : "",
+        CsvNumber(r.friction_margin),
+        CsvNumber(r.min_normal_force_n),
+        CsvNumber(r.achieved_friction_margin),
+        r.validated ? CsvNumber(r.kp) : "",
         std::isnan(r.epsilon_l1) ? "" : (r.quality_force_closure ? "1" : "0"),
-        Number(r.epsilon_l1),
-        Number(r.epsilon_linf),
-        Number(r.volume_l1),
-        Number(r.epsilon_torque_limited)};
+        CsvNumber(r.epsilon_l1),
+        CsvNumber(r.epsilon_linf),
+        CsvNumber(r.volume_l1),
+        CsvNumber(r.epsilon_torque_limited)};
     for (size_t i = 0; i < fields.size(); ++i) out << (i ? "," : "") << fields[i];
     out << "\n";
   }

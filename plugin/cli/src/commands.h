@@ -22,6 +22,8 @@ class Registry {
 
 // One function per subcommand, defined in <name>_command.cc and called from
 // RegisterCommands in main.cc.
+void RegisterBatch(CLI::App& app, Registry& registry);
+void RegisterBatchGenerate(CLI::App& app, Registry& registry);
 void RegisterExportProblem(CLI::App& app, Registry& registry);
 void RegisterSolve(CLI::App& app, Registry& registry);
 void RegisterSweep(CLI::App& app, Registry& registry);
