@@ -5,6 +5,7 @@
 #             (formats: a controller reads a scenario's validate: block)
 #   batch/    the load sweep, its thread pool, its CSV and summary     bigrasp::plugin_batch
 #   cli/      the `bigrasp` command line (formats, batch)              build/bin/bigrasp
+#   python/   the Python package bigrasp (formats, batch; pybind11)    build/python/bigrasp
 add_subdirectory(formats)
 add_subdirectory(embed)
 add_subdirectory(batch)
@@ -18,3 +19,4 @@ target_link_libraries(bigrasp_plugin INTERFACE bigrasp::plugin_formats bigrasp::
 install(TARGETS bigrasp_plugin EXPORT bigraspTargets)
 
 add_subdirectory(cli)
+add_subdirectory(python)
