@@ -76,3 +76,14 @@ set_tests_properties(sweep.reduced PROPERTIES LABELS "sweep" TIMEOUT 300)
 add_test(NAME scripts.post_processing
          COMMAND Python3::Interpreter -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/scripts -v)
 set_tests_properties(scripts.post_processing PROPERTIES LABELS "scripts" TIMEOUT 600)
+
+# The Python package (tests/python, pytest) with Debian's interpreter, the one the module is
+# built for: bindings equal to the CLI, bad input, threads, and grasp batches on local processes
+# and a Dask LocalCluster (2 worker processes over loopback), a worker killed mid-run.
+if(TARGET bigrasp_python)
+  add_test(NAME python.pytest
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.pytest PROPERTIES LABELS "python" TIMEOUT 900
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${CMAKE_CURRENT_SOURCE_DIR}/python;BIGRASP_CLI=$<TARGET_FILE:bigrasp_cli>;BIGRASP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()

@@ -54,7 +54,7 @@ void RegisterBatchGenerate(CLI::App& app, Registry& registry) {
       ->check(CLI::Range(1, plugin::GraspSetGeneratorOptions::kMaxCount));
   sub->add_option("--seed", args->options.seed, "random seed (default 1)");
   sub->add_option("--angle-spread", args->options.angle_spread_deg,
-                  "angle targets: uniform +- this on azimuth and elevation (deg, default 8)")
+                  "angle targets: uniform +- this on azimuth and elevation (deg, default 11)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--point-spread", args->options.point_spread_m,
                   "point targets: uniform +- this on each coordinate (m, default 0.01)")

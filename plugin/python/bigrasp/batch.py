@@ -31,6 +31,13 @@ __all__ = ["COLUMNS", "validate", "validate_csv", "read_csv", "generate", "run_c
 #: The CSV's (and the DataFrame's) columns, in order (docs/formats.md, "Grasp batch CSV").
 COLUMNS = list(_bigrasp.batch_csv_columns())
 
+#: The DataFrame's column types, the same whatever the rows hold: text (empty -> NaN), counts
+#: as pandas' nullable integers (empty on error rows and without the robustness suite), and
+#: the rest as float64.
+DTYPES = {c: "float64" for c in COLUMNS}
+DTYPES.update({c: "string" for c in ("id", "status", "reason", "verdict", "error")})
+DTYPES.update({c: "Int64" for c in ("contacts_lost", "robustness_passed", "robustness_judged")})
+
 
 def _template_source(template):
     """The template as text, so that workers on other machines need none of its files but the
@@ -88,8 +95,12 @@ class _Progress:
         self.done += grasps
         if self.enabled:
             rate = self.done / max(time.monotonic() - self.start, 1e-9)
-            print(f"\rbigrasp.batch: {self.done}/{self.total} grasps ({rate:.2f}/s)   ",
-                  end="" if self.done < self.total else "\n", file=sys.stderr, flush=True)
+            line = f"bigrasp.batch: {self.done}/{self.total} grasps ({rate:.2f}/s)"
+            if sys.stderr.isatty():  # one line, rewritten
+                end = "\n" if self.done == self.total else ""
+                print("\r" + line + "   ", end=end, file=sys.stderr, flush=True)
+            else:
+                print(line, file=sys.stderr, flush=True)
 
 
 def _grasps_in(text):
@@ -165,8 +176,7 @@ def read_csv(source):
 
     if isinstance(source, str) and "\n" in source:
         source = io.StringIO(source)
-    return pandas.read_csv(source, dtype={"id": str, "status": str, "reason": str,
-                                          "verdict": str, "error": str})
+    return pandas.read_csv(source, dtype=DTYPES)
 
 
 def validate(template, grasps, client=None, workers=None, chunk_size=None, robustness=False,
@@ -185,7 +195,7 @@ def validate(template, grasps, client=None, workers=None, chunk_size=None, robus
                                  progress=progress, chunk_function=chunk_function))
 
 
-def generate(template, count, seed=1, angle_spread_deg=8.0, point_spread_m=0.01,
+def generate(template, count, seed=1, angle_spread_deg=11.0, point_spread_m=0.01,
              joint_spread_rad=0.05, mass_spread=0.0):
     """The grasp set of `bigrasp batch-generate` as JSON Lines text."""
     return _bigrasp.generate_grasp_set(_template_source(template), count, seed, angle_spread_deg,

@@ -15,8 +15,8 @@ struct GraspSetGeneratorOptions {
   int count = 100;         ///< grasps (in [1, kMaxCount])
   std::uint64_t seed = 1;  ///< the generator's seed
   /// Angle targets (contact_targets hands): added to azimuth and elevation (deg). The bundled
-  /// rugby grasps hold within a few degrees and lose fingers or balance beyond ~10.
-  double angle_spread_deg = 8.0;
+  /// rugby grasps: at 11 deg about a third of the variants lose a finger or fail the hold.
+  double angle_spread_deg = 11.0;
   /// Point targets: added to each coordinate in the object frame (m); the set-up projects the
   /// point back onto the surface.
   double point_spread_m = 0.01;
