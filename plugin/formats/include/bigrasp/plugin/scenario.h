@@ -42,13 +42,15 @@ struct ScenarioExpect {
   std::optional<double> min_capacity;          ///< GFO load capacity >= this (x the weight)
   std::optional<int> max_friction_violations;  ///< hold: friction violation steps <= this
   /// The robustness suite (checking any of these runs it): "pass" when every judged case
-  /// passes, and the largest object translation / rotation over its judged cases.
+  /// passes, and the largest object translation / rotation over its judged cases that pass.
   std::optional<std::string> robustness_verdict;
+  std::optional<int> min_robustness_passed;  ///< at least this many judged cases pass
   std::optional<double> max_robustness_translation_mm;
   std::optional<double> max_robustness_rotation_deg;
 
   bool checks_robustness() const {
-    return robustness_verdict || max_robustness_translation_mm || max_robustness_rotation_deg;
+    return robustness_verdict || min_robustness_passed || max_robustness_translation_mm ||
+           max_robustness_rotation_deg;
   }
 
   bool empty() const;
@@ -70,6 +72,7 @@ struct ScenarioValidate {
   std::optional<double> ramp_increment_kg;    ///< load ramp: mass added per step (kg)
   std::optional<bool> check_determinism;      ///< run the gravity hold twice and compare
   std::optional<bool> robustness;             ///< run the robustness suite
+  std::optional<bool> friction_anchors;       ///< Bullet's friction anchors on the object
   /// The older spelling of `solve.friction_margin` (the parser copies it to
   /// ScenarioSolve::planning; a file may give one of the two).
   std::optional<double> friction_margin;
