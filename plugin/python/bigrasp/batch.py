@@ -44,8 +44,8 @@ def _template_source(template):
     hands and meshes it names."""
     if isinstance(template, (str, os.PathLike)):
         path = os.fspath(template)
-        # Checks the file as every command does (ValueError naming file and line).
-        _scenario_source(path)
+        # Parsed by C++ under the file's name and directory: the messages and the scenario are
+        # those of the file itself.
         try:
             with open(path, encoding="utf-8") as f:
                 text = f.read()
