@@ -211,6 +211,11 @@ def main(argv=None):
     parser.add_argument("grasps", help="grasp set, JSON Lines (docs/formats.md)")
     parser.add_argument("--csv", required=True, help="write the rows to this CSV file")
     parser.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://10.0.0.1:8786")
+    parser.add_argument("--local-cluster", type=int, metavar="N",
+                        help="start a Dask LocalCluster of N worker processes on this machine")
+    parser.add_argument("--hold-s", type=float, help="override the template's validate.hold_s")
+    parser.add_argument("--settle-s", type=float,
+                        help="override the template's validate.settle_s")
     parser.add_argument("--workers", type=int, help="local processes (default: one per core)")
     parser.add_argument("--chunk-size", type=int, help="grasps per chunk")
     parser.add_argument("--robustness", action="store_true",
@@ -218,13 +223,27 @@ def main(argv=None):
     parser.add_argument("--retries", type=int, default=3,
                         help="times a failed chunk is run again (default 3)")
     args = parser.parse_args(argv)
-    client = None
+    if args.scheduler and args.local_cluster:
+        print("bigrasp.batch: give at most one of --scheduler and --local-cluster", file=sys.stderr)
+        return 2
+    client = cluster = None
     try:
-        if args.scheduler:
-            from distributed import Client
+        template = args.template
+        overrides = {k: v for k, v in (("hold_s", args.hold_s), ("settle_s", args.settle_s))
+                     if v is not None}
+        if overrides:
+            from . import load_scenario
 
-            client = Client(args.scheduler)
-        text = validate_csv(args.template, args.grasps, client=client, workers=args.workers,
+            template = load_scenario(args.template)
+            template["validate"] = {**(template.get("validate") or {}), **overrides}
+        if args.scheduler or args.local_cluster:
+            from distributed import Client, LocalCluster
+
+            if args.local_cluster:
+                cluster = LocalCluster(n_workers=args.local_cluster, threads_per_worker=1,
+                                       processes=True, dashboard_address=None)
+            client = Client(args.scheduler or cluster)
+        text = validate_csv(template, args.grasps, client=client, workers=args.workers,
                             chunk_size=args.chunk_size, robustness=args.robustness,
                             retries=args.retries)
     except ValueError as e:
@@ -233,6 +252,8 @@ def main(argv=None):
     finally:
         if client is not None:
             client.close()
+        if cluster is not None:
+            cluster.close()
     try:
         with open(args.csv, "w", encoding="utf-8", newline="") as f:
             f.write(text)
