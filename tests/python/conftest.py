@@ -33,11 +33,15 @@ def short_template(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def grasp_set(short_template, tmp_path_factory):
-    """40 seeded variants, targets moved by up to 11 deg: some hold, some fail the hold, some
-    cannot be built (a finger cannot reach its target)."""
+    """40 seeded variants, targets moved by up to 11 deg (most hold, some cannot be built: a
+    finger cannot reach its target), and two more that must fail: the nominal grasp with
+    5 kg, beyond its capacity of 14.9 x 0.218 kg = 3.25 kg (configs/rugby_symmetric.yaml),
+    so the GFO is infeasible and the verdict fail."""
     path = tmp_path_factory.mktemp("grasps") / "grasps.jsonl"
     run_cli("batch-generate", short_template, "--count", "40", "--seed", "1",
             "--angle-spread", "11", "--out", str(path))
+    with open(path, "a") as f:
+        f.write('{"id": "overload-a", "mass_kg": 5.0}\n\n{"id": "overload-b", "mass_kg": 6.0}\n')
     return str(path)
 
 

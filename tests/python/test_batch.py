@@ -36,10 +36,12 @@ def cluster():
 
 def test_the_grasp_set_has_passes_failures_and_errors(cli_batch_csv):
     rows = bigrasp.batch.read_csv(cli_batch_csv)
-    assert len(rows) == 40
+    assert len(rows) == 42
     assert (rows["verdict"] == "pass").sum() > 0
-    assert (rows["verdict"] == "fail").sum() > 0  # the hold fails
-    assert rows["error"].notna().sum() > 0        # the scene cannot be built
+    assert rows["error"].notna().sum() > 0  # the scene cannot be built
+    overloaded = rows[rows["id"].str.startswith("overload")]
+    assert list(overloaded["status"]) == ["infeasible"] * 2
+    assert list(overloaded["verdict"]) == ["fail"] * 2
 
 
 def test_cli_rows_do_not_depend_on_jobs(short_template, grasp_set, cli_batch_csv, tmp_path):
@@ -89,7 +91,7 @@ def test_a_local_process_that_dies_loses_no_grasp(short_template, grasp_set, cli
 def test_grasps_as_dicts(short_template, grasp_set, cli_batch_csv):
     import json
 
-    grasps = [json.loads(line) for line in open(grasp_set)][:6]
+    grasps = [json.loads(line) for line in open(grasp_set) if line.strip()][:6]
     frame = bigrasp.batch.validate(short_template, grasps, workers=2, progress=False)
     reference = bigrasp.batch.read_csv(cli_batch_csv).head(6)
     pandas.testing.assert_frame_equal(frame.drop(columns=TIMING), reference.drop(columns=TIMING),
