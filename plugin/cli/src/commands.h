@@ -25,6 +25,7 @@ class Registry {
 void RegisterBatch(CLI::App& app, Registry& registry);
 void RegisterBatchGenerate(CLI::App& app, Registry& registry);
 void RegisterExportProblem(CLI::App& app, Registry& registry);
+void RegisterHandInfo(CLI::App& app, Registry& registry);
 void RegisterSolve(CLI::App& app, Registry& registry);
 void RegisterSweep(CLI::App& app, Registry& registry);
 void RegisterValidate(CLI::App& app, Registry& registry);

@@ -19,6 +19,7 @@
 #include "bigrasp/physics/kinematics.h"
 #include "bigrasp/physics/object_model.h"
 #include "bigrasp/physics/standard_gravity.h"
+#include "bigrasp/physics/urdf_loader.h"
 
 class btRigidBody;
 
@@ -31,6 +32,17 @@ struct HandSpec {
   Eigen::Isometry3d X_WR = Eigen::Isometry3d::Identity();  ///< pose of the URDF root link in W
   std::map<std::string, std::string> package_paths;  ///< package name -> directory (package://)
   GraspSetup setup;
+  // What the URDF lacks, supplied here (UrdfLoadOptions of the same meaning).
+  /// Density (kg/m^3) of the collision geometry of links without <inertial>.
+  std::optional<double> inertia_density_kg_m3;
+  /// Total hand mass (kg), spread over the links without <inertial> by collision volume.
+  std::optional<double> mass_kg;
+  /// Effort limit (N m) of every movable joint whose URDF effort is 0 or absent.
+  std::optional<double> effort_limit_nm;
+  /// Effort limit (N m) per joint, for joints whose URDF effort is 0 or absent.
+  std::map<std::string, double> effort_limits_nm;
+  /// Fingertips by name, instead of the link naming convention (FindFingertips).
+  std::vector<FingertipOverride> fingertips;
 
   bool IsValid(std::string* why) const;
 };
@@ -44,6 +56,8 @@ struct ObjectSpec {
   ObjectShape shape = ObjectShape::kEllipsoid;
   Eigen::Vector3d semi_axes_m = Eigen::Vector3d(0.14, 0.09, 0.09);  ///< ellipsoid (m)
   std::string mesh_file;  ///< mesh: OBJ or STL, in metres, object frame O
+  /// mesh: Bullet's shape of it (ObjectModel::MeshCollision); FCL always has the exact mesh.
+  ObjectModel::MeshCollision mesh_collision = ObjectModel::MeshCollision::kConvexHull;
   double mass_kg = 0.218;
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< pose of the object frame O in W
 
