@@ -217,6 +217,8 @@ bool ValidatorOptions::IsValid(std::string* why) const {
     return Fail(why, "force_error_floor_fraction: must be in [0, 1]");
   if (!(friction_anchor_erp >= 0.0 && friction_anchor_erp <= 1.0))
     return Fail(why, "friction_anchor_erp: must be in [0, 1]");
+  if (!(record_rate_hz >= 0.0 && std::isfinite(record_rate_hz)))
+    return Fail(why, "record_rate_hz: must be finite and >= 0 (0: no recording)");
   std::string sub;
   if (!planning.IsValid(&sub)) return Fail(why, sub);
   if (!robustness_options.IsValid(&sub)) return Fail(why, "robustness." + sub);
@@ -512,6 +514,10 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   const ContactMeasurement measurement(*object, tracked_links, measurement_options);
   auto last_progress = wall_start;
   double iterations_sum = 0.0;
+  const int record_every =
+      options.record_rate_hz > 0.0
+          ? std::max(1, static_cast<int>(std::llround(1.0 / (options.record_rate_hz * dt))))
+          : 0;
 
   for (int step = 0; step < total_steps; ++step) {
     int clamped = 0;
@@ -592,6 +598,19 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
       }
       if (violation) ++r.friction.violation_steps;
       if (boundary) ++r.friction.boundary_steps;
+    }
+
+    if (record_every > 0 &&
+        (step == 0 || (step + 1) % record_every == 0 || step + 1 == total_steps)) {
+      HoldSample& sample = r.trajectory.emplace_back();
+      sample.t_s = (step + 1) * dt;
+      sample.X_WO = scene.object->ObjectPoseFromBodyPose(ToEigen(X_WB));
+      for (const HoldHand& hand : scene.hands) {
+        std::vector<Eigen::Isometry3d>& X_WL = sample.X_WL.emplace_back();
+        for (int link = -1; link < hand.body->num_links(); ++link)
+          X_WL.push_back(hand.body->X_WL(link));
+      }
+      for (const MeasuredContact& m : seen.contacts) sample.measured_force_W.push_back(m.force_W);
     }
 
     if (progress && options.progress_period_s > 0.0) {

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -212,6 +213,70 @@ TEST(ValidatorTest, ClosedFormPinchHoldsAndMeasuredForcesMatchThePlan) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (const ContactHoldMetrics& c : r.contacts) sum += c.mean_measured_force_W;
   EXPECT_LT((sum + load.Wrench().head<3>()).norm(), 0.01 * mass * kG);
+}
+
+TEST(ValidatorTest, RecordsTheHoldAtTheRequestedRate) {
+  auto pinch = MakePinch(0.1, 0.5, 5.0);
+  HoldLoad load = pinch->Weight(0.1);
+  const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.5);
+  ValidatorOptions o = ShortHold(ControlMode::kImpedance);
+  const HoldReport off = RunHold(pinch->hold, plan, load, o);
+  EXPECT_TRUE(off.trajectory.empty());
+  o.record_rate_hz = 50.0;  // a sample every 20 steps of 1 ms
+  const HoldReport r = RunHold(pinch->hold, plan, load, o);
+  const int steps = r.steps;
+  // After step 1, every 20th step, and the last: 1 + steps / 20 (+1 if the last is not one).
+  const int expected = 1 + steps / 20 + (steps % 20 != 0 ? 1 : 0);
+  ASSERT_EQ(static_cast<int>(r.trajectory.size()), expected);
+  EXPECT_DOUBLE_EQ(r.trajectory.front().t_s, o.time_step_s);
+  EXPECT_NEAR(r.trajectory[1].t_s, 0.020, 1e-12);
+  EXPECT_NEAR(r.trajectory.back().t_s, r.simulated_s, 1e-12);
+  // Recording observes only: the metrics are bit for bit those of the run without it.
+  HoldReport without_trajectory = r;
+  without_trajectory.trajectory.clear();
+  EXPECT_TRUE(SameHold(off, without_trajectory));
+  // The samples agree with the report: the largest recorded translation is at most the
+  // per-step maximum, and the last sample is the final pose.
+  const Eigen::Vector3d p_W0 = pinch->hold.X_WO.translation();
+  double max_recorded_mm = 0.0;
+  for (const HoldSample& s : r.trajectory) {
+    max_recorded_mm = std::max(max_recorded_mm, 1e3 * (s.X_WO.translation() - p_W0).norm());
+    ASSERT_EQ(s.X_WL.size(), pinch->hold.hands.size());
+    for (size_t h = 0; h < s.X_WL.size(); ++h)
+      EXPECT_EQ(static_cast<int>(s.X_WL[h].size()), pinch->hold.hands[h].body->num_links() + 1);
+    ASSERT_EQ(s.measured_force_W.size(), pinch->hold.contacts.size());
+  }
+  // The object's frame is its CoM for this sphere, so the pose offsets are the CoM's; the
+  // pinch starts exactly at its planned pose (no pose offset), so translations agree to
+  // rounding (1e-9 mm).
+  EXPECT_LE(max_recorded_mm, r.translation_mm.max + 1e-9);
+  EXPECT_NEAR(1e3 * (r.trajectory.back().X_WO.translation() - p_W0).norm(), r.translation_mm.final,
+              1e-9);
+  // The fingertip link's first recorded pose is one step from the grasp configuration, where
+  // RunHold leaves the body: within 0.1 mm (a finger moves micrometres in 1 ms).
+  const ArticulatedBody& right = *pinch->hold.hands[0].body;
+  const int tip = pinch->hold.contacts[0].link;
+  EXPECT_LT(
+      (r.trajectory.front().X_WL[0][tip + 1].translation() - right.X_WL(tip).translation()).norm(),
+      1e-4);
+  // The mean of the recorded hold-phase forces is close to the per-step mean over the hold
+  // (50 Hz subsamples a force that settles within the 0.1 s settle phase): within 2 % of the
+  // planned force's magnitude.
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (const HoldSample& s : r.trajectory) {
+    if (s.t_s <= o.settle_s + 1e-12) continue;
+    sum += s.measured_force_W[0];
+    ++count;
+  }
+  ASSERT_GT(count, 0);
+  EXPECT_LT((sum / count - r.contacts[0].mean_measured_force_W).norm(),
+            0.02 * r.contacts[0].planned_force_W.norm());
+
+  o.record_rate_hz = -1.0;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("record_rate_hz"), std::string::npos);
 }
 
 TEST(ValidatorTest, PdOnlyDropsTheObject) {

@@ -209,6 +209,11 @@ struct ValidatorOptions {
   /// How the GFO problem of each run is solved (method, cost, tolerances).
   gfo::SolveOptions solve;
 
+  /// Records every hold's motion (HoldReport::trajectory) at this rate (Hz): a sample every
+  /// round(1 / (rate dt)) steps (at least every step), and after the first and the last step.
+  /// 0 records nothing. 50 Hz draws a 2.2 s hold in 111 samples, smooth to the eye.
+  double record_rate_hz = 0.0;
+
   /// The gains of `mode`.
   const JointGains& gains() const;
   /// The gains of mode `of` (torque_gains, impedance_gains or pd_only_gains).
@@ -239,6 +244,17 @@ struct ContactHoldMetrics {
   double force_error_max_rel = 0.0;
   /// |mean f_meas - f_plan| / max(|f_plan|, floor): the error of the hold-averaged force.
   double force_error_mean_rel = 0.0;
+};
+
+/// One recorded instant of a hold (ValidatorOptions::record_rate_hz).
+struct HoldSample {
+  double t_s = 0.0;  ///< simulated time since the start of settling (s), after the step
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< the object frame O in W
+  /// X_WL[h][k]: the URDF link frame of link k - 1 (the root first) of HoldScene::hands[h].
+  std::vector<std::vector<Eigen::Isometry3d>> X_WL;
+  /// The force each planned contact's finger applied to the object in this step, from Bullet's
+  /// impulses (N, world; zero while the contact is absent), in problem order.
+  std::vector<Eigen::Vector3d> measured_force_W;
 };
 
 enum class Verdict { kPass, kFail };
@@ -277,6 +293,8 @@ struct HoldReport {
   /// the object with a non-zero normal impulse.
   int unplanned_contact_steps = 0;
   std::vector<ContactHoldMetrics> contacts;  ///< one per planned contact, in problem order
+  /// The motion, when ValidatorOptions::record_rate_hz > 0 (empty otherwise).
+  std::vector<HoldSample> trajectory;
 
   int steps = 0;  ///< simulated steps (settle + hold)
   /// Sequential-impulse iterations Bullet ran per step (the largest over the step's solver
