@@ -4,10 +4,12 @@
 #   embed/    the grasp controller in a user's own Bullet world       bigrasp::plugin_embed
 #             (formats: a controller reads a scenario's validate: block)
 #   batch/    the load sweep, its thread pool, its CSV and summary     bigrasp::plugin_batch
-#   cli/      the `bigrasp` command line (formats, batch)              build/bin/bigrasp
+#   view/     the 3-D grasp view, one self-contained HTML page         bigrasp::plugin_view
+#   cli/      the `bigrasp` command line (formats, batch, view)        build/bin/bigrasp
 add_subdirectory(formats)
 add_subdirectory(embed)
 add_subdirectory(batch)
+add_subdirectory(view)
 
 # bigrasp::plugin: the three libraries together, for users who want all of the plugin.
 add_library(bigrasp_plugin INTERFACE)

@@ -20,6 +20,18 @@ endfunction()
 bigrasp_add_module_tests(gfo bigrasp::gfo)
 bigrasp_add_module_tests(physics bigrasp::physics)
 bigrasp_add_module_tests(plugin bigrasp::plugin nlohmann_json::nlohmann_json)
+bigrasp_add_module_tests(view bigrasp::plugin_view bigrasp::plugin_formats
+                         nlohmann_json::nlohmann_json)
+
+# The grasp view in headless Chromium (Debian's chromium, chromium-driver, python3-selenium,
+# run by Debian's python3): every page loads without console error, draws the object and the
+# arrows, and its time slider moves the object. Screenshots go to the build tree; the
+# committed ones in docs/figures come from the same script with --figures docs/figures.
+add_test(NAME view.browser
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/view/view_browser_test.py
+                 $<TARGET_FILE:bigrasp_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/view
+                 --figures ${CMAKE_CURRENT_BINARY_DIR}/view/figures)
+set_tests_properties(view.browser PROPERTIES LABELS "view" TIMEOUT 900)
 
 # The installed package works for a downstream project.
 add_test(NAME consumer.find_package

@@ -26,5 +26,6 @@ void RegisterExportProblem(CLI::App& app, Registry& registry);
 void RegisterSolve(CLI::App& app, Registry& registry);
 void RegisterSweep(CLI::App& app, Registry& registry);
 void RegisterValidate(CLI::App& app, Registry& registry);
+void RegisterView(CLI::App& app, Registry& registry);
 
 }  // namespace bigrasp::cli

@@ -20,12 +20,14 @@ int main(int argc, char** argv) {
       "  bigrasp export-problem configs/rugby_symmetric.yaml --out rugby.json\n"
       "  bigrasp validate configs/ --jobs 2\n"
       "  bigrasp sweep configs/rugby_symmetric.yaml --steps 10 --increment-kg 0.1 --csv s.csv\n"
+      "  bigrasp view configs/rugby_symmetric.yaml --out grasp.html\n"
       "Exit codes: 0 ok or pass, 1 fail, 2 bad input.");
   bigrasp::cli::Registry registry;
   bigrasp::cli::RegisterSolve(app, registry);
   bigrasp::cli::RegisterExportProblem(app, registry);
   bigrasp::cli::RegisterSweep(app, registry);
   bigrasp::cli::RegisterValidate(app, registry);
+  bigrasp::cli::RegisterView(app, registry);
   // A first argument that is neither an option nor a subcommand is an unknown command;
   // CLI11 would only say that a subcommand is required.
   if (argc > 1 && argv[1][0] == '-') {

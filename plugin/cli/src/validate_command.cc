@@ -19,6 +19,7 @@
 
 #include "bigrasp/physics/grasp_scene.h"
 #include "bigrasp/physics/validator.h"
+#include "bigrasp/plugin/grasp_view.h"
 #include "bigrasp/plugin/internal/parallel_for.h"
 #include "bigrasp/plugin/report_json.h"
 #include "bigrasp/plugin/scenario.h"
@@ -36,6 +37,7 @@ struct ValidateArgs {
   int directions = 0;     // 0: the scenario's (or the default) setting
   double duration_s = 0;  // 0: the scenario's (or the default) hold
   std::string json_file;
+  std::string html_file;  // the 3-D view of the plan and every hold (one scenario)
   int jobs = 1;
   // Set only when given on the command line (then they override the scenario's keys).
   CLI::Option* ramp_steps_option = nullptr;
@@ -50,6 +52,8 @@ struct ValidateArgs {
 };
 
 constexpr int kMaxJobs = 256;
+// --html records every hold at this rate: smooth to the eye, 111 samples for a 2.2 s hold.
+constexpr double kViewRecordRateHz = 50.0;
 
 /// Progress on stderr for runs that take longer than the validator's progress period (1 s).
 class ProgressLine {
@@ -142,6 +146,7 @@ std::unique_ptr<PreparedRun> Prepare(const std::string& path, const ValidateArgs
   }
   args.planning.Override().ApplyTo(&options.planning);
   if (args.robustness) options.robustness = true;
+  if (!args.html_file.empty()) options.record_rate_hz = kViewRecordRateHz;
   if (args.friction_anchors) options.friction_anchors = true;
   if (args.ramp_increment_option != nullptr && args.ramp_increment_option->count() > 0) {
     if (!(std::isfinite(args.ramp_increment_kg) && args.ramp_increment_kg > 0.0)) {
@@ -189,6 +194,8 @@ int RunValidate(const ValidateArgs& args) {
   try {
     for (const std::string& path : ExpandScenarioPaths(args.scenarios))
       runs.push_back(Prepare(path, args));
+    if (!args.html_file.empty() && runs.size() != 1)
+      throw std::invalid_argument("--html: draws one scenario, got " + std::to_string(runs.size()));
   } catch (const std::exception& e) {
     // Bad scenario, URDF, mesh or option: one line naming the file and field.
     std::cerr << "bigrasp validate: " << e.what() << "\n";
@@ -245,6 +252,18 @@ int RunValidate(const ValidateArgs& args) {
     }
     out << (reports.size() == 1 ? reports[0] : reports).dump(2) << "\n";
   }
+  if (!args.html_file.empty()) {
+    const PreparedRun& run = *runs[0];
+    plugin::GraspViewOptions view;
+    view.title = run.scenario.name;
+    view.source = run.path;
+    view.record_rate_hz = run.options.record_rate_hz;
+    std::ofstream out(args.html_file, std::ios::binary);
+    if (!(out << plugin::GraspViewHtml(*run.hold, run.report.solver, &run.report, view))) {
+      std::cerr << "bigrasp validate: --html: cannot write " << args.html_file << "\n";
+      return kBadInput;
+    }
+  }
   return all_pass ? kOk : kFail;
 }
 
@@ -291,6 +310,9 @@ void RegisterValidate(CLI::App& app, Registry& registry) {
       "fixed for every hold; overrides validate.kp (without either, impedance mode takes "
       "max(1, 2 x the plan's buckling stiffness))");
   sub->add_option("--json", args->json_file, "write the report(s) as JSON to this file");
+  sub->add_option("--html", args->html_file,
+                  "write the 3-D view of the plan and of every hold (recorded at 50 Hz) as one "
+                  "self-contained HTML file (one scenario)");
   sub->add_option("--jobs,-j", args->jobs,
                   "scenarios run in parallel on this many threads; reports do not depend on it "
                   "(default 1)")
@@ -304,6 +326,7 @@ void RegisterValidate(CLI::App& app, Registry& registry) {
       "  bigrasp validate configs/rugby_symmetric.yaml --directions 6 --friction-margin 0\n"
       "  bigrasp validate configs/detergent_c.yaml --min-normal-force 0.2 --json report.json\n"
       "  bigrasp validate configs/detergent_a.yaml --robustness    # friction, mass, pose, pushes\n"
+      "  bigrasp validate configs/rugby_symmetric.yaml --robustness --html report.html\n"
       "  bigrasp validate configs/ --jobs 2      # every scenario, one summary table at the end\n"
       "Units: mm, deg, s. Exit codes: 0 every scenario holds, 1 one fails, 2 bad input (one\n"
       "line on stderr naming the file and field).");
