@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
       "  bigrasp sweep configs/rugby_symmetric.yaml --steps 10 --increment-kg 0.1 --csv s.csv\n"
       "  bigrasp batch configs/rugby_symmetric.yaml grasps.jsonl --csv grasps.csv --jobs 2\n"
       "  bigrasp hand-info assets/hands/right_hand.urdf\n"
+      "  bigrasp view configs/rugby_symmetric.yaml --out grasp.html\n"
       "Exit codes: 0 ok or pass, 1 fail, 2 bad input.");
   bigrasp::cli::Registry registry;
   bigrasp::cli::RegisterSolve(app, registry);
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
   bigrasp::cli::RegisterBatch(app, registry);
   bigrasp::cli::RegisterBatchGenerate(app, registry);
   bigrasp::cli::RegisterHandInfo(app, registry);
+  bigrasp::cli::RegisterView(app, registry);
   // A first argument that is neither an option nor a subcommand is an unknown command;
   // CLI11 would only say that a subcommand is required.
   if (argc > 1 && argv[1][0] == '-') {
