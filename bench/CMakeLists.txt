@@ -8,6 +8,12 @@ foreach(_src ${_benches})
   target_compile_definitions(${_name} PRIVATE BIGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 
+# The validator's accuracy study (validator_accuracy.cc): the defaults against 200 fixed solver
+# iterations on every paper grasp; scripts/speed_study runs it with validator_bench.
+add_executable(validator_accuracy validator_accuracy.cc)
+target_link_libraries(validator_accuracy PRIVATE bigrasp::plugin bigrasp_warnings)
+target_compile_definitions(validator_accuracy PRIVATE BIGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # gfo_solution_dump (built only on request): the gfo tests, linked with a wrapper
 # around the cone solver that writes every solve's answer in hex floats to
 # $CONE_DUMP (cone_solution_dump.cc). A change to the solver is bit-identical when

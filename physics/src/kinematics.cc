@@ -112,21 +112,36 @@ Eigen::VectorXd GravityTorques(const ArticulatedBody& body, const Eigen::Vector3
 
 Eigen::VectorXd GravityTorques(const btMultiBody& mb, const Eigen::Vector3d& g_W) {
   // Gravity's generalised force is sum_i J_com,i^T m_i g; the balancing torque is its negative.
-  // Summed per joint over the links it moves (its subtree) instead of per link over its chain:
-  // the hold loop calls this every step, and the per-link Jacobians made it 23 % of a hold.
+  // Summed per joint over the links it moves (its subtree) instead of per link over its chain,
+  // and with every link frame from one forward pass over Bullet's parent-to-link rotations and
+  // offsets (the recurrence of btMultiBody::updateCollisionObjectWorldTransforms) instead of a
+  // walk to the root per query (localPosToWorld): the hold loop calls this every step.
   const int n = mb.getNumLinks();
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(mb.getNumDofs());
+  // Link k's CoM frame: R_WL[k] (link to world) and its origin p_WL[k]; Bullet numbers a link
+  // after its parent, so one forward pass reaches every link.
+  btAlignedObjectArray<btMatrix3x3> R_WL;
+  btAlignedObjectArray<btVector3> p_WL;
+  R_WL.resize(n);
+  p_WL.resize(n);
+  const btMatrix3x3 R_WBase(mb.getWorldToBaseRot().inverse());
+  const btVector3 p_WBase = mb.getBasePos();
   std::vector<double> M(n, 0.0);                               // subtree mass (kg)
   std::vector<Eigen::Vector3d> S(n, Eigen::Vector3d::Zero());  // subtree sum of m_i c_i (kg m)
   for (int i = 0; i < n; ++i) {
-    M[i] = mb.getLinkMass(i);
-    // Bullet's link frame is the link's centre-of-mass frame.
-    S[i] = M[i] * ToEigen(mb.localPosToWorld(i, btVector3(0, 0, 0)));
-  }
-  // Bullet numbers a link after its parent, so one backward pass completes every subtree.
-  for (int i = n - 1; i >= 0; --i) {
     const int parent = mb.getParent(i);
     if (parent >= i) throw std::logic_error("kinematics: a link numbered before its parent");
+    const btMatrix3x3& R_WP = parent < 0 ? R_WBase : R_WL[parent];
+    const btVector3& p_WP = parent < 0 ? p_WBase : p_WL[parent];
+    // getRVector: the parent's origin to this link's origin, in this link's frame.
+    R_WL[i] = R_WP * btMatrix3x3(mb.getParentToLocalRot(i).inverse());
+    p_WL[i] = p_WP + R_WL[i] * mb.getRVector(i);
+    M[i] = mb.getLinkMass(i);
+    // Bullet's link frame is the link's centre-of-mass frame.
+    S[i] = M[i] * ToEigen(p_WL[i]);
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    const int parent = mb.getParent(i);
     if (parent >= 0) {
       M[parent] += M[i];
       S[parent] += S[i];
@@ -138,9 +153,21 @@ Eigen::VectorXd GravityTorques(const btMultiBody& mb, const Eigen::Vector3d& g_W
     if (link.m_dofCount != 1) {
       throw std::logic_error("kinematics: a joint with more than one dof");
     }
-    const JointAxis_W axis = AxisOf(mb, j);
-    const double generalised = axis.revolute ? axis.a_W.dot((S[j] - M[j] * axis.pivot_W).cross(g_W))
-                                             : axis.a_W.dot(M[j] * g_W);
+    double generalised = 0.0;
+    switch (link.m_jointType) {
+      case btMultibodyLink::eRevolute: {
+        const Eigen::Vector3d a_W = ToEigen(R_WL[j] * link.getAxisTop(0));
+        // m_dVector: the joint pivot to this link's CoM, in this link's frame.
+        const Eigen::Vector3d pivot_W = ToEigen(p_WL[j] - R_WL[j] * link.m_dVector);
+        generalised = a_W.dot((S[j] - M[j] * pivot_W).cross(g_W));
+        break;
+      }
+      case btMultibodyLink::ePrismatic:
+        generalised = ToEigen(R_WL[j] * link.getAxisBottom(0)).dot(M[j] * g_W);
+        break;
+      default:
+        throw std::logic_error("kinematics: dof on a joint that is neither revolute nor prismatic");
+    }
     tau[link.m_dofOffset] = -generalised;
   }
   return tau;
