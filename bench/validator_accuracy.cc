@@ -9,10 +9,12 @@
 //
 //   build/bin/validator_accuracy [--jobs N] [--csv FILE] [--reference-iterations N]
 //                                [--time-step S] [--iterations N] [--residual-threshold R]
+//                                [--contact-erp-per-s E] [--scenario NAME]
 //
-// --time-step, --iterations and --residual-threshold replace the defaults on the side under
-// test (to measure a candidate before it becomes the default). Exit 0 when every case passes,
-// 1 when one does not, 2 for bad arguments. scripts/speed_study runs it with validator_bench.
+// --time-step, --iterations, --residual-threshold and --contact-erp-per-s replace the defaults on
+// the side under test (to measure a candidate before it becomes the default). Exit 0 when every
+// case passes, 1 when one does not, 2 for bad arguments. scripts/speed_study runs it with
+// validator_bench.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -39,6 +41,8 @@ struct Settings {
   double time_step_s = -1.0;  // < 0: the default
   int iterations = -1;        // < 0: the default
   double residual = -1.0;     // < 0: the default
+  double erp_per_s = -1.0;    // < 0: the default
+  std::string only;           // a scenario name: that one only
   int reference_iterations = 200;
 };
 
@@ -90,6 +94,7 @@ void RunScenario(const std::string& name, const Settings& s, Run* run) {
   if (s.time_step_s > 0.0) options.time_step_s = s.time_step_s;
   if (s.iterations > 0) options.solver_iterations = s.iterations;
   if (s.residual >= 0.0) options.solver_residual_threshold = s.residual;
+  if (s.erp_per_s > 0.0) options.contact_erp_per_s = s.erp_per_s;
   std::unique_ptr<physics::GraspScene> scene = physics::BuildGraspScene(scenario.scene);
   physics::GraspProblemOptions problem_options;
   problem_options.soft_gamma_m = scenario.solve.soft_gamma_m;
@@ -104,7 +109,7 @@ int Usage(const char* why) {
   std::fprintf(stderr,
                "validator_accuracy: %s\nusage: validator_accuracy [--jobs N] [--csv FILE] "
                "[--reference-iterations N] [--time-step S] [--iterations N] "
-               "[--residual-threshold R]\n",
+               "[--residual-threshold R] [--contact-erp-per-s E] [--scenario NAME]\n",
                why);
   return 2;
 }
@@ -135,6 +140,11 @@ int main(int argc, char** argv) {
     } else if (a == "--iterations") {
       settings.iterations = static_cast<int>(std::strtol(v, &end, 10));
       if (*end != '\0' || settings.iterations < 1) return Usage("--iterations: an integer >= 1");
+    } else if (a == "--contact-erp-per-s") {
+      settings.erp_per_s = std::strtod(v, &end);
+      if (*end != '\0' || !(settings.erp_per_s > 0.0)) return Usage("--contact-erp-per-s: > 0");
+    } else if (a == "--scenario") {
+      settings.only = v;
     } else if (a == "--residual-threshold") {
       settings.residual = std::strtod(v, &end);
       if (*end != '\0' || !(settings.residual >= 0.0))
@@ -150,6 +160,7 @@ int main(int argc, char** argv) {
   std::atomic<int> next{0};
   auto worker = [&]() {
     for (int k = next++; k < n; k = next++) {
+      if (!settings.only.empty() && settings.only != kPaperGrasps[k]) continue;
       try {
         RunScenario(kPaperGrasps[k], settings, &runs[k]);
       } catch (const std::exception& e) {
@@ -180,6 +191,7 @@ int main(int argc, char** argv) {
               "ref um", "um", "bound", "ref mdeg", "mdeg", "ref it", "it", "ok");
   int failed = 0, compared = 0;
   for (const Run& run : runs) {
+    if (run.scenario.empty()) continue;
     const std::vector<Case> ref = CasesOf(run.reference);
     const std::vector<Case> got = CasesOf(run.tested);
     if (ref.size() != got.size()) {

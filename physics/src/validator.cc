@@ -194,6 +194,8 @@ bool ValidatorOptions::IsValid(std::string* why) const {
   if (!(solver_residual_threshold >= 0.0 &&
         solver_residual_threshold <= kMaxSolverResidualThreshold))
     return Fail(why, "solver_residual_threshold: must be in [0, 1e-4] (m/s)^2");
+  if (!(contact_erp_per_s > 0.0 && contact_erp_per_s * time_step_s <= 1.0))
+    return Fail(why, "contact_erp_per_s: must be in (0, 1 / time_step_s] 1/s");
   if (!(settle_s >= 0.0 && settle_s <= kMaxPhaseSeconds))
     return Fail(why, "settle_s: must be in [0, 3600] s");
   if (!(hold_s >= time_step_s && hold_s <= kMaxPhaseSeconds))
@@ -433,6 +435,7 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   world_options.time_step_s = dt;
   world_options.solver_iterations = options.solver_iterations;
   world_options.least_squares_residual_threshold = options.solver_residual_threshold;
+  world_options.contact_erp = options.contact_erp_per_s * dt;
   world_options.gravity_W = scene.gravity_W;
   world_options.friction_model = options.friction_model;
   SimulationWorld sim(world_options);
@@ -708,93 +711,134 @@ void AddRobustnessCase(RobustnessCase c, ValidationReport* report) {
   report->robustness.push_back(std::move(c));
 }
 
-void RunRobustnessSuite(const HoldScene& scene, const ValidatorOptions& options,
-                        const HoldLoad& gravity, const gfo::GraspSolution& plan,
-                        const std::vector<LoadCaseReport>& directions,
-                        const ProgressCallback& progress, ValidationReport* report) {
-  const RobustnessOptions& ro = options.robustness_options;
-  // Holds of the nominal plan in a perturbed world. A plan that is not optimal holds nothing:
-  // its cases fail with the solver's status, as the gravity case does.
-  auto hold = [&](const std::string& name, const HoldLoad& load, const std::string& note) {
-    RobustnessCase c;
-    c.name = name;
-    c.note = note;
-    HoldLoad named = load;
-    named.name = name;
-    c.hold = RunHold(scene, plan, named, options, progress);
-    if (plan.status != gfo::SolveStatus::kOptimal) {
-      c.hold.verdict = Verdict::kFail;
-      c.hold.reasons.insert(c.hold.reasons.begin(),
-                            std::string("GFO answer is ") + gfo::ToString(plan.status));
-    }
-    c.verdict = c.hold.verdict;
-    return c;
-  };
-  HoldLoad friction = gravity;
-  friction.friction_scale = ro.friction_scale;
-  AddRobustnessCase(
-      hold(Format("friction-%.3g%%", 100.0 * (1.0 - ro.friction_scale)), friction,
-           Format("Bullet's mu %.4g, planned %.4g", scene.mu * ro.friction_scale, scene.mu)),
-      report);
-  HoldLoad mass = gravity;
-  mass.mass_kg = gravity.mass_kg * ro.mass_scale;
-  AddRobustnessCase(
-      hold(Format("mass%+.3g%%", 100.0 * (ro.mass_scale - 1.0)), mass,
-           Format("object %.4g kg in Bullet, planned %.4g kg", mass.mass_kg, gravity.mass_kg)),
-      report);
-  std::mt19937_64 rng(ro.seed);
-  RobustnessCase worst_pose;
-  for (int k = 0; k < ro.pose_trials; ++k) {
-    HoldLoad pose = gravity;
-    const Eigen::Vector3d p_dir = UnitVector(rng);
-    const Eigen::Vector3d r_dir = UnitVector(rng);
-    pose.pose_offset_p_W = ro.pose_offset_m * p_dir;
-    pose.pose_offset_r_W = ro.pose_offset_deg * kPi / 180.0 * r_dir;
-    char note[200];
-    std::snprintf(note, sizeof(note),
-                  "trial %d of %d: moved %.3g mm along (%.3f, %.3f, %.3f), turned %.3g deg about "
-                  "(%.3f, %.3f, %.3f)",
-                  k + 1, ro.pose_trials, 1e3 * ro.pose_offset_m, p_dir.x(), p_dir.y(), p_dir.z(),
-                  ro.pose_offset_deg, r_dir.x(), r_dir.y(), r_dir.z());
-    RobustnessCase c = hold("pose", pose, note);
-    if (k == 0 || Worse(c.hold, worst_pose.hold)) worst_pose = std::move(c);
-  }
-  AddRobustnessCase(std::move(worst_pose), report);
-  const double weight_N = gravity.mass_kg * scene.gravity_W.norm();
-  for (int d = 0; d < 6; ++d) {
-    HoldLoad push = gravity;
-    push.unplanned_wrench_W.head<3>() = ro.disturbance_fraction * weight_N * AxisDirection(d);
-    AddRobustnessCase(hold(std::string("push") + kDirectionNames[d], push,
-                           Format("unplanned %.4g N on the CoM (%.3g of the weight)",
-                                  ro.disturbance_fraction * weight_N, ro.disturbance_fraction)),
-                      report);
-  }
-  for (const LoadCaseReport& d : directions) {
-    RobustnessCase c;
-    c.name = "direction" + d.hold.load;
-    c.hold = d.hold;
-    c.judged = d.solution.status == gfo::SolveStatus::kOptimal;
-    c.verdict = c.judged ? d.hold.verdict : Verdict::kFail;
-    if (!c.judged) {
-      c.note = std::string("not held: GFO ") + gfo::ToString(d.solution.status);
-      if (d.solution.reason != gfo::InfeasibleReason::kNone)
-        c.note += std::string(" (") + gfo::ToString(d.solution.reason) + ")";
-    } else {
-      c.note = "the weight along " + d.hold.load + ", re-planned";
-    }
-    AddRobustnessCase(std::move(c), report);
-  }
+// A hold of the plan; `role` says where its report goes, `index` which direction, pose trial,
+// push or ramp step it is.
+PlannedHold MakePlannedHold(PlannedHold::Role role, int index, int solution, HoldLoad load,
+                            std::string note = {}) {
+  PlannedHold h;
+  h.role = role;
+  h.index = index;
+  h.solution = solution;
+  h.load = std::move(load);
+  h.note = std::move(note);
+  return h;
 }
 
 }  // namespace
 
-ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& options,
-                          const ProgressCallback& progress) {
+ValidationPlan PlanValidation(const HoldScene& scene, const ValidatorOptions& options) {
   std::string why;
   if (!scene.IsValid(&why)) throw std::invalid_argument("validator scene: " + why);
   if (!options.IsValid(&why)) throw std::invalid_argument("validator options: " + why);
   const auto wall_start = std::chrono::steady_clock::now();
+  using Role = PlannedHold::Role;
+  ValidationPlan plan;
+  plan.options = options;
+  const PlanningOptions& planning = options.planning;
 
+  HoldLoad gravity;
+  gravity.name = "gravity";
+  gravity.mass_kg = scene.object->mass_kg();
+  gravity.object_gravity_W = scene.gravity_W;
+  gravity.extra_wrench_W = options.extra_wrench_W;
+  plan.solutions.push_back(gfo::Solve(ProblemForLoad(scene, gravity, planning), options.solve));
+  plan.holds.push_back(MakePlannedHold(Role::kGravity, 0, 0, gravity));
+  if (options.check_determinism)
+    plan.holds.push_back(MakePlannedHold(Role::kGravityAgain, 0, 0, gravity));
+
+  // The six-direction test: asked for, or part of the robustness suite.
+  if (options.directions == 6 || options.robustness) {
+    const double g = scene.gravity_W.norm();
+    for (int d = 0; d < 6; ++d) {
+      HoldLoad load = gravity;
+      load.name = kDirectionNames[d];
+      load.object_gravity_W = g * AxisDirection(d);
+      plan.solutions.push_back(gfo::Solve(ProblemForLoad(scene, load, planning), options.solve));
+      plan.holds.push_back(
+          MakePlannedHold(Role::kDirection, d, static_cast<int>(plan.solutions.size()) - 1, load));
+    }
+  }
+
+  // The robustness suite: the nominal plan, not re-planned, in perturbed worlds.
+  if (options.robustness) {
+    const RobustnessOptions& ro = options.robustness_options;
+    HoldLoad friction = gravity;
+    friction.friction_scale = ro.friction_scale;
+    friction.name = Format("friction-%.3g%%", 100.0 * (1.0 - ro.friction_scale));
+    plan.holds.push_back(MakePlannedHold(
+        Role::kRobustness, 0, 0, friction,
+        Format("Bullet's mu %.4g, planned %.4g", scene.mu * ro.friction_scale, scene.mu)));
+    HoldLoad mass = gravity;
+    mass.mass_kg = gravity.mass_kg * ro.mass_scale;
+    mass.name = Format("mass%+.3g%%", 100.0 * (ro.mass_scale - 1.0));
+    plan.holds.push_back(MakePlannedHold(
+        Role::kRobustness, 1, 0, mass,
+        Format("object %.4g kg in Bullet, planned %.4g kg", mass.mass_kg, gravity.mass_kg)));
+    std::mt19937_64 rng(ro.seed);
+    for (int k = 0; k < ro.pose_trials; ++k) {
+      HoldLoad pose = gravity;
+      pose.name = "pose";
+      const Eigen::Vector3d p_dir = UnitVector(rng);
+      const Eigen::Vector3d r_dir = UnitVector(rng);
+      pose.pose_offset_p_W = ro.pose_offset_m * p_dir;
+      pose.pose_offset_r_W = ro.pose_offset_deg * kPi / 180.0 * r_dir;
+      char note[200];
+      std::snprintf(note, sizeof(note),
+                    "trial %d of %d: moved %.3g mm along (%.3f, %.3f, %.3f), turned %.3g deg "
+                    "about (%.3f, %.3f, %.3f)",
+                    k + 1, ro.pose_trials, 1e3 * ro.pose_offset_m, p_dir.x(), p_dir.y(), p_dir.z(),
+                    ro.pose_offset_deg, r_dir.x(), r_dir.y(), r_dir.z());
+      plan.holds.push_back(MakePlannedHold(Role::kPose, k, 0, pose, note));
+    }
+    const double weight_N = gravity.mass_kg * scene.gravity_W.norm();
+    for (int d = 0; d < 6; ++d) {
+      HoldLoad push = gravity;
+      push.name = std::string("push") + kDirectionNames[d];
+      push.unplanned_wrench_W.head<3>() = ro.disturbance_fraction * weight_N * AxisDirection(d);
+      plan.holds.push_back(
+          MakePlannedHold(Role::kRobustness, 2 + d, 0, push,
+                          Format("unplanned %.4g N on the CoM (%.3g of the weight)",
+                                 ro.disturbance_fraction * weight_N, ro.disturbance_fraction)));
+    }
+  }
+
+  // The load ramp: each step re-solved from the previous step's answer.
+  for (int k = 1; k <= options.ramp_steps; ++k) {
+    HoldLoad load = gravity;
+    load.mass_kg = gravity.mass_kg + k * options.ramp_increment_kg;
+    load.name = "ramp+" + Format("%.3f", k * options.ramp_increment_kg) + "kg";
+    const gfo::GraspSolution& previous = plan.solutions[k == 1 ? 0 : plan.solutions.size() - 1];
+    gfo::SolveOptions solve = options.solve;
+    const bool warm = previous.status == gfo::SolveStatus::kOptimal &&
+                      previous.contacts.size() == scene.contacts.size();
+    solve.warm_start = warm ? &previous : nullptr;
+    gfo::GraspSolution solution = gfo::Solve(ProblemForLoad(scene, load, planning), solve);
+    plan.solutions.push_back(std::move(solution));
+    plan.holds.push_back(
+        MakePlannedHold(Role::kRamp, k, static_cast<int>(plan.solutions.size()) - 1, load));
+  }
+  plan.solve_wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return plan;
+}
+
+HoldReport RunPlannedHold(const HoldScene& scene, const ValidationPlan& plan, int index,
+                          const ProgressCallback& progress) {
+  if (index < 0 || index >= static_cast<int>(plan.holds.size()))
+    throw std::out_of_range("RunPlannedHold: no hold " + std::to_string(index));
+  const PlannedHold& h = plan.holds[index];
+  return RunHold(scene, plan.solutions.at(h.solution), h.load, plan.options, progress);
+}
+
+ValidationReport FinishValidation(const HoldScene& scene, const ValidationPlan& plan,
+                                  std::vector<HoldReport> holds) {
+  if (holds.size() != plan.holds.size()) {
+    throw std::invalid_argument("FinishValidation: " + std::to_string(holds.size()) +
+                                " hold reports for " + std::to_string(plan.holds.size()) +
+                                " planned holds");
+  }
+  using Role = PlannedHold::Role;
+  const ValidatorOptions& options = plan.options;
   ValidationReport report;
   report.verdict = Verdict::kPass;
   report.method = options.solve.method;
@@ -802,45 +846,79 @@ ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& option
   report.mode = options.mode;
   report.gains = options.gains();
   report.mass_kg = scene.object->mass_kg();
-  const PlanningOptions& planning = options.planning;
-  report.planning = planning;
-  report.planning_mu = scene.mu * (1.0 - planning.friction_margin);
+  report.planning = options.planning;
+  report.planning_mu = scene.mu * (1.0 - options.planning.friction_margin);
   report.time_step_s = options.time_step_s;
   report.solver_iterations = options.solver_iterations;
   report.solver_residual_threshold = options.solver_residual_threshold;
+  report.wall_time_s = plan.solve_wall_s;
+  for (const HoldReport& h : holds) report.wall_time_s += h.wall_time_s;
   // In pd_only mode the optimiser's answer is not applied, so its status does not judge the hold.
   const bool judge_solver = options.mode != ControlMode::kPdOnly;
+  const gfo::GraspSolution& nominal = plan.solutions.at(0);
+  report.solver = nominal;
 
-  HoldLoad gravity;
-  gravity.name = "gravity";
-  gravity.mass_kg = report.mass_kg;
-  gravity.object_gravity_W = scene.gravity_W;
-  gravity.extra_wrench_W = options.extra_wrench_W;
-  report.solver = gfo::Solve(ProblemForLoad(scene, gravity, planning), options.solve);
-  report.hold = RunHold(scene, report.solver, gravity, options, progress);
-  if (options.check_determinism) {
-    const HoldReport again = RunHold(scene, report.solver, gravity, options, progress);
+  std::vector<LoadCaseReport> directions;
+  std::vector<RobustnessCase> perturbed;  // friction, mass, pose (the worst trial), pushes
+  RobustnessCase worst_pose;
+  int pose_position = -1;  // where the pose case goes among `perturbed`
+  const HoldReport* again = nullptr;
+  for (size_t i = 0; i < holds.size(); ++i) {
+    const PlannedHold& p = plan.holds[i];
+    HoldReport& hold = holds[i];
+    switch (p.role) {
+      case Role::kGravity:
+        report.hold = std::move(hold);
+        break;
+      case Role::kGravityAgain:
+        again = &hold;
+        break;
+      case Role::kDirection: {
+        LoadCaseReport c;
+        c.solution = plan.solutions.at(p.solution);
+        c.hold = std::move(hold);
+        directions.push_back(std::move(c));
+        break;
+      }
+      case Role::kRobustness:
+      case Role::kPose: {
+        // A plan that is not optimal holds nothing: its cases fail with the solver's status, as
+        // the gravity case does.
+        RobustnessCase c;
+        c.name = p.load.name;
+        c.note = p.note;
+        c.hold = std::move(hold);
+        if (nominal.status != gfo::SolveStatus::kOptimal) {
+          c.hold.verdict = Verdict::kFail;
+          c.hold.reasons.insert(c.hold.reasons.begin(),
+                                std::string("GFO answer is ") + gfo::ToString(nominal.status));
+        }
+        c.verdict = c.hold.verdict;
+        if (p.role == Role::kRobustness) {
+          perturbed.push_back(std::move(c));
+        } else {
+          if (p.index == 0 || Worse(c.hold, worst_pose.hold)) worst_pose = std::move(c);
+          if (pose_position < 0) pose_position = static_cast<int>(perturbed.size());
+        }
+        break;
+      }
+      case Role::kRamp: {
+        LoadCaseReport c;
+        c.solution = plan.solutions.at(p.solution);
+        c.hold = std::move(hold);
+        report.ramp.push_back(std::move(c));
+        break;
+      }
+    }
+  }
+  if (again != nullptr) {
     report.determinism_checked = true;
-    report.deterministic = SameHold(report.hold, again);
+    report.deterministic = SameHold(report.hold, *again);
     if (!report.deterministic) report.reasons.push_back("gravity: two identical runs differ");
   }
   AddCase("gravity", report.solver, judge_solver, &report.hold, &report);
   if (report.determinism_checked && !report.deterministic) report.verdict = Verdict::kFail;
 
-  // The six-direction test: asked for, or part of the robustness suite.
-  std::vector<LoadCaseReport> directions;
-  if (options.directions == 6 || options.robustness) {
-    const double g = scene.gravity_W.norm();
-    for (int d = 0; d < 6; ++d) {
-      HoldLoad load = gravity;
-      load.name = kDirectionNames[d];
-      load.object_gravity_W = g * AxisDirection(d);
-      LoadCaseReport c;
-      c.solution = gfo::Solve(ProblemForLoad(scene, load, planning), options.solve);
-      c.hold = RunHold(scene, c.solution, load, options, progress);
-      directions.push_back(std::move(c));
-    }
-  }
   if (options.directions == 6) {
     for (LoadCaseReport& c : directions) {
       AddCase(c.hold.load, c.solution, judge_solver, &c.hold, &report);
@@ -848,27 +926,37 @@ ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& option
     }
   }
   if (options.robustness) {
-    RunRobustnessSuite(scene, options, gravity, report.solver, directions, progress, &report);
-  }
-
-  if (options.ramp_steps > 0) {
-    gfo::GraspSolution previous = report.solver;
-    for (int k = 1; k <= options.ramp_steps; ++k) {
-      HoldLoad load = gravity;
-      load.mass_kg = report.mass_kg + k * options.ramp_increment_kg;
-      load.name = "ramp+" + Format("%.3f", k * options.ramp_increment_kg) + "kg";
-      gfo::SolveOptions solve = options.solve;
-      const bool warm = previous.status == gfo::SolveStatus::kOptimal &&
-                        previous.contacts.size() == scene.contacts.size();
-      solve.warm_start = warm ? &previous : nullptr;
-      LoadCaseReport c;
-      c.solution = gfo::Solve(ProblemForLoad(scene, load, planning), solve);
-      c.hold = RunHold(scene, c.solution, load, options, progress);
-      AddCase(load.name, c.solution, judge_solver, &c.hold, &report);
-      previous = c.solution;
-      report.ramp.push_back(std::move(c));
+    if (pose_position >= 0) perturbed.insert(perturbed.begin() + pose_position, worst_pose);
+    for (RobustnessCase& c : perturbed) AddRobustnessCase(std::move(c), &report);
+    for (const LoadCaseReport& d : directions) {
+      RobustnessCase c;
+      c.name = "direction" + d.hold.load;
+      c.hold = d.hold;
+      c.judged = d.solution.status == gfo::SolveStatus::kOptimal;
+      c.verdict = c.judged ? d.hold.verdict : Verdict::kFail;
+      if (!c.judged) {
+        c.note = std::string("not held: GFO ") + gfo::ToString(d.solution.status);
+        if (d.solution.reason != gfo::InfeasibleReason::kNone)
+          c.note += std::string(" (") + gfo::ToString(d.solution.reason) + ")";
+      } else {
+        c.note = "the weight along " + d.hold.load + ", re-planned";
+      }
+      AddRobustnessCase(std::move(c), &report);
     }
   }
+  for (LoadCaseReport& c : report.ramp)
+    AddCase(c.hold.load, c.solution, judge_solver, &c.hold, &report);
+  return report;
+}
+
+ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& options,
+                          const ProgressCallback& progress) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const ValidationPlan plan = PlanValidation(scene, options);
+  std::vector<HoldReport> holds;
+  for (int i = 0; i < plan.num_holds(); ++i)
+    holds.push_back(RunPlannedHold(scene, plan, i, progress));
+  ValidationReport report = FinishValidation(scene, plan, std::move(holds));
   report.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return report;

@@ -11,12 +11,14 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "bigrasp/gfo/exact_solver.h"
 #include "bigrasp/gfo/grasp_quality.h"
 #include "bigrasp/gfo/internal/fail.h"
 #include "bigrasp/physics/grasp_scene.h"
 #include "bigrasp/plugin/internal/csv_text.h"
+#include "bigrasp/plugin/internal/hold_scene_pool.h"
 #include "bigrasp/plugin/internal/parallel_for.h"
 #include "bigrasp/plugin/quality_json.h"
 
@@ -81,23 +83,36 @@ struct SweepUnit {
   int method_index = 0;
 };
 
-std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
-                                  const LoadSweepOptions& options,
-                                  std::chrono::steady_clock::time_point deadline,
-                                  const std::function<void(const LoadSweepRow&)>& on_row) {
-  const std::unique_ptr<physics::GraspScene> scene = physics::BuildGraspScene(scenario.scene);
+/// A unit's rows after their solves, and what their holds need.
+struct SolvedUnit {
+  std::vector<LoadSweepRow> rows;
+  std::vector<physics::HoldLoad> loads;       // of rows[i]
+  std::vector<gfo::GraspSolution> solutions;  // of rows[i]
+  physics::ValidatorOptions validator;
+};
+
+physics::GraspProblemOptions ProblemOptionsOf(const Scenario& scenario) {
   physics::GraspProblemOptions problem_options;
   problem_options.soft_gamma_m = scenario.solve.soft_gamma_m;
-  const physics::HoldScene hold = physics::MakeHoldScene(*scene, problem_options);
+  return problem_options;
+}
 
-  physics::ValidatorOptions validator;
+// The solves of one unit (the exact rows warm-start from the previous step, so a unit's solves
+// run in order); the holds run afterwards, each on its own (HoldRow).
+SolvedUnit SolveUnit(const Scenario& scenario, gfo::Method method, const LoadSweepOptions& options,
+                     std::chrono::steady_clock::time_point deadline,
+                     const std::function<void(const LoadSweepRow&)>& on_row) {
+  const std::unique_ptr<physics::GraspScene> scene = physics::BuildGraspScene(scenario.scene);
+  const physics::HoldScene hold = physics::MakeHoldScene(*scene, ProblemOptionsOf(scenario));
+
+  SolvedUnit unit;
+  physics::ValidatorOptions& validator = unit.validator;
   ApplyTo(scenario, &validator);
   if (options.hold_s) validator.hold_s = *options.hold_s;
   options.planning.ApplyTo(&validator.planning);
   validator.progress_period_s = 0.0;
 
   const double base_mass_kg = scenario.scene.object.mass_kg;
-  std::vector<LoadSweepRow> rows;
   // The capacity does not depend on the cost or method: one cone program per step.
   std::vector<double> capacity(options.steps, std::numeric_limits<double>::quiet_NaN());
   // The quality metrics depend on the contacts, not on the load: computed once.
@@ -186,37 +201,43 @@ std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
       row.achieved_friction_margin = solution.achieved_friction_margin;
       row.solve_us = Median(times_us);
 
-      if (options.validate) {
-        const physics::HoldReport h = physics::RunHold(hold, solution, load, validator);
-        row.validated = true;
-        row.verdict = h.verdict;
-        row.reasons = h.reasons;
-        // As physics::Validate judges a case: an answer that is not optimal fails the hold.
-        if (solution.status != gfo::SolveStatus::kOptimal) {
-          row.verdict = physics::Verdict::kFail;
-          std::string why = std::string("GFO answer is ") + gfo::ToString(solution.status);
-          if (solution.reason != gfo::InfeasibleReason::kNone)
-            why += std::string(" (") + gfo::ToString(solution.reason) + ")";
-          row.reasons.insert(row.reasons.begin(), why);
-        }
-        row.translation_mm = h.translation_mm.max;
-        row.rotation_deg = h.rotation_deg.max;
-        row.friction_violations = h.friction.violation_steps;
-        row.friction_boundary_steps = h.friction.boundary_steps;
-        row.contacts_lost = h.contacts_lost;
-        row.saturation_steps = h.saturation_steps;
-        row.max_slip_mm = h.max_slip_mm;
-        row.force_error_max_rel = h.force_error.max_rel;
-        row.hold_wall_s = h.wall_time_s;
-        row.kp = h.gains.kp;
-      }
-      on_row(row);
-      rows.push_back(std::move(row));
+      if (!options.validate) on_row(row);
+      unit.rows.push_back(std::move(row));
+      unit.loads.push_back(load);
+      unit.solutions.push_back(solution);
       previous = std::move(solution);
       have_previous = true;
     }
   }
-  return rows;
+  return unit;
+}
+
+// The hold of one solved row, in `hold` (the unit's scene or a copy of it).
+void HoldRow(const physics::HoldScene& hold, const gfo::GraspSolution& solution,
+             const physics::HoldLoad& load, const physics::ValidatorOptions& validator,
+             LoadSweepRow* row) {
+  const physics::HoldReport h = physics::RunHold(hold, solution, load, validator);
+  row->validated = true;
+  row->verdict = h.verdict;
+  row->reasons = h.reasons;
+  // As physics::Validate judges a case: an answer that is not optimal fails the hold.
+  if (solution.status != gfo::SolveStatus::kOptimal) {
+    row->verdict = physics::Verdict::kFail;
+    std::string why = std::string("GFO answer is ") + gfo::ToString(solution.status);
+    if (solution.reason != gfo::InfeasibleReason::kNone)
+      why += std::string(" (") + gfo::ToString(solution.reason) + ")";
+    row->reasons.insert(row->reasons.begin(), why);
+  }
+  row->translation_mm = h.translation_mm.max;
+  row->rotation_deg = h.rotation_deg.max;
+  row->friction_violations = h.friction.violation_steps;
+  row->friction_boundary_steps = h.friction.boundary_steps;
+  row->contacts_lost = h.contacts_lost;
+  row->saturation_steps = h.saturation_steps;
+  row->max_slip_mm = h.max_slip_mm;
+  row->force_error_max_rel = h.force_error.max_rel;
+  row->hold_wall_s = h.wall_time_s;
+  row->kp = h.gains.kp;
 }
 
 }  // namespace
@@ -238,7 +259,7 @@ LoadSweepResult RunLoadSweep(const std::vector<Scenario>& scenarios,
   // any scenario count a command line can carry.
   const int total =
       static_cast<int>(units.size() * options.costs.size() * static_cast<size_t>(options.steps));
-  std::vector<std::vector<LoadSweepRow>> unit_rows(units.size());
+  std::vector<SolvedUnit> solved(units.size());
 
   std::mutex progress_mutex;
   int done = 0;
@@ -248,9 +269,49 @@ LoadSweepResult RunLoadSweep(const std::vector<Scenario>& scenarios,
     progress(row, ++done, total);
   };
   internal::ParallelFor(static_cast<int>(units.size()), options.jobs, [&](int u) {
-    unit_rows[u] = RunUnit(scenarios[units[u].scenario_index],
-                           options.methods[units[u].method_index], options, deadline, on_row);
+    solved[u] = SolveUnit(scenarios[units[u].scenario_index],
+                          options.methods[units[u].method_index], options, deadline, on_row);
   });
+  if (options.validate) {
+    // Every hold is one job, in a copy of its scenario's scene that no other thread uses
+    // meanwhile (at most one copy per thread and scenario; a scenario's copies are freed after
+    // its last hold), so the threads stay busy to the end.
+    std::vector<std::pair<int, int>> holds;  // (unit, row), scenario-major
+    std::vector<int> holds_left(scenarios.size(), 0);
+    for (int u = 0; u < static_cast<int>(units.size()); ++u) {
+      for (int r = 0; r < static_cast<int>(solved[u].rows.size()); ++r) holds.emplace_back(u, r);
+      holds_left[units[u].scenario_index] += static_cast<int>(solved[u].rows.size());
+    }
+    std::vector<std::unique_ptr<internal::HoldScenePool>> pools(scenarios.size());
+    for (size_t sc = 0; sc < scenarios.size(); ++sc) {
+      pools[sc] = std::make_unique<internal::HoldScenePool>(scenarios[sc].scene,
+                                                            ProblemOptionsOf(scenarios[sc]));
+    }
+    std::mutex pools_mutex;
+    internal::ParallelFor(static_cast<int>(holds.size()), options.jobs, [&](int j) {
+      const auto [u, r] = holds[j];
+      const int sc = units[u].scenario_index;
+      if (std::chrono::steady_clock::now() > deadline) {
+        std::ostringstream out;
+        out << "load sweep: max_wall_s = " << options.max_wall_s << " s ran out before "
+            << scenarios[sc].name << " step " << solved[u].rows[r].step << " was held";
+        throw LoadSweepTimeout(out.str());
+      }
+      internal::HoldScenePool* pool = nullptr;
+      {
+        std::lock_guard<std::mutex> lock(pools_mutex);
+        pool = pools[sc].get();
+      }
+      {
+        const std::unique_ptr<internal::HoldScenePool::Lease> lease = pool->Acquire();
+        SolvedUnit& unit = solved[u];
+        HoldRow(lease->scene(), unit.solutions[r], unit.loads[r], unit.validator, &unit.rows[r]);
+      }
+      on_row(solved[u].rows[r]);
+      std::lock_guard<std::mutex> lock(pools_mutex);
+      if (--holds_left[sc] == 0) pools[sc].reset();
+    });
+  }
 
   // Order: scenario, step, cost, method (units are scenario-major, method-minor).
   LoadSweepResult result;
@@ -263,7 +324,7 @@ LoadSweepResult RunLoadSweep(const std::vector<Scenario>& scenarios,
     std::vector<LoadSweepRow> rows;
     for (size_t u = 0; u < units.size(); ++u) {
       if (units[u].scenario_index != s) continue;
-      for (LoadSweepRow& r : unit_rows[u]) rows.push_back(std::move(r));
+      for (LoadSweepRow& r : solved[u].rows) rows.push_back(std::move(r));
     }
     const auto method_index = [&](gfo::Method m) {
       return std::find(options.methods.begin(), options.methods.end(), m) - options.methods.begin();

@@ -1,5 +1,7 @@
 // bigrasp validate SCENARIO.yaml|DIR... [--jobs N]: builds each scenario's scene, solves its GFO
 // problem, holds it in Bullet and prints the verdict.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -15,11 +17,13 @@
 #include <sstream>
 #include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "bigrasp/physics/grasp_scene.h"
 #include "bigrasp/physics/validator.h"
 #include "bigrasp/plugin/grasp_view.h"
+#include "bigrasp/plugin/internal/hold_scene_pool.h"
 #include "bigrasp/plugin/internal/parallel_for.h"
 #include "bigrasp/plugin/report_json.h"
 #include "bigrasp/plugin/scenario.h"
@@ -106,6 +110,11 @@ struct PreparedRun {
   physics::ValidatorOptions options;
   std::unique_ptr<physics::GraspScene> scene;
   std::unique_ptr<physics::HoldScene> hold;
+  physics::GraspProblemOptions problem_options;
+  physics::ValidationPlan plan;
+  std::vector<physics::HoldReport> holds;  // of plan.holds, filled by the threads
+  std::unique_ptr<plugin::internal::HoldScenePool> copies;
+  std::atomic<int> holds_left{0};
   physics::ValidationReport report;
 };
 
@@ -171,10 +180,11 @@ std::unique_ptr<PreparedRun> Prepare(const std::string& path, const ValidateArgs
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument(path + ": validate." + why);
   run->scene = physics::BuildGraspScene(run->scenario.scene);
-  physics::GraspProblemOptions problem_options;
-  problem_options.soft_gamma_m = run->scenario.solve.soft_gamma_m;
-  run->hold =
-      std::make_unique<physics::HoldScene>(physics::MakeHoldScene(*run->scene, problem_options));
+  run->problem_options.soft_gamma_m = run->scenario.solve.soft_gamma_m;
+  run->hold = std::make_unique<physics::HoldScene>(
+      physics::MakeHoldScene(*run->scene, run->problem_options));
+  run->copies = std::make_unique<plugin::internal::HoldScenePool>(
+      run->scenario.scene, run->problem_options, run->hold.get());
   return run;
 }
 
@@ -202,30 +212,77 @@ int RunValidate(const ValidateArgs& args) {
     return kBadInput;
   }
 
-  // Each run owns its scene and Bullet world, so runs share nothing but the progress output.
+  // Each scenario's GFO answers first (one job per scenario), then every hold of every scenario
+  // as one job: a thread holds it in a copy of its scenario's scene that no other thread uses
+  // meanwhile (HoldScenePool: at most one copy per thread), so the threads stay busy to the end
+  // and the reports do not depend on the number of threads.
   const int n = static_cast<int>(runs.size());
-  const int jobs = std::min(args.jobs, n);
-  std::atomic<int> done{0};
-  std::mutex stderr_mutex;
   std::vector<std::string> failures(n);
-  plugin::internal::ParallelFor(n, jobs, [&](int k) {
+  plugin::internal::ParallelFor(n, args.jobs, [&](int k) {
     PreparedRun& run = *runs[k];
     try {
-      if (jobs == 1) {
-        ProgressLine progress(run.scenario.name);
-        run.report = physics::Validate(
-            *run.hold, run.options,
-            [&progress](const std::string& load, double f) { progress.Update(load, f); });
-      } else {
-        run.report = physics::Validate(*run.hold, run.options);
-        std::lock_guard<std::mutex> lock(stderr_mutex);
-        std::fprintf(stderr, "[%d/%d] %s: %s\n", ++done, n, run.scenario.name.c_str(),
-                     physics::ToString(run.report.verdict));
-      }
+      run.plan = physics::PlanValidation(*run.hold, run.options);
+      run.holds.resize(run.plan.holds.size());
+      run.holds_left = run.plan.num_holds();
     } catch (const std::exception& e) {
       failures[k] = run.path + ": " + e.what();
     }
   });
+  std::vector<std::pair<int, int>> holds;  // (run, hold)
+  for (int k = 0; k < n; ++k)
+    for (int i = 0; failures[k].empty() && i < runs[k]->plan.num_holds(); ++i)
+      holds.emplace_back(k, i);
+  const int threads = std::max(1, std::min(args.jobs, static_cast<int>(holds.size())));
+  std::atomic<int> done{0};
+  int copies_built = 0;  // scene copies, the scenarios' own included (under output_mutex)
+  std::mutex output_mutex;
+  std::unique_ptr<ProgressLine> progress;  // one thread: the progress of the scenario it holds
+  plugin::internal::ParallelFor(static_cast<int>(holds.size()), threads, [&](int j) {
+    const auto [k, i] = holds[j];
+    PreparedRun& run = *runs[k];
+    try {
+      const std::unique_ptr<plugin::internal::HoldScenePool::Lease> lease = run.copies->Acquire();
+      if (threads == 1) {
+        if (i == 0) progress = std::make_unique<ProgressLine>(run.scenario.name);
+        run.holds[i] = physics::RunPlannedHold(
+            lease->scene(), run.plan, i,
+            [&progress](const std::string& load, double f) { progress->Update(load, f); });
+      } else {
+        run.holds[i] = physics::RunPlannedHold(lease->scene(), run.plan, i);
+      }
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(output_mutex);
+      if (failures[k].empty()) failures[k] = run.path + ": " + e.what();
+    }
+    if (--run.holds_left > 0) return;
+    // The last hold of the scenario: its report.
+    std::lock_guard<std::mutex> lock(output_mutex);
+    if (!failures[k].empty()) return;
+    try {
+      run.report = physics::FinishValidation(*run.hold, run.plan, std::move(run.holds));
+    } catch (const std::exception& e) {
+      failures[k] = run.path + ": " + e.what();
+      return;
+    }
+    // Every hold of the scenario is done, so no thread holds a copy: free them.
+    copies_built += run.copies->num_copies();
+    run.copies.reset();
+    if (threads == 1) {
+      progress.reset();
+    } else {
+      std::fprintf(stderr, "[%d/%d] %s: %s\n", ++done, n, run.scenario.name.c_str(),
+                   physics::ToString(run.report.verdict));
+    }
+  });
+  progress.reset();
+  {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    std::fprintf(stderr,
+                 "bigrasp validate: %d scenario(s), %zu holds on %d thread(s), %d scene "
+                 "copies; peak memory %.1f MB (maxrss)\n",
+                 n, holds.size(), threads, copies_built, usage.ru_maxrss / 1024.0);
+  }
   for (const std::string& failure : failures) {
     if (!failure.empty()) {
       std::cerr << "bigrasp validate: " << failure << "\n";
@@ -314,8 +371,8 @@ void RegisterValidate(CLI::App& app, Registry& registry) {
                   "write the 3-D view of the plan and of every hold (recorded at 50 Hz) as one "
                   "self-contained HTML file (one scenario)");
   sub->add_option("--jobs,-j", args->jobs,
-                  "scenarios run in parallel on this many threads; reports do not depend on it "
-                  "(default 1)")
+                  "holds (of every scenario) run in parallel on this many threads, each in its "
+                  "own copy of its scene; reports do not depend on it (default 1)")
       ->check(CLI::Range(1, kMaxJobs));
   sub->footer(
       "Examples:\n"

@@ -125,6 +125,11 @@ struct ValidatorOptions {
   /// so the verdict would depend on the exit; opt in per run (the accuracy study:
   /// docs/measurements.md and bench/validator_bench.cc).
   double solver_residual_threshold = 0.0;
+  /// Contact penetration correction as a rate (1/s): Bullet's contact ERP (m_erp2, the fraction
+  /// of a penetration removed per step) is this times time_step_s, so that a penetration (the
+  /// pose case of the robustness suite starts with one) is corrected over the same time whatever
+  /// the step. 200/s is Bullet's default 0.2 per 1 ms step. IsValid: (0, 1 / time_step_s].
+  double contact_erp_per_s = 200.0;
   double settle_s = 0.2;  ///< settle phase (s): the controller runs, metrics other than motion
                           ///< and saturation are not judged yet
   double hold_s = 2.0;    ///< hold phase after settling (s)
@@ -447,6 +452,50 @@ gfo::GraspProblem ProblemForLoad(const HoldScene& scene, const HoldLoad& load,
 /// invalid scene or options.
 ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& options,
                           const ProgressCallback& progress = {});
+
+/// One hold of a validation, as PlanValidation lists it.
+struct PlannedHold {
+  /// Where its report goes: the gravity hold (and its repetition for the determinism check),
+  /// one of the six directions, a robustness case (friction, mass, push; the pose trials of which
+  /// the worst is reported) or a ramp step.
+  enum class Role { kGravity, kGravityAgain, kDirection, kRobustness, kPose, kRamp };
+  Role role = Role::kGravity;
+  int index = 0;     ///< the direction (0..5: +x..-z), pose trial, robustness case or ramp step
+  int solution = 0;  ///< the plan it holds: ValidationPlan::solutions[solution]
+  HoldLoad load;
+  std::string note;  ///< a robustness case's RobustnessCase::note
+};
+
+/// A validation's GFO answers and the list of its holds: Validate() is PlanValidation, then
+/// RunPlannedHold for every hold, then FinishValidation. The holds are independent of each
+/// other, so they may run in any order and on several threads, each thread with its own copy of
+/// the scene (a HoldScene's bodies are in one world at a time): MakeHoldScene of BuildGraspScene
+/// of the same spec gives the same report bit for bit.
+struct ValidationPlan {
+  ValidatorOptions options;
+  /// [0] the gravity load's answer (the nominal plan), then the six directions' (when run), then
+  /// the ramp steps'.
+  std::vector<gfo::GraspSolution> solutions;
+  std::vector<PlannedHold> holds;  ///< in report order
+  double solve_wall_s = 0.0;       ///< wall time of the GFO solves (s)
+
+  int num_holds() const { return static_cast<int>(holds.size()); }
+};
+
+/// Solves every GFO problem of the validation and lists its holds. Throws std::invalid_argument
+/// for an invalid scene or options.
+ValidationPlan PlanValidation(const HoldScene& scene, const ValidatorOptions& options);
+
+/// Runs hold `index` of `plan` in `scene` (the planning scene or a copy of it). Throws
+/// std::out_of_range for an index outside the plan.
+HoldReport RunPlannedHold(const HoldScene& scene, const ValidationPlan& plan, int index,
+                          const ProgressCallback& progress = {});
+
+/// The report of `plan` from the reports of its holds (holds[i] of plan.holds[i]): exactly what
+/// Validate() returns, except that wall_time_s is the sum of the solves' and the holds' wall
+/// times (the work, whichever threads did it).
+ValidationReport FinishValidation(const HoldScene& scene, const ValidationPlan& plan,
+                                  std::vector<HoldReport> holds);
 
 /// True when the two reports are identical bit for bit, ignoring wall times.
 bool SameHold(const HoldReport& a, const HoldReport& b);
