@@ -321,6 +321,54 @@ struct ContactQuery::Impl {
     if (t < 0 || t >= mesh.num_triangles()) {
       throw std::runtime_error("ContactQuery: FCL returned no triangle for a mesh distance query");
     }
+    return FromTriangle(p_O, static_cast<int>(t));
+  }
+
+  double TriangleDistance(const Eigen::Vector3d& p_O, int t) const {
+    const Eigen::Vector3i& tri = mesh.triangles[t];
+    TriangleFeature feature;
+    return (p_O - ClosestOnTriangle(p_O, mesh.vertices[tri[0]], mesh.vertices[tri[1]],
+                                    mesh.vertices[tri[2]], &feature))
+        .norm();
+  }
+
+  // ProjectMesh among the cache's triangles, rebuilt (by one pass over every triangle) when p_O
+  // has left its ball. Exact: with d0 the distance from the ball's centre c0 to the mesh, the
+  // cache keeps every triangle within d0 + 2r of c0; for |p - c0| <= r the closest distance is
+  // <= d0 + r, and any other triangle is farther than d0 + 2r - r from p.
+  SurfaceProjection ProjectMeshNear(const Eigen::Vector3d& p_O, MeshProjectionCache* cache) const {
+    if (!cache->valid || (p_O - cache->p_O_center).norm() > cache->radius_m) {
+      const double r = MeshProjectionCache::kRadiusM;
+      std::vector<double> distance(mesh.triangles.size());
+      double d0 = std::numeric_limits<double>::infinity();
+      for (int t = 0; t < mesh.num_triangles(); ++t) {
+        distance[t] = TriangleDistance(p_O, t);
+        d0 = std::min(d0, distance[t]);
+      }
+      // 1 nm above the bound: far above the rounding of the distances (~1e-17 m).
+      const double keep = d0 + 2.0 * r + 1e-9;
+      cache->triangles.clear();
+      for (int t = 0; t < mesh.num_triangles(); ++t)
+        if (distance[t] <= keep) cache->triangles.push_back(t);
+      cache->p_O_center = p_O;
+      cache->radius_m = r;
+      cache->valid = true;
+    }
+    int best = -1;
+    double best_distance = std::numeric_limits<double>::infinity();
+    for (const int t : cache->triangles) {
+      const double d = TriangleDistance(p_O, t);
+      if (d < best_distance) {  // ties: the lowest triangle index
+        best_distance = d;
+        best = t;
+      }
+    }
+    if (best < 0) throw std::logic_error("ContactQuery: an empty projection cache");
+    return FromTriangle(p_O, best);
+  }
+
+  // The closest point of triangle t to p_O, with the pseudo-normal of its closest feature.
+  SurfaceProjection FromTriangle(const Eigen::Vector3d& p_O, int t) const {
     const Eigen::Vector3i& tri = mesh.triangles[t];
     TriangleFeature feature;
     SurfaceProjection out;
@@ -328,7 +376,7 @@ struct ContactQuery::Impl {
                                  mesh.vertices[tri[2]], &feature);
     // Angle-weighted pseudo-normal of the closest feature (Baerentzen & Aanaes
     // 2005): (p - S).n >= 0 exactly when p is outside a closed mesh.
-    Eigen::Vector3d pseudo;
+    Eigen::Vector3d pseudo = Eigen::Vector3d::Zero();
     switch (feature.kind) {
       case TriangleFeature::kFace:
         pseudo = face_normals[t];
@@ -467,6 +515,13 @@ SphereContact ContactQuery::Query(const Eigen::Isometry3d& X_WO, const Eigen::Ve
 SurfaceProjection ContactQuery::ProjectToSurface(const Eigen::Vector3d& p_O) const {
   CheckFinite(Eigen::Isometry3d::Identity(), p_O, "ProjectToSurface");
   return impl_->Project(p_O);
+}
+
+SurfaceProjection ContactQuery::ProjectToSurface(const Eigen::Vector3d& p_O,
+                                                 MeshProjectionCache* cache) const {
+  CheckFinite(Eigen::Isometry3d::Identity(), p_O, "ProjectToSurface");
+  if (cache == nullptr || impl_->shape != ObjectModel::Shape::kMesh) return impl_->Project(p_O);
+  return impl_->ProjectMeshNear(p_O, cache);
 }
 
 double ContactQuery::SurfaceDistance(const Eigen::Vector3d& p_O) const {

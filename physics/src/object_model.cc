@@ -126,7 +126,8 @@ struct SurfacePoint {
   double centre_distance = 0.0;
 };
 
-SurfacePoint ClosestSurfacePoint(const EllipsoidShape& ellipsoid, const Eigen::Vector3d& p_BC) {
+SurfacePoint ClosestSurfacePoint(const EllipsoidShape& ellipsoid, const Eigen::Vector3d& p_BC,
+                                 MeshProjectionCache*) {
   const Eigen::Vector3d semi_axes = ellipsoid.semi_axes_m();
   SurfacePoint sp;
   sp.p_BS = ClosestPointOnEllipsoid(semi_axes, p_BC);
@@ -136,8 +137,9 @@ SurfacePoint ClosestSurfacePoint(const EllipsoidShape& ellipsoid, const Eigen::V
   return sp;
 }
 
-SurfacePoint ClosestSurfacePoint(const MeshHullShape& mesh, const Eigen::Vector3d& p_BC) {
-  const SurfaceProjection proj = mesh.query().ProjectToSurface(mesh.X_OB() * p_BC);
+SurfacePoint ClosestSurfacePoint(const MeshHullShape& mesh, const Eigen::Vector3d& p_BC,
+                                 MeshProjectionCache* cache) {
+  const SurfaceProjection proj = mesh.query().ProjectToSurface(mesh.X_OB() * p_BC, cache);
   SurfacePoint sp;
   const Eigen::Matrix3d R_BO = mesh.X_OB().linear().transpose();
   sp.nout_B = R_BO * proj.nhat_O_out;
@@ -196,7 +198,7 @@ class SphereSurfaceAlgorithm : public btActivatingCollisionAlgorithm {
       result->refreshContactPoints();
       return;
     }
-    const SurfacePoint sp = ClosestSurfacePoint(*surface, ToEigen(p_BC));
+    const SurfacePoint sp = ClosestSurfacePoint(*surface, ToEigen(p_BC), &cache_);
     const double distance = sp.centre_distance - sphere->getRadius();
     if (distance > manifold_->getContactBreakingThreshold()) {
       result->refreshContactPoints();
@@ -225,6 +227,7 @@ class SphereSurfaceAlgorithm : public btActivatingCollisionAlgorithm {
 
  private:
   btPersistentManifold* manifold_ = nullptr;
+  MeshProjectionCache cache_;  // this pair's sphere centre moves little from step to step
 };
 
 // The exact algorithm for a sphere against a Shape, Bullet's usual one for any other pair.

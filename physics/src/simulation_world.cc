@@ -1,5 +1,7 @@
 #include "bigrasp/physics/simulation_world.h"
 
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -13,6 +15,36 @@
 namespace bigrasp::physics {
 
 using bigrasp::internal::Fail;
+
+namespace {
+
+/// Bullet's broadphase filter (collision groups and masks), and no pair of two links of one
+/// multibody without self-collision: btMultiBodyLinkCollider::checkCollideWithOverride rejects
+/// such a pair in every step's narrow phase anyway, but only after the dispatcher has visited
+/// it, and a hand's adjacent links keep hundreds of overlapping AABBs (416 pairs in the
+/// bimanual scenes: a quarter of a hold's time, docs/speed.md). Decided when a pair first
+/// overlaps, like the groups and masks.
+// Manifolds and collision algorithms preallocated per world.
+constexpr int kPoolSize = 1024;
+
+class NoSelfCollisionPairs : public btOverlapFilterCallback {
+ public:
+  bool needBroadphaseCollision(btBroadphaseProxy* proxy0,
+                               btBroadphaseProxy* proxy1) const override {
+    if ((proxy0->m_collisionFilterGroup & proxy1->m_collisionFilterMask) == 0 ||
+        (proxy1->m_collisionFilterGroup & proxy0->m_collisionFilterMask) == 0) {
+      return false;
+    }
+    const btMultiBodyLinkCollider* a =
+        btMultiBodyLinkCollider::upcast(static_cast<btCollisionObject*>(proxy0->m_clientObject));
+    const btMultiBodyLinkCollider* b =
+        btMultiBodyLinkCollider::upcast(static_cast<btCollisionObject*>(proxy1->m_clientObject));
+    if (a == nullptr || b == nullptr || a->m_multiBody != b->m_multiBody) return true;
+    return a->m_multiBody->hasSelfCollision();
+  }
+};
+
+}  // namespace
 
 bool WorldOptions::IsValid(std::string* why) const {
   if (!(std::isfinite(time_step_s) && time_step_s > 0.0 && time_step_s <= 0.1)) {
@@ -35,7 +67,13 @@ bool WorldOptions::IsValid(std::string* why) const {
 SimulationWorld::SimulationWorld(const WorldOptions& options) : options_(options) {
   std::string why;
   if (!options_.IsValid(&why)) throw std::invalid_argument("WorldOptions: " + why);
-  collision_configuration_ = std::make_unique<btDefaultCollisionConfiguration>();
+  // Bullet's default pools hold 4096 manifolds and 4096 collision algorithms (~10 MB that every
+  // new world allocates and touches, a few ms: 5-7 % of a 2 s hold); a grasp scene has a few
+  // hundred pairs. More than the pool holds comes from the heap, so the size changes no result.
+  btDefaultCollisionConstructionInfo pools;
+  pools.m_defaultMaxPersistentManifoldPoolSize = kPoolSize;
+  pools.m_defaultMaxCollisionAlgorithmPoolSize = kPoolSize;
+  collision_configuration_ = std::make_unique<btDefaultCollisionConfiguration>(pools);
   dispatcher_ = std::make_unique<btCollisionDispatcher>(collision_configuration_.get());
   // Fingertip spheres against the analytic ellipsoid: the exact closest point instead of GJK
   // (object_model.h, SphereEllipsoidCreateFunc); every other custom convex pair keeps Bullet's
@@ -69,6 +107,8 @@ SimulationWorld::SimulationWorld(const WorldOptions& options) : options_(options
   world_ = std::make_unique<btMultiBodyDynamicsWorld>(
       dispatcher_.get(), broadphase_.get(), solver_.get(), collision_configuration_.get());
   world_->setGravity(internal::ToBullet(options_.gravity_W));
+  pair_filter_ = std::make_unique<NoSelfCollisionPairs>();
+  world_->getPairCache()->setOverlapFilterCallback(pair_filter_.get());
   // Islands stay split (Bullet's default). Bullet 3.24's unsplit path hands the solver the
   // count of typed constraints instead of multibody constraints, i.e. drops every joint limit
   // and motor; the loader instead gives every link a collider so that each multibody
@@ -112,6 +152,7 @@ SimulationWorld::~SimulationWorld() {
     assert(false && "SimulationWorld destroyed while objects are still in it");
   }
   world_.reset();
+  pair_filter_.reset();
   solver_.reset();
   broadphase_.reset();
   dispatcher_.reset();

@@ -171,6 +171,12 @@ ValidatorOptions ShortHold(ControlMode mode) {
   // The paper's problem: these tests compare Bullet with the closed-form optimum, which the
   // robust defaults would move inside the cone. Robust planning has its own tests below.
   o.planning = PlanningOptions::None();
+  // Plans on the cone boundary need every solver iteration (validator.h,
+  // solver_residual_threshold), and the closed-form comparisons below are made at 1 ms steps:
+  // the solver settings these tests were written for, not the validator's defaults (whose
+  // accuracy study is bench/validator_accuracy.cc).
+  o.time_step_s = 1e-3;
+  o.solver_residual_threshold = 0.0;
   return o;
 }
 
@@ -323,14 +329,14 @@ TEST(ValidatorTest, TwoRunsAreIdenticalBitForBit) {
 }
 
 TEST(ValidatorTest, ResidualThresholdEndsIterationsEarlyAndIsDeterministic) {
-  // Bullet's early exit (ValidatorOptions::solver_residual_threshold, off by default) against
+  // Bullet's early exit (ValidatorOptions::solver_residual_threshold, off in ShortHold) against
   // the same hold with all 100 iterations, on the stiff (2000 N/m) closed-form pinch planned at
   // utilisation 2/3 (inside the cone).
   auto pinch = MakePinch(0.1, 0.5, 5.0);
   HoldLoad load = pinch->Weight(0.1);
   const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.5);
   ValidatorOptions fixed = ShortHold(ControlMode::kImpedance);
-  ASSERT_EQ(fixed.solver_residual_threshold, 0.0);  // the default: every iteration
+  ASSERT_EQ(fixed.solver_residual_threshold, 0.0);  // ShortHold's: every iteration
   ValidatorOptions early = fixed;
   early.solver_residual_threshold = 1e-16;  // the value of the scenario study (validator.h)
   const HoldReport a = RunHold(pinch->hold, plan, load, fixed);
@@ -351,7 +357,9 @@ TEST(ValidatorTest, ResidualThresholdEndsIterationsEarlyAndIsDeterministic) {
   // This interior plan still meets the hold targets (the same checks as the fixed-count
   // closed-form test above). It does NOT reproduce the fully iterated hold (measured: force
   // error 6.6e-4 against 5e-16, 0.024 mm against 1e-15 mm), and the cone-boundary pinch of
-  // ExactSolverAnswerMatchesTheClosedFormAndHolds drops with it: why the default is 0.
+  // ExactSolverAnswerMatchesTheClosedFormAndHolds drops with it: why ShortHold runs every
+  // iteration (DefaultSolverSettingsKeepARobustPlansHold: the defaults' early exit with a plan
+  // inside the cone).
   EXPECT_EQ(b.verdict, Verdict::kPass) << (b.reasons.empty() ? "" : b.reasons[0]);
   EXPECT_LE(b.translation_mm.max, 2.0);
   EXPECT_LT(b.force_error.max_rel, 0.10);
@@ -368,6 +376,48 @@ TEST(ValidatorTest, ResidualThresholdEndsIterationsEarlyAndIsDeterministic) {
   EXPECT_FALSE(bad.IsValid(&why));
   bad.solver_residual_threshold = std::nan("");
   EXPECT_FALSE(bad.IsValid(&why));
+}
+
+TEST(ValidatorTest, DefaultSolverSettingsKeepARobustPlansHold) {
+  // The validator's default solver settings (2 ms steps, the early exit) against the accuracy
+  // study's reference (1 ms steps, 200 iterations every step) on the pinch planned with the
+  // default robust planning (inside the cone): the same verdict in every direction, and the
+  // drift within max(10 %, 1 um) of the reference, the accuracy study's bound
+  // (bench/validator_accuracy.cc) for the paper grasps.
+  auto pinch = MakePinch(0.1, 0.5, 5.0);
+  ValidatorOptions defaults = ShortHold(ControlMode::kImpedance);
+  const ValidatorOptions validator_defaults;
+  defaults.planning = validator_defaults.planning;
+  defaults.time_step_s = validator_defaults.time_step_s;
+  defaults.solver_iterations = validator_defaults.solver_iterations;
+  defaults.solver_residual_threshold = validator_defaults.solver_residual_threshold;
+  defaults.contact_erp_per_s = validator_defaults.contact_erp_per_s;
+  defaults.directions = 6;
+  ASSERT_GT(defaults.solver_residual_threshold, 0.0);
+  ValidatorOptions reference = defaults;
+  reference.time_step_s = 1e-3;
+  reference.solver_iterations = 200;
+  reference.solver_residual_threshold = 0.0;
+  const ValidationReport a = Validate(pinch->hold, reference);
+  const ValidationReport b = Validate(pinch->hold, defaults);
+  ASSERT_EQ(a.directions.size(), b.directions.size());
+  std::vector<std::pair<const HoldReport*, const HoldReport*>> holds = {{&a.hold, &b.hold}};
+  for (size_t d = 0; d < a.directions.size(); ++d)
+    holds.emplace_back(&a.directions[d].hold, &b.directions[d].hold);
+  for (const auto& [ref, got] : holds) {
+    std::printf("pinch %-8s reference %s %.4g um (%.1f iterations), defaults %s %.4g um (%.1f)\n",
+                ref->load.c_str(), ToString(ref->verdict), 1e3 * ref->translation_mm.max,
+                ref->solver_iterations_used.mean, ToString(got->verdict),
+                1e3 * got->translation_mm.max, got->solver_iterations_used.mean);
+    EXPECT_EQ(ref->verdict, got->verdict) << ref->load;
+    EXPECT_LE(std::abs(got->translation_mm.max - ref->translation_mm.max),
+              std::max(0.1 * ref->translation_mm.max, 1e-3))
+        << ref->load;
+  }
+  EXPECT_EQ(a.verdict, b.verdict);
+  EXPECT_EQ(b.hold.verdict, Verdict::kPass);
+  // The exit does end the iterations early: far fewer than the cap on average.
+  EXPECT_LT(b.hold.solver_iterations_used.mean, 0.5 * defaults.solver_iterations);
 }
 
 TEST(ValidatorTest, TorqueModeDriftsOffWhereImpedanceHolds) {

@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "bigrasp/physics/object_model.h"
 
@@ -66,6 +67,20 @@ struct SurfaceProjection {
   double signed_distance_m = 0.0;  ///< query point's distance to the surface, < 0 inside (m)
 };
 
+/// The triangles of a mesh that can hold the closest surface point of any point within
+/// radius_m of p_O_center (ContactQuery::ProjectToSurface with a cache): for a point that moves
+/// little between queries, such as a fingertip centre in a hold. Empty (valid = false) until the
+/// first query; one per moving point.
+struct MeshProjectionCache {
+  /// The ball a cache serves (m): the fingertips of a hold move micrometres, the pose case of
+  /// the robustness suite about half a millimetre.
+  static constexpr double kRadiusM = 1e-3;
+  bool valid = false;
+  Eigen::Vector3d p_O_center = Eigen::Vector3d::Zero();
+  double radius_m = 0.0;
+  std::vector<int> triangles;  ///< every triangle within d(p_O_center) + 2 radius_m of it
+};
+
 /// Fingertip-sphere contact queries against one object. Builds the FCL
 /// geometry once (fcl::Ellipsoidd, or fcl::BVHModel<OBBRSSd> of the mesh);
 /// copies what it needs, so it does not borrow the ObjectModel. Thread-safe
@@ -86,6 +101,11 @@ class ContactQuery {
   /// Closest surface point to p_O (object frame), with the outward normal and
   /// the signed distance (< 0 inside). Exact method (see ContactQueryOptions).
   SurfaceProjection ProjectToSurface(const Eigen::Vector3d& p_O) const;
+  /// The same from the triangles of `cache` (a mesh; rebuilt by one pass over the mesh when p_O
+  /// has left its ball), without FCL's tree: the same closest point, bar the choice between
+  /// triangles at the same distance (they share the point; its rounding may differ). An
+  /// ellipsoid ignores the cache. The cache is the caller's (not shared between threads).
+  SurfaceProjection ProjectToSurface(const Eigen::Vector3d& p_O, MeshProjectionCache* cache) const;
 
   /// Signed distance of p_O to the surface (m, < 0 inside).
   double SurfaceDistance(const Eigen::Vector3d& p_O) const;

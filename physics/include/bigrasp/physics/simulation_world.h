@@ -51,6 +51,9 @@ struct WorldOptions {
 /// and turning island splitting off drops all of them (Bullet 3.24). Bodies that add such
 /// constraints must give the links colliders (LoadUrdf does).
 ///
+/// Two links of one multibody without self-collision never become a broadphase pair (Bullet's
+/// narrow phase would reject them every step; the filter keeps the groups and masks).
+///
 /// Ownership: the world owns only its Bullet infrastructure (collision configuration, dispatcher,
 /// broadphase, constraint solver, dynamics world). Bodies, colliders and constraints are owned and
 /// added/removed by their owners (e.g. ArticulatedBody::AddToWorld / RemoveFromWorld), which must
@@ -98,6 +101,7 @@ class SimulationWorld {
   std::unique_ptr<btCollisionAlgorithmCreateFunc> convex_mesh_;       // outlives dispatcher_
   std::unique_ptr<btCollisionDispatcher> dispatcher_;
   std::unique_ptr<btBroadphaseInterface> broadphase_;
+  std::unique_ptr<btOverlapFilterCallback> pair_filter_;  // outlives world_
   std::unique_ptr<btMultiBodyConstraintSolver> solver_;
   std::unique_ptr<btMultiBodyDynamicsWorld> world_;
   std::int64_t num_steps_ = 0;

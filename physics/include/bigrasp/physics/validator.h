@@ -108,8 +108,11 @@ struct ValidatorOptions {
   bool stiffness_from_plan = true;
   StiffnessRule stiffness_rule;  ///< its nominal_kp is impedance_gains.kp
 
-  // Simulation (WorldOptions of simulation_world.h).
-  double time_step_s = 1e-3;    ///< fixed step (s)
+  // Simulation (WorldOptions of simulation_world.h). The defaults are the fastest settings the
+  // accuracy study (bench/validator_accuracy.cc, docs/speed.md) accepts: every verdict of the
+  // six paper grasps (gravity hold, six directions, robustness suite) as with 1 ms steps and 200
+  // iterations every step, and every drift within max(10 %, 1 um) of it.
+  double time_step_s = 2e-3;    ///< fixed step (s)
   int solver_iterations = 100;  ///< multibody sequential-impulse iterations per step (reported);
                                 ///< with solver_residual_threshold > 0 the cap per step
   /// Convergence test of Bullet's sequential-impulse loop ((m/s)^2; 0 runs every iteration).
@@ -118,13 +121,13 @@ struct ValidatorOptions {
   /// iterations when the largest squared row residual of one iteration is <= this. A row's
   /// residual is its impulse change times J M^-1 J^T, i.e. the change of its constraint-space
   /// velocity in that iteration: m/s for contact normal and friction rows, rad/s (or m/s) for
-  /// joint-limit rows; a friction-cone pair reports the sum of its two rows. So 1e-12 stops
-  /// once no row's velocity moves by more than 1 um/s (1 nm of motion per 1 ms step).
-  /// Default 0 (off): a small change per iteration does not mean convergence, and a grasp with
-  /// contacts on the cone boundary can hold with the fixed count and drop with the early exit,
-  /// so the verdict would depend on the exit; opt in per run (the accuracy study:
-  /// docs/measurements.md and bench/validator_bench.cc).
-  double solver_residual_threshold = 0.0;
+  /// joint-limit rows; a friction-cone pair reports the sum of its two rows. So 1e-16 stops
+  /// once no row's velocity moves by more than 10 nm/s in an iteration (20-40 iterations per
+  /// step on the paper grasps). A small change per iteration is not convergence: a plan with
+  /// contacts ON the cone boundary (the paper's problem, PlanningOptions::None()) can hold with
+  /// the fixed count and drop with the exit; robust plans (the default planning) keep every
+  /// verdict with it. Set 0 to run every iteration (the tests of boundary plans do).
+  double solver_residual_threshold = 1e-16;
   /// Contact penetration correction as a rate (1/s): Bullet's contact ERP (m_erp2, the fraction
   /// of a penetration removed per step) is this times time_step_s, so that a penetration (the
   /// pose case of the robustness suite starts with one) is corrected over the same time whatever
@@ -167,8 +170,8 @@ struct ValidatorOptions {
   /// margin, so a contact resting on the margin is never counted as gone.
   double contact_distance_tolerance_m = 1e-3;
   /// A planned contact is lost after this many consecutive steps (after settling) without any
-  /// manifold point within the tolerance. 20 steps = 20 ms at 1 ms: longer than a solver
-  /// chatter flicker, shorter than any drop.
+  /// manifold point within the tolerance. 20 steps = 40 ms at the default 2 ms step (20 ms at
+  /// 1 ms): longer than a solver chatter flicker, shorter than any drop.
   int contact_lost_steps = 20;
   /// A step after settling in which a planned contact's utilisation |f_t| / (mu f_n) exceeds
   /// 1 + this counts as a friction violation. Bullet's implicit cone projects the friction
