@@ -24,11 +24,11 @@ bigrasp_add_module_tests(view bigrasp::plugin_view bigrasp::plugin_formats
                          nlohmann_json::nlohmann_json)
 
 # The grasp view in headless Chromium (Debian's chromium, chromium-driver, python3-selenium,
-# run by Debian's python3): every page loads without console error, draws the object and the
+# run by the Python CMake found): every page loads without console error, draws the object and the
 # arrows, and its time slider moves the object. Screenshots go to the build tree; the
 # committed ones in docs/figures come from the same script with --figures docs/figures.
 add_test(NAME view.browser
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/view/view_browser_test.py
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/view/view_browser_test.py
                  $<TARGET_FILE:bigrasp_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/view
                  --figures ${CMAKE_CURRENT_BINARY_DIR}/view/figures)
 set_tests_properties(view.browser PROPERTIES LABELS "view" TIMEOUT 900)
@@ -79,7 +79,7 @@ set_tests_properties(plugin.validate_jobs PROPERTIES LABELS "cli;plugin" TIMEOUT
 # `bigrasp hand-info` on the shipped hands (against their generator's stated values) and on the
 # public-description-style fixture (missing inertials and efforts named, then supplied).
 add_test(NAME plugin.hand_info_cli
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plugin/hand_info_cli.py
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/plugin/hand_info_cli.py
                  $<TARGET_FILE:bigrasp_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(plugin.hand_info_cli PROPERTIES LABELS "cli;plugin" TIMEOUT 120)
 

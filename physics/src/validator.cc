@@ -19,6 +19,7 @@
 #include "bigrasp/physics/articulated_body.h"
 #include "bigrasp/physics/contact_measurement.h"
 #include "bigrasp/physics/grasp_stiffness.h"
+#include "bigrasp/physics/hold_tracking.h"
 #include "bigrasp/physics/internal/bullet_eigen_conversions.h"
 #include "bigrasp/physics/joint_controller.h"
 #include "bigrasp/physics/object_model.h"
@@ -31,11 +32,6 @@ using bigrasp::internal::Fail;
 using bigrasp::internal::kPi;
 using internal::ToBullet;
 using internal::ToEigen;
-
-/// Angle of the rotation R (rad), robust near 0 and pi.
-double RotationAngle(const Eigen::Matrix3d& R) {
-  return Eigen::AngleAxisd(Eigen::Quaterniond(R).normalized()).angle();
-}
 
 std::string Format(const char* fmt, double a, double b = 0.0) {
   char buf[160];
@@ -97,7 +93,7 @@ class RunGuard {
 
 /// Per-contact accumulators of one run.
 struct ContactTrack {
-  int consecutive_absent = 0;
+  ContactLossTracker loss;
   bool have_reference = false;
   Eigen::Vector3d p_B_reference = Eigen::Vector3d::Zero();  // contact point in the body frame
   Eigen::Vector3d force_sum_W = Eigen::Vector3d::Zero();
@@ -158,21 +154,27 @@ bool HoldThresholds::IsValid(std::string* why) const {
   return true;
 }
 
-JointGains& ValidatorOptions::GainsOf(ControlMode of) {
-  switch (of) {
+namespace {
+
+// The gains of `mode` in `options`, const or not.
+template <typename Options>
+auto& GainsOfMode(Options& options, ControlMode mode) {
+  switch (mode) {
     case ControlMode::kTorque:
-      return torque_gains;
+      return options.torque_gains;
     case ControlMode::kPdOnly:
-      return pd_only_gains;
+      return options.pd_only_gains;
     case ControlMode::kImpedance:
       break;
   }
-  return impedance_gains;
+  return options.impedance_gains;
 }
 
-const JointGains& ValidatorOptions::gains() const {
-  return const_cast<ValidatorOptions*>(this)->GainsOf(mode);
-}
+}  // namespace
+
+JointGains& ValidatorOptions::GainsOf(ControlMode of) { return GainsOfMode(*this, of); }
+
+const JointGains& ValidatorOptions::gains() const { return GainsOfMode(*this, mode); }
 
 bool ValidatorOptions::IsValid(std::string* why) const {
   const std::pair<const char*, const JointGains*> all_gains[] = {
@@ -501,14 +503,15 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   const btVector3 extra_moment = ToBullet(Eigen::Vector3d(applied_W.tail<3>()));
   const bool apply_extra = !applied_W.isZero(0.0);
 
-  const Eigen::Vector3d p_W0 = ToEigen(object->getWorldTransform().getOrigin());
-  const Eigen::Matrix3d R_W0 = ToEigen(object->getWorldTransform().getBasis());
+  const PoseDrift drift(ToEigen(object->getWorldTransform().getOrigin()),
+                        ToEigen(object->getWorldTransform().getBasis()));
   // IsValid bounds both phases to kMaxStepsPerRun steps, so the counts fit an int.
   const int settle_steps = static_cast<int>(std::llround(options.settle_s / dt));
   const int hold_steps = std::max(1, static_cast<int>(std::llround(options.hold_s / dt)));
   const int total_steps = settle_steps + hold_steps;
 
   std::vector<ContactTrack> tracks(n);
+  for (ContactTrack& track : tracks) track.loss = ContactLossTracker(options.contact_lost_steps);
   ContactMeasurementOptions measurement_options;
   measurement_options.contact_distance_tolerance_m = options.contact_distance_tolerance_m;
   const ContactMeasurement measurement(*object, tracked_links, measurement_options);
@@ -535,10 +538,8 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
 
     // Object motion, from the start pose (settle and hold).
     const btTransform& X_WB = object->getWorldTransform();
-    const Eigen::Vector3d p_WB = ToEigen(X_WB.getOrigin());
-    const Eigen::Matrix3d R_WB = ToEigen(X_WB.getBasis());
-    const double translation_mm = 1e3 * (p_WB - p_W0).norm();
-    const double rotation_deg = RotationAngle(R_W0.transpose() * R_WB) * 180.0 / kPi;
+    const double translation_mm = drift.TranslationMm(ToEigen(X_WB.getOrigin()));
+    const double rotation_deg = drift.RotationDeg(ToEigen(X_WB.getBasis()));
     r.translation_mm.max = std::max(r.translation_mm.max, translation_mm);
     r.rotation_deg.max = std::max(r.rotation_deg.max, rotation_deg);
     r.translation_mm.final = translation_mm;
@@ -563,12 +564,8 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
         ContactHoldMetrics& c = r.contacts[i];
         ContactTrack& track = tracks[i];
         const MeasuredContact& m = seen.contacts[i];
-        if (m.present) {
-          track.consecutive_absent = 0;
-        } else {
-          ++c.absent_steps;
-          if (++track.consecutive_absent >= options.contact_lost_steps) c.lost = true;
-        }
+        if (!m.present) ++c.absent_steps;
+        c.lost = track.loss.Update(m.present);
         c.max_utilization = std::max(c.max_utilization, m.utilization);
         if (m.utilization > 1.0 + options.friction_violation_tolerance) {
           ++c.violation_steps;
@@ -647,18 +644,21 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   return r;
 }
 
+void FailUnlessOptimal(const gfo::GraspSolution& plan, HoldReport* hold) {
+  if (plan.status == gfo::SolveStatus::kOptimal) return;
+  std::string reason = std::string("GFO answer is ") + gfo::ToString(plan.status);
+  if (plan.reason != gfo::InfeasibleReason::kNone)
+    reason += std::string(" (") + gfo::ToString(plan.reason) + ")";
+  if (std::isfinite(plan.phi0)) reason += Format(", Phi_0 = %.4g", plan.phi0);
+  hold->reasons.insert(hold->reasons.begin(), reason);
+  hold->verdict = Verdict::kFail;
+}
+
 namespace {
 
 void AddCase(const std::string& prefix, const gfo::GraspSolution& solution, bool judge_solver,
              HoldReport* hold, ValidationReport* report) {
-  if (judge_solver && solution.status != gfo::SolveStatus::kOptimal) {
-    std::string reason = std::string("GFO answer is ") + gfo::ToString(solution.status);
-    if (solution.reason != gfo::InfeasibleReason::kNone)
-      reason += std::string(" (") + gfo::ToString(solution.reason) + ")";
-    if (std::isfinite(solution.phi0)) reason += Format(", Phi_0 = %.4g", solution.phi0);
-    hold->reasons.insert(hold->reasons.begin(), reason);
-    hold->verdict = Verdict::kFail;
-  }
+  if (judge_solver) FailUnlessOptimal(solution, hold);
   for (const std::string& why : hold->reasons) report->reasons.push_back(prefix + ": " + why);
   if (hold->verdict != Verdict::kPass) report->verdict = Verdict::kFail;
 }
@@ -722,11 +722,7 @@ void RunRobustnessSuite(const HoldScene& scene, const ValidatorOptions& options,
     HoldLoad named = load;
     named.name = name;
     c.hold = RunHold(scene, plan, named, options, progress);
-    if (plan.status != gfo::SolveStatus::kOptimal) {
-      c.hold.verdict = Verdict::kFail;
-      c.hold.reasons.insert(c.hold.reasons.begin(),
-                            std::string("GFO answer is ") + gfo::ToString(plan.status));
-    }
+    FailUnlessOptimal(plan, &c.hold);
     c.verdict = c.hold.verdict;
     return c;
   };

@@ -187,18 +187,11 @@ std::vector<LoadSweepRow> RunUnit(const Scenario& scenario, gfo::Method method,
       row.solve_us = Median(times_us);
 
       if (options.validate) {
-        const physics::HoldReport h = physics::RunHold(hold, solution, load, validator);
+        physics::HoldReport h = physics::RunHold(hold, solution, load, validator);
+        physics::FailUnlessOptimal(solution, &h);
         row.validated = true;
         row.verdict = h.verdict;
         row.reasons = h.reasons;
-        // As physics::Validate judges a case: an answer that is not optimal fails the hold.
-        if (solution.status != gfo::SolveStatus::kOptimal) {
-          row.verdict = physics::Verdict::kFail;
-          std::string why = std::string("GFO answer is ") + gfo::ToString(solution.status);
-          if (solution.reason != gfo::InfeasibleReason::kNone)
-            why += std::string(" (") + gfo::ToString(solution.reason) + ")";
-          row.reasons.insert(row.reasons.begin(), why);
-        }
         row.translation_mm = h.translation_mm.max;
         row.rotation_deg = h.rotation_deg.max;
         row.friction_violations = h.friction.violation_steps;

@@ -9,7 +9,7 @@
 
 #include "attached_hand.h"
 #include "bigrasp/gfo/internal/fail.h"
-#include "bigrasp/gfo/internal/math_constants.h"
+#include "bigrasp/physics/hold_tracking.h"
 #include "bigrasp/physics/internal/bullet_eigen_conversions.h"
 #include "bigrasp/physics/joint_controller.h"
 #include "bigrasp/plugin/internal/tick_callbacks.h"
@@ -18,7 +18,6 @@ namespace bigrasp::plugin {
 namespace {
 
 using bigrasp::internal::Fail;
-using bigrasp::internal::kPi;
 using internal::InternalPostTickCallback;
 using internal::InternalPreTickCallback;
 using physics::internal::ToEigen;
@@ -129,14 +128,13 @@ struct GraspController::Impl {
   std::vector<Eigen::VectorXd> tau_ff;  // per hand, the feedforward being applied
   int steps_since_solve = 0;
   // Metrics bookkeeping.
-  Eigen::Vector3d p_WCom0 = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d R_WO0 = Eigen::Matrix3d::Identity();
+  physics::PoseDrift drift{Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity()};  // of the CoM
   double elapsed_s = 0.0;  // since Enable / ResetMetrics
   // Reads each step's manifolds for metrics_.contacts (one tracked link each, same order); null
   // when the object has no collision object.
   std::unique_ptr<physics::ContactMeasurement> meter;
-  std::vector<std::vector<int>> contact_index;  // [hand][fingertip] -> metrics_.contacts
-  std::vector<int> consecutive_absent;
+  std::vector<std::vector<int>> contact_index;    // [hand][fingertip] -> metrics_.contacts
+  std::vector<physics::ContactLossTracker> loss;  // per metrics_.contacts
 };
 
 GraspController::GraspController(GraspAttachment& attachment, const ControllerOptions& options)
@@ -147,8 +145,7 @@ GraspController::~GraspController() { Disable(); }
 void GraspController::ResetMetrics() {
   const GraspAttachment& a = *attachment_;
   const Eigen::Isometry3d X_WO = a.X_WO();
-  impl_->p_WCom0 = X_WO * a.object_model().p_OCom();
-  impl_->R_WO0 = X_WO.linear();
+  impl_->drift = physics::PoseDrift(X_WO * a.object_model().p_OCom(), X_WO.linear());
   impl_->elapsed_s = 0.0;
   metrics_.steps = 0;
   metrics_.time_s = 0.0;
@@ -164,7 +161,8 @@ void GraspController::ResetMetrics() {
     c.utilization = c.max_utilization = 0.0;
     c.measured_force_W.setZero();
   }
-  std::fill(impl_->consecutive_absent.begin(), impl_->consecutive_absent.end(), 0);
+  impl_->loss.assign(metrics_.contacts.size(),
+                     physics::ContactLossTracker(options_.contact_lost_steps));
 }
 
 EnableResult GraspController::Enable() {
@@ -220,7 +218,8 @@ EnableResult GraspController::Enable() {
     impl.meter =
         std::make_unique<physics::ContactMeasurement>(*object, tracked_links, meter_options);
   }
-  impl.consecutive_absent.assign(metrics_.contacts.size(), 0);
+  impl.loss.assign(metrics_.contacts.size(),
+                   physics::ContactLossTracker(options_.contact_lost_steps));
   for (const Eigen::VectorXd& q0 : impl.q0) impl.tau_ff.push_back(Eigen::VectorXd::Zero(q0.size()));
   impl.planned = now;  // mu and contacts for the measurement, also when the first solve fails
 
@@ -427,12 +426,8 @@ void GraspController::Measure(double dt) {
 
   const GraspAttachment& a = *attachment_;
   const Eigen::Isometry3d X_WO = a.X_WO();
-  const Eigen::Vector3d p_WCom = X_WO * a.object_model().p_OCom();
-  metrics_.translation_mm = 1e3 * (p_WCom - impl.p_WCom0).norm();
-  metrics_.rotation_deg =
-      Eigen::AngleAxisd(Eigen::Quaterniond(impl.R_WO0.transpose() * X_WO.linear()).normalized())
-          .angle() *
-      180.0 / kPi;
+  metrics_.translation_mm = impl.drift.TranslationMm(X_WO * a.object_model().p_OCom());
+  metrics_.rotation_deg = impl.drift.RotationDeg(X_WO.linear());
   metrics_.max_translation_mm = std::max(metrics_.max_translation_mm, metrics_.translation_mm);
   metrics_.max_rotation_deg = std::max(metrics_.max_rotation_deg, metrics_.rotation_deg);
 
@@ -462,8 +457,7 @@ void GraspController::Measure(double dt) {
       metrics_.max_friction_utilization =
           std::max(metrics_.max_friction_utilization, c.utilization);
       violation = violation || c.utilization > 1.0 + options_.friction_violation_tolerance;
-      impl.consecutive_absent[i] = c.present ? 0 : impl.consecutive_absent[i] + 1;
-      if (impl.consecutive_absent[i] >= options_.contact_lost_steps) c.lost = true;
+      c.lost = impl.loss[i].Update(c.present);
     }
     if (c.lost) ++lost;
   }

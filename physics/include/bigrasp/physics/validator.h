@@ -435,6 +435,11 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
                    const ValidatorOptions& options, const ProgressCallback& progress = {},
                    const WorldObserver& observer = {});
 
+/// Fails `hold` when `plan` is not optimal: a plan that is not optimal holds nothing, whatever
+/// Bullet measured. The solver's status (with its infeasibility reason and a finite Phi_0)
+/// becomes the first reason. An optimal plan leaves `hold` as it is.
+void FailUnlessOptimal(const gfo::GraspSolution& plan, HoldReport* hold);
+
 /// The GFO problem of `load`: scene.problem with w_e = load.Wrench() about the object's CoM and
 /// the robust-planning constraints of `planning` (mu stays scene.mu). Throws
 /// std::invalid_argument for invalid planning options.
