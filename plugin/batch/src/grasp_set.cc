@@ -14,21 +14,6 @@ namespace {
 using bigrasp::internal::kPi;
 using Json = nlohmann::json;
 
-std::string FormatMessage(const std::string& file, int line, const std::string& field,
-                          const std::string& message) {
-  std::ostringstream out;
-  out << file;
-  if (line > 0) out << ":" << line;
-  out << ": ";
-  if (!field.empty()) out << field << ": ";
-  out << message;
-  std::string text = out.str();
-  for (char& c : text) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  return text;
-}
-
 std::string Join(const std::string& field, const std::string& key) {
   return field.empty() ? key : field + "." + key;
 }
@@ -153,13 +138,6 @@ GraspVariant ReadLine(const LineReader& r, const Json& j, const Scenario& scenar
 }
 
 }  // namespace
-
-GraspSetError::GraspSetError(const std::string& file, int line, const std::string& field,
-                             const std::string& message)
-    : std::runtime_error(FormatMessage(file, line, field, message)),
-      file_(file),
-      line_(line),
-      field_(field) {}
 
 std::vector<GraspVariant> ParseGraspSet(const std::string& text, const std::string& file,
                                         const Scenario& scenario_template, int first_line) {

@@ -24,6 +24,7 @@
 #include "bigrasp/plugin/report_json.h"
 #include "bigrasp/plugin/scenario.h"
 #include "commands.h"
+#include "duration_flag.h"
 #include "planning_flags.h"
 
 namespace bigrasp::cli {
@@ -124,16 +125,7 @@ std::unique_ptr<PreparedRun> Prepare(const std::string& path, const ValidateArgs
                                 "'");
   }
   if (args.directions != 0) options.directions = args.directions;
-  if (args.duration_s != 0) {
-    // Checked here, before ValidatorOptions::IsValid, so that the message names the flag.
-    constexpr double kMax = physics::ValidatorOptions::kMaxPhaseSeconds;
-    if (!(std::isfinite(args.duration_s) && args.duration_s > 0 && args.duration_s <= kMax)) {
-      std::ostringstream out;
-      out << "--duration: must be in (0, " << kMax << "] s, got " << args.duration_s;
-      throw std::invalid_argument(out.str());
-    }
-    options.hold_s = args.duration_s;
-  }
+  ApplyDurationFlag(args.duration_s, &options);
   // Checked here, before ValidatorOptions::IsValid, so that the message names the flag.
   if (args.ramp_steps_option != nullptr && args.ramp_steps_option->count() > 0) {
     constexpr int kMax = physics::ValidatorOptions::kMaxRampSteps;

@@ -14,6 +14,7 @@
 #include "bigrasp/plugin/grasp_view.h"
 #include "bigrasp/plugin/scenario.h"
 #include "commands.h"
+#include "duration_flag.h"
 #include "planning_flags.h"
 
 namespace bigrasp::cli {
@@ -49,15 +50,7 @@ int RunView(const ViewArgs& args) {
       throw std::invalid_argument(out.str());
     }
     options.record_rate_hz = args.rate_hz;
-    if (args.duration_s != 0.0) {
-      constexpr double kMax = physics::ValidatorOptions::kMaxPhaseSeconds;
-      if (!(std::isfinite(args.duration_s) && args.duration_s > 0 && args.duration_s <= kMax)) {
-        std::ostringstream out;
-        out << "--duration: must be in (0, " << kMax << "] s, got " << args.duration_s;
-        throw std::invalid_argument(out.str());
-      }
-      options.hold_s = args.duration_s;
-    }
+    ApplyDurationFlag(args.duration_s, &options);
     std::string why;
     if (!options.IsValid(&why)) throw std::invalid_argument(args.scenario + ": validate." + why);
     scene = physics::BuildGraspScene(scenario.scene);

@@ -11,25 +11,11 @@
 #include <sstream>
 
 #include "bigrasp/gfo/internal/math_constants.h"
-#include "one_line.h"
 
 namespace bigrasp::plugin {
 namespace {
 
 using bigrasp::internal::kPi;
-
-using internal::OneLine;
-
-std::string FormatMessage(const std::string& file, int line, const std::string& field,
-                          const std::string& message) {
-  std::ostringstream out;
-  out << file;
-  if (line > 0) out << ":" << line;
-  out << ": ";
-  if (!field.empty()) out << field << ": ";
-  out << message;
-  return OneLine(out.str());
-}
 
 // Reads YAML nodes with messages that name the file, the line and the field.
 class Reader {
@@ -670,13 +656,6 @@ Scenario ReadScenario(const Reader& r, const YAML::Node& root, const std::string
 }
 
 }  // namespace
-
-ScenarioError::ScenarioError(const std::string& file, int line, const std::string& field,
-                             const std::string& message)
-    : std::runtime_error(FormatMessage(file, line, field, message)),
-      file_(file),
-      line_(line),
-      field_(field) {}
 
 bool ScenarioExpect::empty() const {
   return !verdict && !solver_status && !max_translation_mm && !max_rotation_deg && !min_capacity &&

@@ -11,24 +11,16 @@
 #include <vector>
 
 #include "bigrasp/physics/grasp_setup.h"
+#include "bigrasp/plugin/file_line_error.h"
 #include "bigrasp/plugin/scenario.h"
 
 namespace bigrasp::plugin {
 
 /// A grasp-set line that cannot be used. what() is one line:
 /// "grasps.jsonl:12: hands.right.targets.index.angles_deg: expected 2 numbers".
-class GraspSetError : public std::runtime_error {
+class GraspSetError : public FileLineError {
  public:
-  GraspSetError(const std::string& file, int line, const std::string& field,
-                const std::string& message);
-  const std::string& file() const { return file_; }
-  int line() const { return line_; }  ///< 1-based
-  const std::string& field() const { return field_; }
-
- private:
-  std::string file_;
-  int line_ = 0;
-  std::string field_;
+  using FileLineError::FileLineError;
 };
 
 /// What one grasp changes in its hand of the template.

@@ -12,24 +12,16 @@
 #include "bigrasp/gfo/grasp_solver.h"
 #include "bigrasp/physics/grasp_scene.h"
 #include "bigrasp/physics/validator.h"
+#include "bigrasp/plugin/file_line_error.h"
 
 namespace bigrasp::plugin {
 
 /// A scenario file that cannot be used. what() is one line that starts with the
 /// file and, when known, the line: "configs/x.yaml:12: hands[0].base_pose.xyz:
 /// expected 3 numbers".
-class ScenarioError : public std::runtime_error {
+class ScenarioError : public FileLineError {
  public:
-  ScenarioError(const std::string& file, int line, const std::string& field,
-                const std::string& message);
-  const std::string& file() const { return file_; }
-  int line() const { return line_; }  ///< 1-based; 0 when unknown
-  const std::string& field() const { return field_; }
-
- private:
-  std::string file_;
-  int line_ = 0;
-  std::string field_;
+  using FileLineError::FileLineError;
 };
 
 /// The `expect:` block: what the scenario's CTest suite checks.
