@@ -1,13 +1,14 @@
 #include "cone_algebra.h"
 
 #include "bigrasp/gfo/cone_program.h"
+#include "bigrasp/gfo/internal/max_step_in_cone.h"
 
 namespace bigrasp::gfo {
 
-double MaxStepInCone(const Eigen::VectorXd& u, const Eigen::VectorXd& d, int num_linear,
-                     const std::vector<int>& cone_sizes) {
-  const internal::ConeLayout K = internal::MakeLayout(num_linear, cone_sizes);
-  internal::StepToBoundary step;
+double internal::MaxStepInCone(const Eigen::VectorXd& u, const Eigen::VectorXd& d, int num_linear,
+                               const std::vector<int>& cone_sizes) {
+  const ConeLayout K = MakeLayout(num_linear, cone_sizes);
+  StepToBoundary step;
   return step.Reset(u, K) ? step.Max(d) : 0.0;
 }
 

@@ -1,4 +1,5 @@
 #include "bigrasp/gfo/cone_program.h"
+#include "bigrasp/gfo/internal/max_step_in_cone.h"
 
 #include <gtest/gtest.h>
 
@@ -156,7 +157,7 @@ TEST(ConeProgram, MaxStepMatchesBisection) {
     u[0] = std::abs(u[0]) + 1e-3;
     u[1] = std::abs(u[1]) + 1e-3;
     u[2] = u.tail(2).norm() + std::abs(g(rng)) + 1e-3;
-    const double a = MaxStepInCone(u, d, 2, cones);
+    const double a = internal::MaxStepInCone(u, d, 2, cones);
     auto inside = [&](double t) { return ConeViolation(u + t * d, 2, cones) <= 0; };
     if (std::isinf(a)) {
       EXPECT_TRUE(inside(1e6));

@@ -173,12 +173,6 @@ ConeSolverSummary SolveConeProgram(const ConeProgram& program,
                                    const ConeSolverOptions& options = {},
                                    const ConeWarmStart& warm_start = {});
 
-/// Largest alpha >= 0 (possibly +inf) with u + alpha d in the cone of the
-/// given layout (num_linear R+ rows, then the second-order cones), given u in K.
-/// Exposed for tests.
-double MaxStepInCone(const Eigen::VectorXd& u, const Eigen::VectorXd& d, int num_linear,
-                     const std::vector<int>& cone_sizes);
-
 /// max over the cone pieces of the violation of u in K: max(-u_i) for linear
 /// rows, ||u1|| - u0 for each second-order cone (<= 0 means u in K).
 double ConeViolation(const Eigen::VectorXd& u, int num_linear, const std::vector<int>& cone_sizes);
