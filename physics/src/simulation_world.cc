@@ -1,7 +1,5 @@
 #include "bigrasp/physics/simulation_world.h"
 
-#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
-
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -18,16 +16,17 @@ using bigrasp::internal::Fail;
 
 namespace {
 
-/// Bullet's broadphase filter (collision groups and masks), and no pair of two links of one
-/// multibody without self-collision: btMultiBodyLinkCollider::checkCollideWithOverride rejects
-/// such a pair in every step's narrow phase anyway, but only after the dispatcher has visited
-/// it, and a hand's adjacent links keep hundreds of overlapping AABBs (416 pairs in the
-/// bimanual scenes: a quarter of a hold's time, docs/speed.md). Decided when a pair first
-/// overlaps, like the groups and masks.
 // Manifolds and collision algorithms preallocated per world.
 constexpr int kPoolSize = 1024;
 
-class NoSelfCollisionPairs : public btOverlapFilterCallback {
+/// Bullet's broadphase filter (collision groups and masks), and no pair that Bullet's narrow
+/// phase rejects in every step anyway: btCollisionDispatcher::needsCollision asks both colliders'
+/// checkCollideWith, which for two links of one multibody is false without self-collision and,
+/// with it, for a link and its ancestors (BT_MULTIBODYLINKFLAGS_DISABLE_ALL_PARENT_COLLISION, set
+/// by the URDF loader). Such a pair never gets an algorithm or a manifold, but the dispatcher
+/// visits it every step; a hand has about 60 of them. Decided when a pair first overlaps, like
+/// the groups and masks.
+class NoRejectedPairs : public btOverlapFilterCallback {
  public:
   bool needBroadphaseCollision(btBroadphaseProxy* proxy0,
                                btBroadphaseProxy* proxy1) const override {
@@ -35,12 +34,9 @@ class NoSelfCollisionPairs : public btOverlapFilterCallback {
         (proxy1->m_collisionFilterGroup & proxy0->m_collisionFilterMask) == 0) {
       return false;
     }
-    const btMultiBodyLinkCollider* a =
-        btMultiBodyLinkCollider::upcast(static_cast<btCollisionObject*>(proxy0->m_clientObject));
-    const btMultiBodyLinkCollider* b =
-        btMultiBodyLinkCollider::upcast(static_cast<btCollisionObject*>(proxy1->m_clientObject));
-    if (a == nullptr || b == nullptr || a->m_multiBody != b->m_multiBody) return true;
-    return a->m_multiBody->hasSelfCollision();
+    const auto* a = static_cast<const btCollisionObject*>(proxy0->m_clientObject);
+    const auto* b = static_cast<const btCollisionObject*>(proxy1->m_clientObject);
+    return a->checkCollideWith(b) && b->checkCollideWith(a);
   }
 };
 
@@ -107,7 +103,7 @@ SimulationWorld::SimulationWorld(const WorldOptions& options) : options_(options
   world_ = std::make_unique<btMultiBodyDynamicsWorld>(
       dispatcher_.get(), broadphase_.get(), solver_.get(), collision_configuration_.get());
   world_->setGravity(internal::ToBullet(options_.gravity_W));
-  pair_filter_ = std::make_unique<NoSelfCollisionPairs>();
+  pair_filter_ = std::make_unique<NoRejectedPairs>();
   world_->getPairCache()->setOverlapFilterCallback(pair_filter_.get());
   // Islands stay split (Bullet's default). Bullet 3.24's unsplit path hands the solver the
   // count of typed constraints instead of multibody constraints, i.e. drops every joint limit

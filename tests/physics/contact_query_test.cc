@@ -314,6 +314,49 @@ TEST(ContactQueryTest, TessellatedEllipsoidMeshAgreesWithTheAnalyticEllipsoid) {
   EXPECT_LT(worst_normal, normal_bound);
 }
 
+TEST(ContactQueryTest, CachedMeshProjectionIsTheExactOne) {
+  // ProjectToSurface with a MeshProjectionCache against FCL's tree search, for fingertip-like
+  // points (a tip radius off the surface, inside too) that random-walk far enough (steps of up
+  // to 0.3 mm) to leave the cache's 1 mm ball many times: the same signed distance and point,
+  // to the rounding of a point-triangle distance (~1e-17 m; 1e-13 m allows ties between
+  // triangles that share the closest point, whose rounding differs).
+  const TriangleMesh m = testing::TessellatedEllipsoid(kRugby, 48, 96);
+  const ContactQuery query(ObjectModel::FromMesh(m, 0.218, "tessellated"));
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> step(-3e-4, 3e-4);
+  double worst_distance = 0.0, worst_point = 0.0;
+  int rebuilds = 0;
+  for (int walk = 0; walk < 8; ++walk) {
+    MeshProjectionCache cache;
+    Eigen::Vector3d p_O =
+        kRugby.cwiseProduct(RandomUnit(&rng)) * (1.0 + (walk % 2 == 0 ? 0.08 : -0.05));
+    Eigen::Vector3d center = Eigen::Vector3d::Constant(1e9);
+    for (int i = 0; i < 300; ++i) {
+      p_O += Eigen::Vector3d(step(rng), step(rng), step(rng));
+      const SurfaceProjection exact = query.ProjectToSurface(p_O);
+      const SurfaceProjection cached = query.ProjectToSurface(p_O, &cache);
+      ASSERT_TRUE(cache.valid);
+      if (cache.p_O_center != center) ++rebuilds;
+      center = cache.p_O_center;
+      worst_distance =
+          std::max(worst_distance, std::abs(exact.signed_distance_m - cached.signed_distance_m));
+      worst_point = std::max(worst_point, (exact.p_OS - cached.p_OS).norm());
+    }
+  }
+  std::printf("[ measured ] cached vs FCL projection: distance %.3g m, point %.3g m, %d rebuilds\n",
+              worst_distance, worst_point, rebuilds);
+  EXPECT_GT(rebuilds, 8 * 5);  // the walks left their balls: the rebuild path is exercised
+  EXPECT_LT(worst_distance, 1e-13);
+  EXPECT_LT(worst_point, 1e-13);
+  // An ellipsoid ignores the cache.
+  const ContactQuery ellipsoid(ObjectModel::Ellipsoid(kRugby, 0.218));
+  MeshProjectionCache unused;
+  const Eigen::Vector3d p = 1.1 * kRugby.cwiseProduct(Eigen::Vector3d(0.6, 0.0, 0.8));
+  EXPECT_EQ(ellipsoid.ProjectToSurface(p, &unused).signed_distance_m,
+            ellipsoid.ProjectToSurface(p).signed_distance_m);
+  EXPECT_FALSE(unused.valid);
+}
+
 TEST(ContactQueryTest, SurfacePointsAndProjection) {
   const ContactQuery ball(ObjectModel::Ellipsoid(kRugby, 0.218));
   const Eigen::Vector3d p = ball.SurfacePoint(0.3, -0.4);

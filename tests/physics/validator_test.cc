@@ -171,11 +171,12 @@ ValidatorOptions ShortHold(ControlMode mode) {
   // The paper's problem: these tests compare Bullet with the closed-form optimum, which the
   // robust defaults would move inside the cone. Robust planning has its own tests below.
   o.planning = PlanningOptions::None();
-  // Plans on the cone boundary need every solver iteration (validator.h,
-  // solver_residual_threshold), and the closed-form comparisons below are made at 1 ms steps:
-  // the solver settings these tests were written for, not the validator's defaults (whose
-  // accuracy study is bench/validator_accuracy.cc).
+  // The solver settings these closed-form comparisons were made with (1 ms steps, 100
+  // iterations every step; plans on the cone boundary need every iteration: validator.h,
+  // solver_residual_threshold), not the validator's defaults, whose accuracy study is
+  // bench/validator_accuracy.cc (and DefaultSolverSettingsKeepARobustPlansHold below).
   o.time_step_s = 1e-3;
+  o.solver_iterations = 100;
   o.solver_residual_threshold = 0.0;
   return o;
 }
@@ -357,9 +358,7 @@ TEST(ValidatorTest, ResidualThresholdEndsIterationsEarlyAndIsDeterministic) {
   // This interior plan still meets the hold targets (the same checks as the fixed-count
   // closed-form test above). It does NOT reproduce the fully iterated hold (measured: force
   // error 6.6e-4 against 5e-16, 0.024 mm against 1e-15 mm), and the cone-boundary pinch of
-  // ExactSolverAnswerMatchesTheClosedFormAndHolds drops with it: why ShortHold runs every
-  // iteration (DefaultSolverSettingsKeepARobustPlansHold: the defaults' early exit with a plan
-  // inside the cone).
+  // ExactSolverAnswerMatchesTheClosedFormAndHolds drops with it: why the default is 0.
   EXPECT_EQ(b.verdict, Verdict::kPass) << (b.reasons.empty() ? "" : b.reasons[0]);
   EXPECT_LE(b.translation_mm.max, 2.0);
   EXPECT_LT(b.force_error.max_rel, 0.10);
@@ -379,7 +378,7 @@ TEST(ValidatorTest, ResidualThresholdEndsIterationsEarlyAndIsDeterministic) {
 }
 
 TEST(ValidatorTest, DefaultSolverSettingsKeepARobustPlansHold) {
-  // The validator's default solver settings (2 ms steps, the early exit) against the accuracy
+  // The validator's default solver settings (2 ms steps, 30 iterations) against the accuracy
   // study's reference (1 ms steps, 200 iterations every step) on the pinch planned with the
   // default robust planning (inside the cone): the same verdict in every direction, and the
   // drift within max(10 %, 1 um) of the reference, the accuracy study's bound
@@ -393,7 +392,6 @@ TEST(ValidatorTest, DefaultSolverSettingsKeepARobustPlansHold) {
   defaults.solver_residual_threshold = validator_defaults.solver_residual_threshold;
   defaults.contact_erp_per_s = validator_defaults.contact_erp_per_s;
   defaults.directions = 6;
-  ASSERT_GT(defaults.solver_residual_threshold, 0.0);
   ValidatorOptions reference = defaults;
   reference.time_step_s = 1e-3;
   reference.solver_iterations = 200;
@@ -416,8 +414,6 @@ TEST(ValidatorTest, DefaultSolverSettingsKeepARobustPlansHold) {
   }
   EXPECT_EQ(a.verdict, b.verdict);
   EXPECT_EQ(b.hold.verdict, Verdict::kPass);
-  // The exit does end the iterations early: far fewer than the cap on average.
-  EXPECT_LT(b.hold.solver_iterations_used.mean, 0.5 * defaults.solver_iterations);
 }
 
 TEST(ValidatorTest, TorqueModeDriftsOffWhereImpedanceHolds) {

@@ -51,8 +51,9 @@ struct WorldOptions {
 /// and turning island splitting off drops all of them (Bullet 3.24). Bodies that add such
 /// constraints must give the links colliders (LoadUrdf does).
 ///
-/// Two links of one multibody without self-collision never become a broadphase pair (Bullet's
-/// narrow phase would reject them every step; the filter keeps the groups and masks).
+/// Pairs that Bullet's narrow phase rejects in every step (checkCollideWith: two links of one
+/// multibody without self-collision, a link and its ancestors) never become broadphase pairs;
+/// the filter keeps the collision groups and masks.
 ///
 /// Ownership: the world owns only its Bullet infrastructure (collision configuration, dispatcher,
 /// broadphase, constraint solver, dynamics world). Bodies, colliders and constraints are owned and

@@ -111,10 +111,11 @@ struct ValidatorOptions {
   // Simulation (WorldOptions of simulation_world.h). The defaults are the fastest settings the
   // accuracy study (bench/validator_accuracy.cc, docs/speed.md) accepts: every verdict of the
   // six paper grasps (gravity hold, six directions, robustness suite) as with 1 ms steps and 200
-  // iterations every step, and every drift within max(10 %, 1 um) of it.
-  double time_step_s = 2e-3;    ///< fixed step (s)
-  int solver_iterations = 100;  ///< multibody sequential-impulse iterations per step (reported);
-                                ///< with solver_residual_threshold > 0 the cap per step
+  // iterations every step, and every drift within max(10 %, 1 um) of it. 3 ms steps change 17
+  // of the 96 cases, 20 iterations one drift.
+  double time_step_s = 2e-3;   ///< fixed step (s)
+  int solver_iterations = 30;  ///< multibody sequential-impulse iterations per step (reported);
+                               ///< with solver_residual_threshold > 0 the cap per step
   /// Convergence test of Bullet's sequential-impulse loop ((m/s)^2; 0 runs every iteration).
   /// Bullet (btSequentialImpulseConstraintSolver::solveGroupCacheFriendlyIterations, with
   /// btMultiBodyConstraintSolver::solveSingleIteration for the multibody rows) ends a step's
@@ -122,12 +123,12 @@ struct ValidatorOptions {
   /// residual is its impulse change times J M^-1 J^T, i.e. the change of its constraint-space
   /// velocity in that iteration: m/s for contact normal and friction rows, rad/s (or m/s) for
   /// joint-limit rows; a friction-cone pair reports the sum of its two rows. So 1e-16 stops
-  /// once no row's velocity moves by more than 10 nm/s in an iteration (20-40 iterations per
-  /// step on the paper grasps). A small change per iteration is not convergence: a plan with
-  /// contacts ON the cone boundary (the paper's problem, PlanningOptions::None()) can hold with
-  /// the fixed count and drop with the exit; robust plans (the default planning) keep every
-  /// verdict with it. Set 0 to run every iteration (the tests of boundary plans do).
-  double solver_residual_threshold = 1e-16;
+  /// once no row's velocity moves by more than 10 nm/s in an iteration. Default 0 (off): a small
+  /// change per iteration is not convergence. With 1e-16 the paper grasps keep every verdict and
+  /// drift at 19-40 iterations per step (5 % faster than 30 fixed ones), but the two-finger pinch
+  /// of validator_test stops after 6-11 iterations and moves 20-90 um where any fixed count from
+  /// 20 up moves it 1e-11 um, and a plan ON the cone boundary can drop with it.
+  double solver_residual_threshold = 0.0;
   /// Contact penetration correction as a rate (1/s): Bullet's contact ERP (m_erp2, the fraction
   /// of a penetration removed per step) is this times time_step_s, so that a penetration (the
   /// pose case of the robustness suite starts with one) is corrected over the same time whatever
