@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""`bigrasp validate A B --jobs 2` gives the same reports as --jobs 1, and one summary table.
+"""`bigrasp validate A B --jobs 2` gives the same reports as --jobs 1, and one summary table;
+with the robustness suite (every hold a job of its own) --jobs 1, 2 and 3 agree too.
 
 Usage: validate_jobs.py BIGRASP SOURCE_DIR WORK_DIR
 One scenario that holds (rugby_symmetric) and its negative control (rugby_pd_only), so the
@@ -20,9 +21,9 @@ def without_wall_times(value):
     return value
 
 
-def run(bigrasp, scenarios, jobs, report):
-    proc = subprocess.run([bigrasp, "validate", *scenarios, "--jobs", str(jobs), "--json", report],
-                          capture_output=True, text=True, timeout=600)
+def run(bigrasp, scenarios, jobs, report, extra=()):
+    proc = subprocess.run([bigrasp, "validate", *scenarios, "--jobs", str(jobs), "--json", report,
+                           *extra], capture_output=True, text=True, timeout=600)
     if proc.returncode != 1:
         sys.exit(f"--jobs {jobs}: exit {proc.returncode}, expected 1 (pd_only fails)\n{proc.stderr}")
     table = proc.stdout[proc.stdout.rfind("\nscenario "):]
@@ -44,7 +45,17 @@ def main():
         sys.exit("--jobs 2: reports are not in the order of the arguments")
     if one != two:
         sys.exit("--jobs 1 and --jobs 2 reports differ beyond wall times")
-    print("validate --jobs 1 and 2: identical reports, one summary table, exit 1")
+    # 2 x 19 holds (gravity, six directions, the robustness suite), 0.2 s each: the holds of one
+    # scenario run on different threads, each in its own copy of the scene.
+    suite = ("--robustness", "--duration", "0.2")
+    reports = [run(bigrasp, scenarios, jobs, os.path.join(work, f"robust{jobs}.json"), suite)
+               for jobs in (1, 2, 3)]
+    if len(reports[0][0]["robustness"]) == 0:
+        sys.exit("--robustness: no robustness cases in the report")
+    if reports[1] != reports[0] or reports[2] != reports[0]:
+        sys.exit("--robustness: --jobs 1, 2 and 3 reports differ beyond wall times")
+    print("validate --jobs 1 and 2: identical reports, one summary table, exit 1; "
+          "with --robustness, --jobs 1, 2, 3 identical")
 
 
 if __name__ == "__main__":
