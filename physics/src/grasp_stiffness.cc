@@ -1,5 +1,6 @@
 #include "bigrasp/physics/grasp_stiffness.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -18,6 +19,9 @@ namespace bigrasp::physics {
 namespace {
 
 constexpr double kJacobianStep = 1e-6;  // rad (see CheckGraspStiffness)
+// The stiffest joint the deflection term asks for, relative to the buckling term's Kp: a grasp
+// that needs more to stay within its deflection is given this, and its hold judges it.
+constexpr double kMaxDeflectionKpFactor = 100.0;
 
 // d(J' f) / dq of the material point p_L of `link` (m x m, symmetrised), at the hand's q0.
 Eigen::MatrixXd ForceHessian(ArticulatedBody& body, const Eigen::VectorXd& q0, int link,
@@ -57,10 +61,15 @@ StiffnessCheck CheckGraspStiffness(const HoldScene& scene, const gfo::GraspSolut
     n += static_cast<int>(scene.hands[h].q0.size());
   }
   double largest = 0.0;
-  for (const gfo::ContactSolution& c : plan.contacts) largest = std::max(largest, c.f_W.norm());
+  Eigen::Vector3d f_sum_W = Eigen::Vector3d::Zero();
+  for (const gfo::ContactSolution& c : plan.contacts) {
+    largest = std::max(largest, c.f_W.norm());
+    f_sum_W += c.f_W;
+  }
   const Eigen::Vector3d p_WCom = scene.X_WO * scene.object->p_OCom();
 
   StiffnessCheck check;
+  check.planned_load_N = f_sum_W.norm();
   std::vector<Eigen::MatrixXd> rows;  // constraint Jacobian rows of each loaded contact
   Eigen::MatrixXd K_geo = Eigen::MatrixXd::Zero(n, n);
   for (size_t i = 0; i < scene.contacts.size(); ++i) {
@@ -121,10 +130,34 @@ StiffnessCheck CheckGraspStiffness(const HoldScene& scene, const gfo::GraspSolut
       0.5 * (minus_A + minus_A.transpose()), 0.5 * (B_moving + B_moving.transpose()));
   check.critical_kp = eig.info() == Eigen::Success ? std::max(0.0, eig.eigenvalues().maxCoeff())
                                                    : std::numeric_limits<double>::quiet_NaN();
+  check.object_motion = N_moving.topRows(6);
+  check.joint_metric = 0.5 * (B_moving + B_moving.transpose());
+  check.geometric = -0.5 * (minus_A + minus_A.transpose());
   return check;
 }
 
+double StiffnessCheck::Deflection(double kp, const Eigen::Vector3d& force_W) const {
+  if (object_motion.cols() == 0) return 0.0;
+  if (!(kp > critical_kp)) return std::numeric_limits<double>::infinity();
+  const Eigen::MatrixXd K = kp * joint_metric + geometric;
+  gfo::Vector6d w = gfo::Vector6d::Zero();
+  w.head<3>() = force_W;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(K);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive())
+    return std::numeric_limits<double>::infinity();
+  const Eigen::VectorXd y = ldlt.solve(object_motion.transpose() * w);
+  return (object_motion * y).head<3>().norm();
+}
+
 bool StiffnessRule::IsValid(std::string* why) const {
+  if (!(unplanned_load_fraction >= 0.0 && std::isfinite(unplanned_load_fraction))) {
+    if (why != nullptr) *why = "unplanned_load_fraction: must be finite and >= 0";
+    return false;
+  }
+  if (!(max_unplanned_deflection_m > 0.0)) {
+    if (why != nullptr) *why = "max_unplanned_deflection_m: must be > 0 (m; +inf: not used)";
+    return false;
+  }
   if (!(nominal_kp >= 0.0 && std::isfinite(nominal_kp))) {
     if (why != nullptr) *why = "nominal_kp: must be finite and >= 0 (N m/rad)";
     return false;
@@ -138,7 +171,33 @@ bool StiffnessRule::IsValid(std::string* why) const {
 
 double StiffnessRule::Kp(const StiffnessCheck& check) const {
   if (!std::isfinite(check.critical_kp)) return nominal_kp;
-  return std::max(nominal_kp, safety_factor * check.critical_kp);
+  const double buckling_kp = std::max(nominal_kp, safety_factor * check.critical_kp);
+  if (std::isinf(max_unplanned_deflection_m) || unplanned_load_fraction == 0.0) return buckling_kp;
+  const double force_N = unplanned_load_fraction * check.planned_load_N;
+  auto deflects_too_far = [&](double kp) {
+    for (int axis = 0; axis < 3; ++axis) {
+      if (!(check.Deflection(kp, force_N * Eigen::Vector3d::Unit(axis)) <=
+            max_unplanned_deflection_m))
+        return true;
+    }
+    return false;
+  };
+  if (!deflects_too_far(buckling_kp)) return buckling_kp;
+  // The deflection falls as 1/Kp once Kp dominates the geometric stiffness: bracket by
+  // doubling, then bisect to 1e-6 of the bracket.
+  const double max_kp = kMaxDeflectionKpFactor * std::max(buckling_kp, 1e-3);
+  double lo = buckling_kp;
+  double hi = std::max(2.0 * lo, 1e-3);
+  while (deflects_too_far(hi)) {
+    lo = hi;
+    hi *= 2.0;
+    if (hi > max_kp) return max_kp;
+  }
+  while (hi - lo > 1e-6 * hi) {
+    const double mid = 0.5 * (lo + hi);
+    (deflects_too_far(mid) ? lo : hi) = mid;
+  }
+  return hi;
 }
 
 }  // namespace bigrasp::physics

@@ -225,6 +225,7 @@ bool ValidatorOptions::IsValid(std::string* why) const {
   if (!planning.IsValid(&sub)) return Fail(why, sub);
   if (!robustness_options.IsValid(&sub)) return Fail(why, "robustness." + sub);
   if (!thresholds.IsValid(&sub)) return Fail(why, "thresholds." + sub);
+  if (!stiffness_rule.IsValid(&sub)) return Fail(why, "stiffness_rule." + sub);
   if (!solve.IsValid(&sub)) return Fail(why, "solve." + sub);
   return true;
 }
@@ -366,17 +367,25 @@ Eigen::Isometry3d OffsetPose(const HoldScene& scene, const HoldLoad& load) {
 // The gains of one hold: the mode's, with the impedance stiffness from the plan's stiffness
 // check when the options ask for it.
 JointGains HoldGains(const HoldScene& scene, const gfo::GraspSolution& solution, bool have_answer,
-                     const ValidatorOptions& options, double* critical_kp) {
+                     const ValidatorOptions& options, HoldReport* report) {
   JointGains gains = options.gains();
-  *critical_kp = std::numeric_limits<double>::quiet_NaN();
   if (!have_answer) return gains;
   const StiffnessCheck check = CheckGraspStiffness(scene, solution);
-  *critical_kp = check.critical_kp;
-  if (options.mode == ControlMode::kImpedance && options.stiffness_from_plan) {
-    StiffnessRule rule = options.stiffness_rule;
-    rule.nominal_kp = gains.kp;
-    gains.kp = rule.Kp(check);
+  report->critical_kp = check.critical_kp;
+  if (options.mode != ControlMode::kImpedance) return gains;
+  const StiffnessRule& rule = options.stiffness_rule;
+  if (options.stiffness_from_plan) {
+    StiffnessRule from_plan = rule;
+    from_plan.nominal_kp = gains.kp;
+    gains.kp = from_plan.Kp(check);
   }
+  const double force_N = rule.unplanned_load_fraction * check.planned_load_N;
+  double deflection_m = 0.0;
+  for (int axis = 0; axis < 3; ++axis) {
+    deflection_m =
+        std::max(deflection_m, check.Deflection(gains.kp, force_N * Eigen::Vector3d::Unit(axis)));
+  }
+  report->unplanned_deflection_mm = 1e3 * deflection_m;
   return gains;
 }
 
@@ -459,7 +468,7 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
                          ToBullet(Eigen::Vector3d(scene.object->principal_moments() * scale)));
     object->updateInertiaTensor();
   }
-  r.gains = HoldGains(scene, solution, have_answer, options, &r.critical_kp);
+  r.gains = HoldGains(scene, solution, have_answer, options, &r);
   RunGuard guard(world);
   std::vector<std::unique_ptr<JointController>> controllers;
   std::vector<std::pair<const btMultiBody*, int>> tracked_links;  // of contact i
@@ -873,8 +882,9 @@ ValidationReport Validate(const HoldScene& scene, const ValidatorOptions& option
 bool SameHold(const HoldReport& a, const HoldReport& b) {
   if (a.load != b.load || !SameMatrix(a.w_e, b.w_e) || !SameDouble(a.mass_kg, b.mass_kg) ||
       !SameDouble(a.gains.kp, b.gains.kp) || !SameDouble(a.gains.kd, b.gains.kd) ||
-      !SameDouble(a.critical_kp, b.critical_kp) || a.simulated != b.simulated ||
-      !SameDouble(a.translation_mm.max, b.translation_mm.max) ||
+      !SameDouble(a.critical_kp, b.critical_kp) ||
+      !SameDouble(a.unplanned_deflection_mm, b.unplanned_deflection_mm) ||
+      a.simulated != b.simulated || !SameDouble(a.translation_mm.max, b.translation_mm.max) ||
       !SameDouble(a.translation_mm.final, b.translation_mm.final) ||
       !SameDouble(a.rotation_deg.max, b.rotation_deg.max) ||
       !SameDouble(a.rotation_deg.final, b.rotation_deg.final) ||

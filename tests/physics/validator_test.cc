@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -661,8 +662,9 @@ TEST(GraspStiffnessTest, SqueezedPinchBucklesBelowTheClosedFormStiffness) {
     EXPECT_EQ(check.loaded_contacts, 2);
     EXPECT_NEAR(check.critical_kp, squeeze / kObjectRadius, 1e-9 * squeeze / kObjectRadius)
         << "k = " << k;
-    // The rule: nominal, or twice the critical stiffness when that is larger.
-    const StiffnessRule rule{10.0, 2.0};
+    // The buckling rule (the deflection term left out): nominal, or twice the critical
+    // stiffness when that is larger.
+    const StiffnessRule rule{10.0, 2.0, 0.05, std::numeric_limits<double>::infinity()};
     EXPECT_EQ(rule.Kp(check), std::max(10.0, 2.0 * check.critical_kp));
   }
   // No load, no forces: nothing to buckle.
@@ -671,6 +673,47 @@ TEST(GraspStiffnessTest, SqueezedPinchBucklesBelowTheClosedFormStiffness) {
   std::string why;
   EXPECT_FALSE((StiffnessRule{1.0, 0.5}).IsValid(&why));
   EXPECT_EQ(why, "safety_factor: must be finite and >= 1");
+}
+
+TEST(GraspStiffnessTest, PushedPinchDeflectsAsTwoJointSprings) {
+  // The same Cartesian pinch under a force F on the CoM. Along x both squeeze joints follow the
+  // object and along z both lift joints: 2 springs of Kp, so the deflection is F / (2 Kp). The
+  // sum of the contact offsets is 0, so translation does not couple to the (buckling) rotation
+  // about y. Along y no joint can follow a contact: the contacts hold the object rigidly (0).
+  // Linear algebra on exact data again: 1e-9 relative.
+  const double mass = 0.1, mu = 0.5;
+  auto pinch = MakePinch(mass, mu, 5.0);
+  const HoldLoad load = pinch->Weight(mass);
+  const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.0);
+  const StiffnessCheck check = CheckGraspStiffness(pinch->hold, plan);
+  EXPECT_NEAR(check.planned_load_N, mass * kG, 1e-12);
+  const double force = 0.05 * mass * kG;
+  for (double factor : {1.5, 3.0, 10.0}) {
+    const double kp = factor * check.critical_kp;
+    const double expected = force / (2.0 * kp);
+    EXPECT_NEAR(check.Deflection(kp, force * Eigen::Vector3d::UnitX()), expected, 1e-9 * expected);
+    EXPECT_NEAR(check.Deflection(kp, force * Eigen::Vector3d::UnitZ()), expected, 1e-9 * expected);
+    EXPECT_NEAR(check.Deflection(kp, force * Eigen::Vector3d::UnitY()), 0.0, 1e-9 * expected);
+  }
+  // At or below the buckling stiffness nothing holds the object: an infinite deflection.
+  EXPECT_TRUE(std::isinf(check.Deflection(check.critical_kp, force * Eigen::Vector3d::UnitX())));
+
+  // The rule's deflection term: the smallest Kp with F / (2 Kp) <= d is F / (2 d); the bisection
+  // stops within 1e-6 of it, on the side that meets the bound.
+  StiffnessRule rule{1.0, 2.0, 0.05, 1e-4};
+  const double needed = force / (2.0 * 1e-4);
+  ASSERT_GT(needed, 2.0 * check.critical_kp);
+  EXPECT_GE(rule.Kp(check), needed * (1 - 1e-12));
+  EXPECT_LE(rule.Kp(check), needed * (1 + 1e-6));
+  // A deflection bound the buckling Kp already meets leaves the buckling rule.
+  rule.max_unplanned_deflection_m = 1.0;
+  EXPECT_EQ(rule.Kp(check), 2.0 * check.critical_kp);
+  rule.max_unplanned_deflection_m = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(rule.Kp(check), 2.0 * check.critical_kp);
+  std::string why;
+  rule.max_unplanned_deflection_m = 0.0;
+  EXPECT_FALSE(rule.IsValid(&why));
+  EXPECT_EQ(why, "max_unplanned_deflection_m: must be > 0 (m; +inf: not used)");
 }
 
 TEST(ValidatorTest, LoadRampFailsAboveCapacity) {

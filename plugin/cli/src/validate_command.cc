@@ -50,6 +50,8 @@ struct ValidateArgs {
   double ramp_increment_kg = 0.0;
   CLI::Option* kp_option = nullptr;
   double kp = 0.0;
+  CLI::Option* deflection_option = nullptr;
+  double deflection_mm = 0.0;
 };
 
 constexpr int kMaxJobs = 256;
@@ -159,6 +161,14 @@ std::unique_ptr<PreparedRun> Prepare(const std::string& path, const ValidateArgs
       throw std::invalid_argument("--kp: torque mode has no stiffness (kp must be 0)");
     options.GainsOf(options.mode).kp = args.kp;
     options.stiffness_from_plan = false;  // the stiffness the user fixed
+  }
+  if (args.deflection_option != nullptr && args.deflection_option->count() > 0) {
+    if (!(std::isfinite(args.deflection_mm) && args.deflection_mm > 0.0)) {
+      std::ostringstream out;
+      out << "--stiffness-deflection-mm: must be finite and > 0 mm, got " << args.deflection_mm;
+      throw std::invalid_argument(out.str());
+    }
+    options.stiffness_rule.max_unplanned_deflection_m = 1e-3 * args.deflection_mm;
   }
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument(path + ": validate." + why);
@@ -301,6 +311,11 @@ void RegisterValidate(CLI::App& app, Registry& registry) {
       "joint stiffness of the controller mode in use (N m/rad, >= 0; 0 in torque mode), "
       "fixed for every hold; overrides validate.kp (without either, impedance mode takes "
       "max(1, 2 x the plan's buckling stiffness))");
+  args->deflection_option = sub->add_option(
+      "--stiffness-deflection-mm", args->deflection_mm,
+      "impedance mode, Kp from the plan: also stiff enough that 5 % of the planned load along "
+      "any axis moves the object at most this far in the linearised grasp model (mm, > 0; "
+      "default: not used; docs/robust_planning.md)");
   sub->add_option("--json", args->json_file, "write the report(s) as JSON to this file");
   sub->add_option("--html", args->html_file,
                   "write the 3-D view of the plan and of every hold (recorded at 50 Hz) as one "

@@ -2,6 +2,8 @@
 // The joint stiffness a planned grasp needs: the contact forces' geometric stiffness against the
 // impedance controller's joint stiffness.
 
+#include <Eigen/Core>
+#include <limits>
 #include <string>
 
 #include "bigrasp/gfo/grasp_solver.h"
@@ -31,6 +33,20 @@ struct StiffnessCheck {
   double critical_kp = 0.0;
   int loaded_contacts = 0;  ///< the contacts taken as constraints (|f| above 1e-6 of the largest)
   int free_motions = 0;     ///< the dimension of N
+  /// |sum_i f_i| (N): the load the plan carries (the weight, for a gravity plan).
+  double planned_load_N = 0.0;
+
+  /// The object's CoM translation (m) under an unplanned force `force_W` (N) on its CoM, on top
+  /// of the plan, at joint stiffness `kp`: |(M y)_p| with (kp B + A) y = M' [force_W; 0], in the
+  /// coordinates y of the motions that keep every contact and move a joint (M, their object
+  /// part; B = N' D N and A = N' K_geo N there). +inf when kp does not exceed critical_kp (the
+  /// grasp buckles) and 0 without a loaded contact.
+  double Deflection(double kp, const Eigen::Vector3d& force_W) const;
+
+  /// The reduced model behind Deflection (k = the motions that move a joint).
+  Eigen::MatrixXd object_motion;  ///< M: 6 x k, [dp; dtheta] of each motion
+  Eigen::MatrixXd joint_metric;   ///< B: k x k
+  Eigen::MatrixXd geometric;      ///< A: k x k
 };
 
 /// Evaluates the check at the scene's grasp configuration (HoldHand::q0) and object pose for the
@@ -40,11 +56,22 @@ struct StiffnessCheck {
 /// contacts.
 StiffnessCheck CheckGraspStiffness(const HoldScene& scene, const gfo::GraspSolution& plan);
 
-/// How the impedance controller's stiffness follows the plan: Kp = max(nominal_kp,
-/// safety_factor * critical_kp), the same for every joint.
+/// How the impedance controller's stiffness follows the plan, the same for every joint:
+/// Kp = max(nominal_kp, safety_factor * critical_kp), and, when max_unplanned_deflection_m is
+/// finite, at least the smallest Kp under which an unplanned force of
+/// unplanned_load_fraction * planned_load_N along any world axis moves the object by at most
+/// max_unplanned_deflection_m. The plan's forces carry the planned load; a load the
+/// plan did not foresee (a push, a heavier object) is carried by the grasp's stiffness, and the
+/// deflection it causes is what rolls a fingertip off an edge.
 struct StiffnessRule {
   double nominal_kp = 1.0;     ///< N m/rad: the stiffness of a lightly loaded grasp
   double safety_factor = 2.0;  ///< the margin over the buckling stiffness
+  /// The unplanned force, as a fraction of the planned load: 0.05, the robustness suite's push.
+  double unplanned_load_fraction = 0.05;
+  /// The largest deflection under it (m); +inf (the default) leaves the deflection out of the
+  /// rule. A finite bound stiffens the joints against pushes, and stiffer joints turn a
+  /// misplaced object into contact force: docs/robust_planning.md measures both sides.
+  double max_unplanned_deflection_m = std::numeric_limits<double>::infinity();
   bool IsValid(std::string* why) const;
   double Kp(const StiffnessCheck& check) const;
 };

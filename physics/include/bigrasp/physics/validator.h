@@ -103,7 +103,8 @@ struct ValidatorOptions {
   /// pd_only: the impedance gains, so that pd_only differs from impedance only by tau_gfo.
   JointGains pd_only_gains{1.0, 1e-3};
   /// impedance: each hold's stiffness follows its plan (grasp_stiffness.h):
-  /// Kp = max(impedance_gains.kp, safety_factor * the plan's critical stiffness). false holds
+  /// Kp = StiffnessRule::Kp with nominal_kp = impedance_gains.kp (the buckling and the
+  /// unplanned-load deflection terms). false holds
   /// every plan at impedance_gains.kp (a scenario's validate.kp, or the --kp flag, sets that).
   bool stiffness_from_plan = true;
   StiffnessRule stiffness_rule;  ///< its nominal_kp is impedance_gains.kp
@@ -269,6 +270,10 @@ struct HoldReport {
   JointGains gains;        ///< the joint gains of this hold
   /// The plan's buckling stiffness (StiffnessCheck::critical_kp, N m/rad); NaN without a plan.
   double critical_kp = std::numeric_limits<double>::quiet_NaN();
+  /// The stiffness model's CoM deflection (mm) under the rule's unplanned force
+  /// (StiffnessRule::unplanned_load_fraction of the planned load, the worst world axis) at this
+  /// hold's Kp; NaN without a plan or outside impedance mode.
+  double unplanned_deflection_mm = std::numeric_limits<double>::quiet_NaN();
 
   struct Motion {
     double max = 0.0;    ///< over settle and hold
