@@ -97,7 +97,7 @@ TEST(GraspBatchCsv, ErrorRowsKeepEveryColumn) {
   error.error = "finger 'index' unreachable, 1 mm";
   error.wall_s = 0.5;
   EXPECT_EQ(WriteGraspBatchCsvRow(error),
-            "\"x,y\",,,,,,,,,,,,0.5,\"finger 'index' unreachable, 1 mm\"\n");
+            "\"x,y\",,,,,,,,,,,,0.5,\"finger 'index' unreachable, 1 mm\",,,,,,,,,\n");
   GraspBatchRow ok;
   ok.id = "a";
   ok.status = gfo::SolveStatus::kOptimal;
@@ -107,6 +107,35 @@ TEST(GraspBatchCsv, ErrorRowsKeepEveryColumn) {
   EXPECT_EQ(std::count(line.begin(), line.end(), ','),
             static_cast<long>(GraspBatchCsvColumns().size()) - 1);
   EXPECT_EQ(line.substr(0, 24), "a,optimal,,pass,0.25,nan");
+  // Without the metrics the nine quality columns are empty.
+  EXPECT_EQ(line.substr(line.size() - 10), std::string(9, ',') + "\n");
+  ok.quality = true;
+  ok.quality_status = "ok";
+  ok.quality_force_closure = true;
+  ok.epsilon_l1 = 0.0625;
+  ok.epsilon_linf = 0.25;
+  ok.epsilon_linf_lower = 0.125;
+  ok.volume_l1 = 0.5;
+  ok.epsilon_torque_limited = 2;
+  ok.epsilon_torque_limited_lower = 1;
+  ok.characteristic_length_m = 0.14;
+  const std::string with_quality = WriteGraspBatchCsvRow(ok);
+  EXPECT_EQ(std::count(with_quality.begin(), with_quality.end(), ','),
+            static_cast<long>(GraspBatchCsvColumns().size()) - 1);
+  const std::string tail = ",,ok,1,0.0625,0.25,0.125,0.5,2,1,0.14\n";
+  EXPECT_EQ(with_quality.substr(with_quality.size() - tail.size()), tail);
+}
+
+TEST(GraspBatchCsv, QualityColumnsAreAppended) {
+  // The columns of the first version keep their places; the quality columns come after them.
+  const std::vector<std::string>& c = GraspBatchCsvColumns();
+  ASSERT_EQ(c.size(), 23u);
+  EXPECT_EQ(c[13], "error");
+  const std::vector<std::string> quality(c.begin() + 14, c.end());
+  EXPECT_EQ(quality, (std::vector<std::string>{
+                         "quality_status", "quality_force_closure", "epsilon_l1", "epsilon_linf",
+                         "epsilon_linf_lower", "volume_l1", "epsilon_torque_limited",
+                         "epsilon_torque_limited_lower", "characteristic_length"}));
 }
 
 }  // namespace

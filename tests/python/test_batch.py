@@ -44,6 +44,24 @@ def test_the_grasp_set_has_passes_failures_and_errors(cli_batch_csv):
     assert list(overloaded["verdict"]) == ["fail"] * 2
 
 
+def test_rows_carry_the_quality_of_their_contacts(cli_batch_csv):
+    rows = bigrasp.batch.read_csv(cli_batch_csv)
+    built = rows[rows["error"].isna()]
+    assert list(built["quality_status"].unique()) == ["ok"]
+    # The ellipsoid's largest semi-axis, about its centre (docs/quality.md).
+    assert (built["characteristic_length"] == 0.14).all()
+    closure = built["quality_force_closure"] == 1
+    assert closure.sum() > 0
+    assert (built.loc[closure, "epsilon_l1"] > 0).all()
+    assert (built.loc[~closure, "epsilon_l1"] == -1).all()
+    # The L-infinity set contains the L1 set; each bracket is ordered.
+    assert (built.loc[closure, "epsilon_linf"] >= built.loc[closure, "epsilon_l1"] - 1e-9).all()
+    assert (built["epsilon_linf_lower"] <= built["epsilon_linf"]).all()
+    assert (built["epsilon_torque_limited_lower"] <= built["epsilon_torque_limited"]).all()
+    errors = rows[rows["error"].notna()]
+    assert errors["quality_status"].isna().all() and errors["epsilon_l1"].isna().all()
+
+
 def test_cli_rows_do_not_depend_on_jobs(short_template, grasp_set, cli_batch_csv, tmp_path):
     out = tmp_path / "one.csv"
     run_cli("batch", short_template, grasp_set, "--csv", str(out), "--jobs", "1")

@@ -42,6 +42,22 @@ def test_solve_accepts_a_dict_with_numpy_arrays():
     assert without_timing(from_dict) == without_timing(bigrasp.solve(EXAMPLE))
 
 
+def test_solve_and_validate_carry_the_quality_block(short_template):
+    keys = {"status", "force_closure", "epsilon_l1", "epsilon_linf", "volume_l1",
+            "epsilon_torque_limited", "characteristic_length", "length_source", "friction_edges"}
+    answer = bigrasp.solve(EXAMPLE)
+    assert keys <= set(answer["quality"])
+    assert answer["quality"]["status"] == "ok"
+    assert answer["quality"]["friction_edges"] == 8
+    assert bigrasp.solve(EXAMPLE, quality_edges=4)["quality"]["friction_edges"] == 4
+    assert "quality" not in bigrasp.solve(EXAMPLE, quality=False)
+    report = bigrasp.validate(short_template)
+    assert keys <= set(report["quality"])
+    assert report["quality"]["status"] == "ok"
+    assert report["quality"]["force_closure"] is True  # the symmetric rugby grasp
+    assert report["quality"]["epsilon_l1"] > 0
+
+
 def test_export_problem_equals_cli():
     assert bigrasp.export_problem(RUGBY) == json.loads(run_cli("export-problem", RUGBY).stdout)
 

@@ -2,14 +2,17 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <exception>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
 
+#include "bigrasp/gfo/grasp_quality.h"
 #include "bigrasp/physics/grasp_scene.h"
 #include "bigrasp/plugin/internal/csv_text.h"
 #include "bigrasp/plugin/internal/parallel_for.h"
+#include "bigrasp/plugin/quality_json.h"
 
 namespace bigrasp::plugin {
 
@@ -20,6 +23,10 @@ bool GraspBatchOptions::IsValid(std::string* why) const {
   if (jobs < 1 || jobs > kMaxJobs) {
     if (why)
       *why = "jobs: must be in [1, " + std::to_string(kMaxJobs) + "], got " + std::to_string(jobs);
+    return false;
+  }
+  if (quality_edges < 3) {
+    if (why) *why = "quality_edges: must be >= 3, got " + std::to_string(quality_edges);
     return false;
   }
   return true;
@@ -39,8 +46,20 @@ physics::ValidatorOptions GraspBatchValidatorOptions(const Scenario& scenario_te
 
 namespace {
 
+void SetQuality(const gfo::GraspQuality& q, GraspBatchRow* row) {
+  row->quality_status = gfo::ToString(q.status);
+  row->quality_force_closure = q.force_closure;
+  row->epsilon_l1 = q.epsilon_l1;
+  row->epsilon_linf = q.epsilon_linf;
+  row->epsilon_linf_lower = q.epsilon_linf_lower;
+  row->volume_l1 = q.volume_l1;
+  row->epsilon_torque_limited = q.epsilon_torque_limited;
+  row->epsilon_torque_limited_lower = q.epsilon_torque_limited_lower;
+  row->characteristic_length_m = q.characteristic_length_m;
+}
+
 GraspBatchRow RunOne(const Scenario& scenario_template, const GraspVariant& grasp,
-                     const physics::ValidatorOptions& options) {
+                     const physics::ValidatorOptions& options, const GraspBatchOptions& batch) {
   const auto start = std::chrono::steady_clock::now();
   GraspBatchRow row;
   row.id = grasp.id;
@@ -64,11 +83,24 @@ GraspBatchRow RunOne(const Scenario& scenario_template, const GraspVariant& gras
     row.robustness = options.robustness;
     row.robustness_passed = report.robustness_passed;
     row.robustness_judged = report.robustness_judged;
+    row.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // After wall_s: the metrics are analytic, not part of the validation.
+    if (batch.quality) {
+      row.quality = true;
+      try {
+        SetQuality(PlannedGraspQuality(hold, report.planning, batch.quality_edges), &row);
+      } catch (const std::invalid_argument&) {
+        row.quality_status = "invalid_input";  // e.g. every contact at the reference point
+      } catch (const std::exception&) {
+        row.quality_status = gfo::ToString(gfo::QualityStatus::kNumericalError);
+      }
+    }
   } catch (const std::exception& e) {
     row.error = e.what();
     if (row.error.empty()) row.error = "unknown error";
   }
-  row.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (std::isnan(row.wall_s))
+    row.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return row;
 }
 
@@ -85,7 +117,7 @@ std::vector<GraspBatchRow> RunGraspBatch(const Scenario& scenario_template,
   std::mutex progress_mutex;
   int done = 0;
   internal::ParallelFor(n, options.jobs, [&](int i) {
-    rows[i] = RunOne(scenario_template, grasps[i], validator);
+    rows[i] = RunOne(scenario_template, grasps[i], validator, options);
     if (progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);
       progress(rows[i], ++done, n);
@@ -108,14 +140,26 @@ const std::vector<std::string>& GraspBatchCsvColumns() {
                                                    "robustness_judged",
                                                    "achieved_friction_margin",
                                                    "wall_s",
-                                                   "error"};
+                                                   "error",
+                                                   "quality_status",
+                                                   "quality_force_closure",
+                                                   "epsilon_l1",
+                                                   "epsilon_linf",
+                                                   "epsilon_linf_lower",
+                                                   "volume_l1",
+                                                   "epsilon_torque_limited",
+                                                   "epsilon_torque_limited_lower",
+                                                   "characteristic_length"};
   return columns;
 }
 
 std::string WriteGraspBatchCsvRow(const GraspBatchRow& r) {
+  // The quality columns: empty on an error row and without GraspBatchOptions::quality.
+  constexpr int kQualityColumns = 9;
   std::string line = CsvField(r.id);
   if (!r.error.empty()) {
-    line += std::string(11, ',') + "," + CsvNumber(r.wall_s) + "," + CsvField(r.error) + "\n";
+    line += std::string(11, ',') + "," + CsvNumber(r.wall_s) + "," + CsvField(r.error) +
+            std::string(kQualityColumns, ',') + "\n";
     return line;
   }
   const std::vector<std::string> fields = {gfo::ToString(r.status),
@@ -132,6 +176,17 @@ std::string WriteGraspBatchCsvRow(const GraspBatchRow& r) {
                                            CsvNumber(r.wall_s),
                                            ""};
   for (const std::string& f : fields) line += "," + f;
+  if (!r.quality) return line + std::string(kQualityColumns, ',') + "\n";
+  const std::vector<std::string> quality = {CsvField(r.quality_status),
+                                            r.quality_force_closure ? "1" : "0",
+                                            CsvNumber(r.epsilon_l1),
+                                            CsvNumber(r.epsilon_linf),
+                                            CsvNumber(r.epsilon_linf_lower),
+                                            CsvNumber(r.volume_l1),
+                                            CsvNumber(r.epsilon_torque_limited),
+                                            CsvNumber(r.epsilon_torque_limited_lower),
+                                            CsvNumber(r.characteristic_length_m)};
+  for (const std::string& f : quality) line += "," + f;
   return line + "\n";
 }
 

@@ -1,8 +1,12 @@
-// bigrasp batch TEMPLATE.yaml GRASPS.jsonl --csv OUT.csv [--jobs N] [--robustness]: validates
-// every grasp of a grasp set (docs/formats.md) against a scenario template, one CSV row each.
+// bigrasp batch TEMPLATE.yaml GRASPS.jsonl --csv OUT.csv [--jobs N] [--robustness]
+// [--hold-s S] [--no-quality] [--quality-edges K]: validates every grasp of a grasp set
+// (docs/formats.md) against a scenario template, one CSV row each.
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "bigrasp/plugin/grasp_batch.h"
@@ -19,6 +23,9 @@ struct BatchArgs {
   std::string csv;
   int jobs = 1;
   bool robustness = false;
+  double hold_s = 0.0;  // 0: the template's (or the validator's default) hold
+  bool no_quality = false;
+  int quality_edges = 8;
 };
 
 int RunBatch(const BatchArgs& args) {
@@ -27,8 +34,22 @@ int RunBatch(const BatchArgs& args) {
   plugin::GraspBatchOptions options;
   options.jobs = args.jobs;
   options.robustness = args.robustness;
+  options.quality = !args.no_quality;
+  options.quality_edges = args.quality_edges;
   try {
+    // Checked here, before ValidatorOptions::IsValid, so that the messages name the flags.
+    constexpr double kMaxHold = physics::ValidatorOptions::kMaxPhaseSeconds;
+    if (args.hold_s != 0.0 &&
+        !(std::isfinite(args.hold_s) && args.hold_s > 0 && args.hold_s <= kMaxHold)) {
+      std::ostringstream out;
+      out << "--hold-s: must be in (0, " << kMaxHold << "] s, got " << args.hold_s;
+      throw std::invalid_argument(out.str());
+    }
+    if (args.quality_edges < 3)
+      throw std::invalid_argument("--quality-edges: must be >= 3, got " +
+                                  std::to_string(args.quality_edges));
     scenario_template = plugin::LoadScenario(args.scenario_template);
+    if (args.hold_s != 0.0) scenario_template.validate.hold_s = args.hold_s;
     grasps = plugin::ReadGraspSetFile(args.grasps, scenario_template);
     plugin::GraspBatchValidatorOptions(scenario_template, options);  // checks them
   } catch (const std::exception& e) {
@@ -87,13 +108,22 @@ void RegisterBatch(CLI::App& app, Registry& registry) {
       ->check(CLI::Range(1, plugin::GraspBatchOptions::kMaxJobs));
   sub->add_flag("--robustness", args->robustness,
                 "also run the robustness suite on every grasp (validate.robustness)");
+  sub->add_option("--hold-s", args->hold_s,
+                  "hold phase after settling (s) of every hold, over the template's "
+                  "validate.hold_s");
+  sub->add_flag("--no-quality", args->no_quality,
+                "leave the quality columns empty (no analytic metrics: faster)");
+  sub->add_option("--quality-edges", args->quality_edges,
+                  "edges of each linearised friction cone for the quality columns (default 8)");
   sub->footer(
       "Examples:\n"
       "  bigrasp batch-generate configs/rugby_symmetric.yaml --count 200 --seed 1 --out g.jsonl\n"
       "  bigrasp batch configs/rugby_symmetric.yaml g.jsonl --csv g.csv --jobs 2\n"
       "Columns: id, status, reason, verdict, phi0, capacity, translation_mm, rotation_deg,\n"
       "contacts_lost, robustness_passed, robustness_judged, achieved_friction_margin, wall_s,\n"
-      "error. Progress on stderr.");
+      "error, quality_status, quality_force_closure, epsilon_l1, epsilon_linf,\n"
+      "epsilon_linf_lower, volume_l1, epsilon_torque_limited, epsilon_torque_limited_lower,\n"
+      "characteristic_length (docs/quality.md). Progress on stderr.");
   registry.Add(sub, [args] { return RunBatch(*args); });
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "bigrasp/physics/object_model.h"
 #include "json_number.h"
 
 namespace bigrasp::plugin {
@@ -44,6 +45,16 @@ gfo::QualityOptions QualityOptionsFor(const gfo::GraspProblem& problem, int fric
   options.friction_edges = friction_edges;
   options.object_radius_m = SceneObjectRadius(problem);
   return options;
+}
+
+gfo::GraspQuality PlannedGraspQuality(const physics::HoldScene& scene,
+                                      const physics::PlanningOptions& planning,
+                                      int friction_edges) {
+  gfo::GraspProblem problem = scene.problem;
+  problem.mu = scene.mu;
+  problem.p_WRef = scene.X_WO * scene.object->p_OCom();
+  planning.ApplyTo(&problem);
+  return gfo::ComputeGraspQuality(problem, QualityOptionsFor(problem, friction_edges));
 }
 
 std::string WriteQualityJson(const gfo::GraspQuality& q) {

@@ -113,17 +113,11 @@ std::string WriteReportJson(const physics::HoldScene& scene,
   }
   // The analytic quality of the planned contacts (one block: it does not depend on the load).
   json quality;
-  {
-    gfo::GraspProblem problem = scene.problem;
-    problem.mu = scene.mu;
-    problem.p_WRef = scene.X_WO * scene.object->p_OCom();
-    report.planning.ApplyTo(&problem);
-    try {
-      quality = json::parse(WriteQualityJson(
-          gfo::ComputeGraspQuality(problem, QualityOptionsFor(problem, kReportQualityEdges))));
-    } catch (const std::invalid_argument& e) {
-      quality = {{"status", "invalid_input"}, {"message", e.what()}};
-    }
+  try {
+    quality = json::parse(
+        WriteQualityJson(PlannedGraspQuality(scene, report.planning, kReportQualityEdges)));
+  } catch (const std::invalid_argument& e) {
+    quality = {{"status", "invalid_input"}, {"message", e.what()}};
   }
   json out = {
       {"verdict", physics::ToString(report.verdict)},

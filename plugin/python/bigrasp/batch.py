@@ -33,10 +33,12 @@ COLUMNS = list(_bigrasp.batch_csv_columns())
 
 #: The DataFrame's column types, the same whatever the rows hold: text (empty -> NaN), counts
 #: as pandas' nullable integers (empty on error rows and without the robustness suite), and
-#: the rest as float64.
+#: the rest (the quality metrics too) as float64.
 DTYPES = {c: "float64" for c in COLUMNS}
-DTYPES.update({c: "string" for c in ("id", "status", "reason", "verdict", "error")})
-DTYPES.update({c: "Int64" for c in ("contacts_lost", "robustness_passed", "robustness_judged")})
+DTYPES.update({c: "string" for c in ("id", "status", "reason", "verdict", "error",
+                                      "quality_status")})
+DTYPES.update({c: "Int64" for c in ("contacts_lost", "robustness_passed", "robustness_judged",
+                                     "quality_force_closure")})
 
 
 def _template_source(template):

@@ -23,6 +23,10 @@ struct GraspBatchOptions {
   /// Also run the robustness suite on every grasp (sets ValidatorOptions::robustness; the
   /// template's validate.robustness turns it on too).
   bool robustness = false;
+  /// Compute the analytic quality metrics of every grasp's planned contacts
+  /// (gfo::ComputeGraspQuality, as the report JSON's `quality` block) for the quality columns.
+  bool quality = true;
+  int quality_edges = 8;  ///< gfo::QualityOptions::friction_edges (>= 3)
 
   static constexpr int kMaxJobs = 256;
 
@@ -51,6 +55,18 @@ struct GraspBatchRow {
   int robustness_passed = 0;                                         ///< judged cases that pass
   int robustness_judged = 0;                                         ///< cases judged
   double wall_s = std::numeric_limits<double>::quiet_NaN();  ///< build + validate wall time (s)
+  // The analytic quality of the planned contacts (grasp_quality.h), with the mu and reference
+  // point of the report JSON's `quality` block; NaN without GraspBatchOptions::quality.
+  bool quality = false;                ///< the metrics were asked for
+  std::string quality_status;          ///< "ok", "numerical_error" or "invalid_input"
+  bool quality_force_closure = false;  ///< GraspQuality::force_closure
+  double epsilon_l1 = std::numeric_limits<double>::quiet_NaN();
+  double epsilon_linf = std::numeric_limits<double>::quiet_NaN();  ///< upper end of its bracket
+  double epsilon_linf_lower = std::numeric_limits<double>::quiet_NaN();
+  double volume_l1 = std::numeric_limits<double>::quiet_NaN();
+  double epsilon_torque_limited = std::numeric_limits<double>::quiet_NaN();  ///< (N), upper end
+  double epsilon_torque_limited_lower = std::numeric_limits<double>::quiet_NaN();  ///< (N)
+  double characteristic_length_m = std::numeric_limits<double>::quiet_NaN();       ///< L (m)
 };
 
 /// Called after each grasp (from worker threads, serialised by the batch): the row, and how
@@ -74,12 +90,14 @@ std::vector<GraspBatchRow> RunGraspBatch(const Scenario& scenario_template,
 
 /// The CSV columns, in order: id, status, reason, verdict, phi0, capacity, translation_mm,
 /// rotation_deg, contacts_lost, robustness_passed, robustness_judged, achieved_friction_margin,
-/// wall_s, error (docs/formats.md, "Grasp batch CSV").
+/// wall_s, error, quality_status, quality_force_closure, epsilon_l1, epsilon_linf,
+/// epsilon_linf_lower, volume_l1, epsilon_torque_limited, epsilon_torque_limited_lower,
+/// characteristic_length (docs/formats.md, "Grasp batch CSV").
 const std::vector<std::string>& GraspBatchCsvColumns();
 
 /// One row as a CSV line (with its newline): numbers in shortest round-trip form ("nan" for
 /// NaN); an error row has only id, wall_s and error; the robustness columns are empty when the
-/// suite did not run.
+/// suite did not run, the quality columns when the metrics were not computed.
 std::string WriteGraspBatchCsvRow(const GraspBatchRow& row);
 
 /// The header line of GraspBatchCsvColumns(), then one line per row.

@@ -5,6 +5,7 @@
 
 #include "bigrasp/gfo/grasp_problem.h"
 #include "bigrasp/gfo/grasp_quality.h"
+#include "bigrasp/physics/validator.h"
 
 namespace bigrasp::plugin {
 
@@ -16,6 +17,13 @@ std::optional<double> SceneObjectRadius(const gfo::GraspProblem& problem);
 
 /// QualityOptions for `problem` with `friction_edges` edges and the scene's object radius.
 gfo::QualityOptions QualityOptionsFor(const gfo::GraspProblem& problem, int friction_edges);
+
+/// The quality of a hold scene's planned contacts, as the report JSON's `quality` block has it:
+/// scene.problem with the scene's mu, the object's centre of mass as reference point and the
+/// robust-planning constraints of `planning`, `friction_edges` edges, the scene's object
+/// radius. Throws std::invalid_argument as gfo::ComputeGraspQuality does.
+gfo::GraspQuality PlannedGraspQuality(const physics::HoldScene& scene,
+                                      const physics::PlanningOptions& planning, int friction_edges);
 
 /// The `quality` block of the answer and report JSON, as compact JSON text:
 ///   {status, message, force_closure, epsilon_l1, epsilon_linf, epsilon_linf_lower, volume_l1,
