@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "bigrasp/gfo/grasp_problem.h"
 
@@ -125,6 +126,67 @@ TEST(GraspQualityTest, SoftPinchEpsilonL1ClosedForm) {
             << "k " << k << " mu " << mu << " gamma " << gamma;
       }
     }
+  }
+}
+
+// The sphere grasps' closed forms are derived for the exact friction cone. Contact i at R u_i
+// (|u_i| = 1) pushes along n_i = -u_i; with L = R (the contact radius) a wrench of its exact cone
+// with unit normal force is w = [-u_i + mu e; mu u_i x e], e a tangent with |e| <= 1. Its
+// support in the direction u = (u_f, u_m) is
+//   h_i(u) = -u_f.u_i + mu |P_i u_f + u_m x u_i|,   P_i = I - u_i u_i^T
+// (u_m.(u_i x e) = e.(u_m x u_i), and u_m x u_i is tangent), and epsilon_l1 is the smallest
+// max_i h_i(u) over unit u. The direction u* = (-a u_0, b u_0), a^2 + b^2 = 1 (push the object
+// against contact 0 and twist it about that contact's axis), gives h_0(u*) = a (contact 0 can
+// only push back) and, for j != 0 with c = u_0.u_j, h_j(u*) = a c + mu sqrt(1 - c^2): P_j u_0
+// lies in the plane of u_0 and u_j, u_0 x u_j is normal to it, both have length
+// sqrt(1 - c^2), so |P_j u_f + u_m x u_j| = sqrt(1 - c^2) sqrt(a^2 + b^2). Balancing the two,
+//   a = mu sqrt(1 - c^2) / (1 - c) = mu sqrt((1 + c) / (1 - c)).
+// - Tetrahedron (c = -1/3): a = mu (2 sqrt(2) / 3) / (4 / 3) = mu / sqrt(2), for mu <= sqrt(2).
+// - Equator (c = -1/2):     a = mu (sqrt(3) / 2) / (3 / 2) = mu / sqrt(3), for mu <= sqrt(3).
+// So epsilon <= a exactly. That u* is the minimiser (no other direction does better) is what the
+// hull says: at 64 edges qhull's epsilon is within [cos(pi/64), 1] a for the tetrahedron at
+// mu = 0.1 ... 1.4 and for the equator at mu = 0.6 ... 1.7, but not for the equator below
+// mu ~ 0.55, where another direction wins (EquatorTiltBeatsTheClosedFormAtSmallMu).
+// The inscribed k-gon of mu lies inside the exact cone of mu and contains the exact cone of
+// mu cos(pi/k), and epsilon grows with the cone, so with a linear in mu:
+//   cos(pi/k) a <= epsilon_l1(k edges) <= a,
+// the tolerance of the checks (1.9 % at k = 16, 0.86 % at k = 24), plus kHullTol.
+void ExpectSphereClosedForm(const std::vector<Eigen::Vector3d>& u, double mu, double a) {
+  for (int k : {16, 24}) {
+    const GraspQuality q = ComputeGraspQuality(SphereGrasp(u, mu), Edges(k));
+    ASSERT_EQ(q.status, QualityStatus::kOk) << q.message;
+    EXPECT_TRUE(q.force_closure);
+    EXPECT_LE(q.epsilon_l1, a + kHullTol) << "mu " << mu << " k " << k;
+    EXPECT_GE(q.epsilon_l1, std::cos(kPi / k) * a - kHullTol) << "mu " << mu << " k " << k;
+  }
+}
+
+TEST(GraspQualityTest, TetrahedronEpsilonL1ClosedForm) {
+  for (double mu : {0.2, 0.5, 1.0, 1.4})
+    ExpectSphereClosedForm(Tetrahedron4(), mu, mu / std::sqrt(2.0));
+}
+
+TEST(GraspQualityTest, EquatorEpsilonL1ClosedForm) {
+  for (double mu : {0.6, 0.8, 1.0, 1.5})
+    ExpectSphereClosedForm(Equator3(), mu, mu / std::sqrt(3.0));
+}
+
+TEST(GraspQualityTest, EquatorTiltBeatsTheClosedFormAtSmallMu) {
+  // At small mu the equator grasp is weakest against a tilt out of its plane: the direction
+  // u' = (u_f, u_m) = ((p, 0, r / 2), (0, -r, 0)), p^2 + 5 r^2 / 4 = 1 (u_0 = x). For contact 0,
+  // P_0 u_f + u_m x u_0 = (0, 0, r / 2) + (0, 0, r), so h_0 = -p + 3 mu r / 2; for contacts
+  // 1, 2 (u_0.u_j = -1/2) the vertical parts r / 2 and -r / 2 cancel and the horizontal one
+  // has length p sqrt(3) / 2, so h_j = p / 2 + mu p sqrt(3) / 2. Equal at
+  // p = 3 mu r / (3 + mu sqrt(3)): at mu = 0.3 that is h(u') = 0.16940 < mu / sqrt(3) = 0.17321,
+  // an exact upper bound on the exact cone's epsilon, so also on every inscribed k-gon's.
+  const double mu = 0.3;
+  const double p_per_r = 3 * mu / (3 + mu * std::sqrt(3.0));
+  const double r = 1.0 / std::sqrt(p_per_r * p_per_r + 1.25);
+  const double tilt_bound = p_per_r * r * (1 + mu * std::sqrt(3.0)) / 2;
+  ASSERT_LT(tilt_bound, 0.98 * mu / std::sqrt(3.0));
+  for (int k : {16, 24}) {
+    const GraspQuality q = ComputeGraspQuality(SphereGrasp(Equator3(), mu), Edges(k));
+    EXPECT_LE(q.epsilon_l1, tilt_bound + kHullTol) << "k " << k;
   }
 }
 

@@ -1,6 +1,6 @@
 // bigrasp batch TEMPLATE.yaml GRASPS.jsonl --csv OUT.csv [--jobs N] [--robustness]
-// [--hold-s S] [--no-quality] [--quality-edges K]: validates every grasp of a grasp set
-// (docs/formats.md) against a scenario template, one CSV row each.
+// [--hold-s S] [--settle-s S] [--no-quality] [--quality-edges K]: validates every grasp of a grasp
+// set (docs/formats.md) against a scenario template, one CSV row each.
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "bigrasp/plugin/grasp_batch.h"
 #include "bigrasp/plugin/grasp_set.h"
@@ -23,7 +24,8 @@ struct BatchArgs {
   std::string csv;
   int jobs = 1;
   bool robustness = false;
-  double hold_s = 0.0;  // 0: the template's (or the validator's default) hold
+  double hold_s = 0.0;    // 0: the template's (or the validator's default) hold
+  double settle_s = 0.0;  // 0: the template's (or the validator's default) settle phase
   bool no_quality = false;
   int quality_edges = 8;
 };
@@ -39,17 +41,21 @@ int RunBatch(const BatchArgs& args) {
   try {
     // Checked here, before ValidatorOptions::IsValid, so that the messages name the flags.
     constexpr double kMaxHold = physics::ValidatorOptions::kMaxPhaseSeconds;
-    if (args.hold_s != 0.0 &&
-        !(std::isfinite(args.hold_s) && args.hold_s > 0 && args.hold_s <= kMaxHold)) {
-      std::ostringstream out;
-      out << "--hold-s: must be in (0, " << kMaxHold << "] s, got " << args.hold_s;
-      throw std::invalid_argument(out.str());
+    for (const auto& [flag, value] :
+         {std::pair<const char*, double>{"--hold-s", args.hold_s},
+          std::pair<const char*, double>{"--settle-s", args.settle_s}}) {
+      if (value != 0.0 && !(std::isfinite(value) && value > 0 && value <= kMaxHold)) {
+        std::ostringstream out;
+        out << flag << ": must be in (0, " << kMaxHold << "] s, got " << value;
+        throw std::invalid_argument(out.str());
+      }
     }
     if (args.quality_edges < 3)
       throw std::invalid_argument("--quality-edges: must be >= 3, got " +
                                   std::to_string(args.quality_edges));
     scenario_template = plugin::LoadScenario(args.scenario_template);
     if (args.hold_s != 0.0) scenario_template.validate.hold_s = args.hold_s;
+    if (args.settle_s != 0.0) scenario_template.validate.settle_s = args.settle_s;
     grasps = plugin::ReadGraspSetFile(args.grasps, scenario_template);
     plugin::GraspBatchValidatorOptions(scenario_template, options);  // checks them
   } catch (const std::exception& e) {
@@ -111,6 +117,8 @@ void RegisterBatch(CLI::App& app, Registry& registry) {
   sub->add_option("--hold-s", args->hold_s,
                   "hold phase after settling (s) of every hold, over the template's "
                   "validate.hold_s");
+  sub->add_option("--settle-s", args->settle_s,
+                  "settle phase (s) of every hold, over the template's validate.settle_s");
   sub->add_flag("--no-quality", args->no_quality,
                 "leave the quality columns empty (no analytic metrics: faster)");
   sub->add_option("--quality-edges", args->quality_edges,
