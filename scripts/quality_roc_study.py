@@ -30,15 +30,15 @@ import sys
 # (scenario, count, seed, generator flags, grasps per chunk): the paper's six grasps. The rugby
 # targets are angles (azimuth, elevation); at 11 deg most rugby variants cannot be reached by a
 # finger, so they move by 7 deg. The bottle targets are points, moved by the generator's
-# default 10 mm. Nearly every rugby variant that can be built holds, so the bottle, where
-# about half fail, has more variants: at least a third of the study must fail.
+# default 10 mm. Every rugby variant that could be built held (a pilot of 105), so the bottle,
+# where about 40 % fail, has most of the variants: at least a third of the study must fail.
 SETS = [
-    ("rugby_symmetric", 70, 2001, ["--angle-spread", "7"], 35),
-    ("rugby_semisymmetric", 70, 2002, ["--angle-spread", "7"], 35),
-    ("rugby_irregular", 70, 2003, ["--angle-spread", "7"], 35),
-    ("detergent_a", 125, 2004, ["--point-spread", "0.01"], 25),
-    ("detergent_b", 125, 2005, ["--point-spread", "0.01"], 25),
-    ("detergent_c", 125, 2006, ["--point-spread", "0.01"], 25),
+    ("rugby_symmetric", 35, 2001, ["--angle-spread", "7"], 35),
+    ("rugby_semisymmetric", 35, 2002, ["--angle-spread", "7"], 35),
+    ("rugby_irregular", 35, 2003, ["--angle-spread", "7"], 35),
+    ("detergent_a", 160, 2004, ["--point-spread", "0.01"], 25),
+    ("detergent_b", 160, 2005, ["--point-spread", "0.01"], 25),
+    ("detergent_c", 160, 2006, ["--point-spread", "0.01"], 25),
 ]
 
 # The metrics scored, as (CSV column, label). Higher is better for each.
@@ -177,7 +177,12 @@ def read_study(path):
     import numpy as np
 
     with open(path, newline="") as f:
-        rows = [r for r in csv.DictReader(f) if not r["error"]]
+        reader = csv.DictReader(f)
+        needed = ["scenario", "verdict", "error"] + [c for c, _ in METRICS]
+        missing = [c for c in needed if c not in (reader.fieldnames or [])]
+        if missing:
+            raise SystemExit(f"{path}: missing column {missing[0]}")
+        rows = [r for r in reader if not r["error"]]
     columns = {c: np.array([float(r[c]) if r[c] not in ("", "nan") else np.nan for r in rows])
                for c, _ in METRICS}
     passed = np.array([r["verdict"] == "pass" for r in rows])
