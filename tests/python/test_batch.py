@@ -47,7 +47,13 @@ def test_the_grasp_set_has_passes_failures_and_errors(cli_batch_csv):
 def test_rows_carry_the_quality_of_their_contacts(cli_batch_csv):
     rows = bigrasp.batch.read_csv(cli_batch_csv)
     built = rows[rows["error"].isna()]
-    assert list(built["quality_status"].unique()) == ["ok"]
+    # qhull can fail on the torque-limited set (a dupridge topology error, about 1 grasp in 40):
+    # that metric is then NaN and the status says so; the L1 metrics are always there.
+    assert set(built["quality_status"]) <= {"ok", "numerical_error"}
+    assert (built["quality_status"] == "ok").sum() > 0.9 * len(built)
+    assert built[["epsilon_l1", "volume_l1", "epsilon_linf"]].notna().all().all()
+    failed = built[built["quality_status"] == "numerical_error"]
+    assert failed["epsilon_torque_limited"].isna().all()
     # The ellipsoid's largest semi-axis, about its centre (docs/quality.md).
     assert (built["characteristic_length"] == 0.14).all()
     closure = built["quality_force_closure"] == 1
@@ -57,7 +63,8 @@ def test_rows_carry_the_quality_of_their_contacts(cli_batch_csv):
     # The L-infinity set contains the L1 set; each bracket is ordered.
     assert (built.loc[closure, "epsilon_linf"] >= built.loc[closure, "epsilon_l1"] - 1e-9).all()
     assert (built["epsilon_linf_lower"] <= built["epsilon_linf"]).all()
-    assert (built["epsilon_torque_limited_lower"] <= built["epsilon_torque_limited"]).all()
+    ok = built[built["quality_status"] == "ok"]
+    assert (ok["epsilon_torque_limited_lower"] <= ok["epsilon_torque_limited"]).all()
     errors = rows[rows["error"].notna()]
     assert errors["quality_status"].isna().all() and errors["epsilon_l1"].isna().all()
 
