@@ -12,8 +12,9 @@ interrupted study leaves a usable (smaller) CSV; a chunk whose CSV exists in WOR
 run again.
 
   quality_roc_study.py analyse STUDY.csv OUT_DIR
-reads such a CSV and writes OUT_DIR/quality_roc.md (the table: ROC AUC of each metric for the
-verdict, overall and per object) and OUT_DIR/figures/quality_roc.png (the ROC curves).
+reads such a CSV, prints the table (Markdown: the ROC AUC of each metric for the verdict, over
+all grasps with a 95 % bootstrap interval, per object and per scenario) and writes
+OUT_DIR/figures/quality_roc.png (the ROC curves).
 
 The ROC AUC is computed here with numpy, as the Mann-Whitney statistic: the probability that a
 grasp that holds scores higher than one that fails, ties counting one half. Only grasps whose
@@ -30,15 +31,16 @@ import sys
 # (scenario, count, seed, generator flags, grasps per chunk): the paper's six grasps. The rugby
 # targets are angles (azimuth, elevation); at 11 deg most rugby variants cannot be reached by a
 # finger, so they move by 7 deg. The bottle targets are points, moved by the generator's
-# default 10 mm. Every rugby variant that could be built held (a pilot of 105), so the bottle,
-# where about 40 % fail, has most of the variants: at least a third of the study must fail.
+# default 10 mm. Every rugby variant of the study that could be built holds, so the bottle,
+# where about 40 % fail and about one variant in seven cannot be built, has most of them: at
+# least 500 must be built and at least a third of those must fail.
 SETS = [
     ("rugby_symmetric", 35, 2001, ["--angle-spread", "7"], 35),
     ("rugby_semisymmetric", 35, 2002, ["--angle-spread", "7"], 35),
     ("rugby_irregular", 35, 2003, ["--angle-spread", "7"], 35),
-    ("detergent_a", 160, 2004, ["--point-spread", "0.01"], 25),
-    ("detergent_b", 160, 2005, ["--point-spread", "0.01"], 25),
-    ("detergent_c", 160, 2006, ["--point-spread", "0.01"], 25),
+    ("detergent_a", 175, 2004, ["--point-spread", "0.01"], 25),
+    ("detergent_b", 175, 2005, ["--point-spread", "0.01"], 25),
+    ("detergent_c", 175, 2006, ["--point-spread", "0.01"], 25),
 ]
 
 # The metrics scored, as (CSV column, label). Higher is better for each.
@@ -209,7 +211,7 @@ def format_auc(value):
     return "-" if math.isnan(value) else f"{value:.3f}"
 
 
-def write_table(scenarios, columns, passed, path):
+def table(scenarios, columns, passed):
     lines = ["| grasps | n | fail | " + " | ".join(label for _, label in METRICS) + " |",
              "|---|---|---|" + "---|" * len(METRICS)]
     for group, mask in groups_of(scenarios):
@@ -223,8 +225,7 @@ def write_table(scenarios, columns, passed, path):
             cells.append(cell)
         lines.append(f"| {group} | {mask.sum()} | {(~passed[mask]).sum()} | " +
                      " | ".join(cells) + " |")
-    with open(path, "w") as f:
-        f.write("\n".join(lines) + "\n")
+    return "\n".join(lines) + "\n"
 
 
 def write_figure(scenarios, columns, passed, path):
@@ -258,12 +259,11 @@ def analyse_command(args):
     if len(passed) == 0:
         print(f"quality_roc_study: {args.study_csv}: no built grasps", file=sys.stderr)
         return 2
-    os.makedirs(args.out_dir, exist_ok=True)
-    write_table(scenarios, columns, passed, os.path.join(args.out_dir, "quality_roc.md"))
-    write_figure(scenarios, columns, passed,
-                 os.path.join(args.out_dir, "figures", "quality_roc.png"))
-    print(f"quality_roc_study: {len(passed)} grasps, {(~passed).sum()} fail: "
-          f"{os.path.join(args.out_dir, 'quality_roc.md')}", file=sys.stderr)
+    figure = os.path.join(args.out_dir, "figures", "quality_roc.png")
+    write_figure(scenarios, columns, passed, figure)
+    sys.stdout.write(table(scenarios, columns, passed))
+    print(f"quality_roc_study: {len(passed)} grasps, {(~passed).sum()} fail; {figure}",
+          file=sys.stderr)
     return 0
 
 

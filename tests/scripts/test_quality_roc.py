@@ -77,10 +77,9 @@ class StudyTest(unittest.TestCase):
 
     def test_table_and_figure(self):
         with tempfile.TemporaryDirectory() as out:
-            subprocess.run([sys.executable, os.path.join(SCRIPTS, "quality_roc_study.py"),
-                            "analyse", CSV, out], check=True, capture_output=True)
-            with open(os.path.join(out, "quality_roc.md")) as f:
-                table = f.read().splitlines()
+            table = subprocess.run([sys.executable, os.path.join(SCRIPTS, "quality_roc_study.py"),
+                                    "analyse", CSV, out], check=True, capture_output=True,
+                                   text=True).stdout.splitlines()
             self.assertTrue(os.path.getsize(os.path.join(out, "figures", "quality_roc.png")) > 0)
         rows = {line.split("|")[1].strip(): line.split("|")[2:-1] for line in table[2:]}
         self.assertEqual(sorted(rows), ["all", "detergent_*", "detergent_a", "rugby_*",
