@@ -12,8 +12,9 @@ interrupted study leaves a usable (smaller) CSV; a chunk whose CSV exists in WOR
 run again.
 
   quality_roc_study.py analyse STUDY.csv OUT_DIR
-reads such a CSV, prints the table (Markdown: the ROC AUC of each metric for the verdict, over
-all grasps with a 95 % bootstrap interval, per object and per scenario) and writes
+reads such a CSV, prints two Markdown tables (the ROC AUC of each metric for the verdict, over
+all grasps with a 95 % bootstrap interval, per object and per scenario; and how many grasps are
+force closure and how many of them hold) and writes
 OUT_DIR/figures/quality_roc.png (the ROC curves).
 
 The ROC AUC is computed here with numpy, as the Mann-Whitney statistic: the probability that a
@@ -228,6 +229,19 @@ def table(scenarios, columns, passed):
     return "\n".join(lines) + "\n"
 
 
+def closure_table(scenarios, columns, passed):
+    """Markdown: per group, how many grasps are force closure (epsilon_l1 > 0) and how many of
+    those and of the others hold."""
+    lines = ["| grasps | force closure | of which hold | not force closure | of which hold |",
+             "|---|---|---|---|---|"]
+    closure = columns["epsilon_l1"] > 0
+    for group, mask in groups_of(scenarios):
+        yes, no = mask & closure, mask & ~closure
+        lines.append(f"| {group} | {yes.sum()} | {(passed & yes).sum()} | {no.sum()} | "
+                     f"{(passed & no).sum()} |")
+    return "\n".join(lines) + "\n"
+
+
 def write_figure(scenarios, columns, passed, path):
     import matplotlib
 
@@ -261,7 +275,8 @@ def analyse_command(args):
         return 2
     figure = os.path.join(args.out_dir, "figures", "quality_roc.png")
     write_figure(scenarios, columns, passed, figure)
-    sys.stdout.write(table(scenarios, columns, passed))
+    sys.stdout.write(table(scenarios, columns, passed) + "\n" +
+                     closure_table(scenarios, columns, passed))
     print(f"quality_roc_study: {len(passed)} grasps, {(~passed).sum()} fail; {figure}",
           file=sys.stderr)
     return 0

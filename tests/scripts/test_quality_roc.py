@@ -81,6 +81,13 @@ class StudyTest(unittest.TestCase):
                                     "analyse", CSV, out], check=True, capture_output=True,
                                    text=True).stdout.splitlines()
             self.assertTrue(os.path.getsize(os.path.join(out, "figures", "quality_roc.png")) > 0)
+        blank = table.index("")
+        closure = {line.split("|")[1].strip(): [c.strip() for c in line.split("|")[2:-1]]
+                   for line in table[blank + 3:]}
+        # detergent_a: one force-closure grasp (it fails), nine others of which four hold.
+        self.assertEqual(closure["detergent_a"], ["1", "0", "9", "4"])
+        self.assertEqual(closure["rugby_*"], ["3", "3", "0", "0"])
+        table = table[:blank]
         rows = {line.split("|")[1].strip(): line.split("|")[2:-1] for line in table[2:]}
         self.assertEqual(sorted(rows), ["all", "detergent_*", "detergent_a", "rugby_*",
                                         "rugby_symmetric"])
