@@ -69,6 +69,21 @@ def test_rows_carry_the_quality_of_their_contacts(cli_batch_csv):
     assert errors["quality_status"].isna().all() and errors["epsilon_l1"].isna().all()
 
 
+def test_no_quality_leaves_the_columns_empty_as_the_cli_does(short_template, grasp_set,
+                                                               tmp_path):
+    few = tmp_path / "few.jsonl"
+    with open(grasp_set) as f:
+        few.write_text("".join(f.readlines()[:6]))
+    out = tmp_path / "few.csv"
+    run_cli("batch", short_template, str(few), "--csv", str(out), "--no-quality")
+    text = bigrasp.batch.validate_csv(short_template, str(few), workers=1, quality=False)
+    assert without_timing(text) == without_timing(out.read_text())
+    rows = bigrasp.batch.read_csv(text)
+    quality = bigrasp.batch.COLUMNS[bigrasp.batch.COLUMNS.index("quality_status"):]
+    assert rows[quality].isna().all().all()
+    assert rows["verdict"].notna().any()
+
+
 def test_cli_rows_do_not_depend_on_jobs(short_template, grasp_set, cli_batch_csv, tmp_path):
     out = tmp_path / "one.csv"
     run_cli("batch", short_template, grasp_set, "--csv", str(out), "--jobs", "1")

@@ -84,9 +84,10 @@ def _chunks(lines, chunk_size):
     return chunks
 
 
-def run_chunk(source, file, first_line, text, robustness):
-    """One chunk in a worker: the CSV rows (no header) of the C++ batch runner, one thread."""
-    return _bigrasp.run_batch(source, text, file, first_line, robustness, 1)
+def run_chunk(source, file, first_line, text, robustness, quality=True):
+    """One chunk in a worker: the CSV rows (no header) of the C++ batch runner, one thread;
+    quality=False leaves the quality columns empty."""
+    return _bigrasp.run_batch(source, text, file, first_line, robustness, 1, quality)
 
 
 class _Progress:
@@ -146,7 +147,7 @@ def _run_local(workers, jobs, function, retries, progress):
 
 
 def validate_csv(template, grasps, client=None, workers=None, chunk_size=None,
-                 robustness=False, retries=3, progress=True, chunk_function=None):
+                 robustness=False, retries=3, progress=True, chunk_function=None, quality=True):
     """As validate(), but returns the CSV text (header and rows) that `bigrasp batch --csv`
     writes, byte for byte but wall_s."""
     source = _template_source(template)
@@ -161,7 +162,8 @@ def validate_csv(template, grasps, client=None, workers=None, chunk_size=None,
     if chunk_size < 1:
         raise ValueError(f"chunk_size: must be >= 1, got {chunk_size}")
     function = chunk_function or run_chunk
-    jobs = [(source, file, first, text, bool(robustness)) for first, text in _chunks(lines, chunk_size)]
+    jobs = [(source, file, first, text, bool(robustness), bool(quality))
+            for first, text in _chunks(lines, chunk_size)]
     meter = _Progress(n, progress)
     if not jobs:
         results = []
@@ -182,7 +184,7 @@ def read_csv(source):
 
 
 def validate(template, grasps, client=None, workers=None, chunk_size=None, robustness=False,
-             retries=3, progress=True, chunk_function=None):
+             retries=3, progress=True, chunk_function=None, quality=True):
     """Validates every grasp of a grasp set against a scenario template.
 
     template: a scenario path or dict; grasps: a grasp-set path (JSON Lines, docs/formats.md)
@@ -190,11 +192,13 @@ def validate(template, grasps, client=None, workers=None, chunk_size=None, robus
     None runs them in `workers` local processes (default: one per core). chunk_size: grasps
     per chunk (default: about four chunks per worker, at most 50 grasps). retries: times a
     chunk is run again after it raised (Dask) or lost its process (local). chunk_function:
-    replaces run_chunk (same arguments), for instrumentation and tests.
+    replaces run_chunk (same arguments), for instrumentation and tests. quality=False leaves
+    the quality columns empty (they cost about 0.25 s of CPU per grasp, docs/formats.md).
     Returns a pandas DataFrame with COLUMNS, one row per grasp in input order."""
     return read_csv(validate_csv(template, grasps, client=client, workers=workers,
                                  chunk_size=chunk_size, robustness=robustness, retries=retries,
-                                 progress=progress, chunk_function=chunk_function))
+                                 progress=progress, chunk_function=chunk_function,
+                                 quality=quality))
 
 
 def generate(template, count, seed=1, angle_spread_deg=11.0, point_spread_m=0.01,
@@ -222,6 +226,8 @@ def main(argv=None):
     parser.add_argument("--chunk-size", type=int, help="grasps per chunk")
     parser.add_argument("--robustness", action="store_true",
                         help="also run the robustness suite on every grasp")
+    parser.add_argument("--no-quality", action="store_true",
+                        help="leave the quality columns empty (faster)")
     parser.add_argument("--retries", type=int, default=3,
                         help="times a failed chunk is run again (default 3)")
     args = parser.parse_args(argv)
@@ -247,7 +253,7 @@ def main(argv=None):
             client = Client(args.scheduler or cluster)
         text = validate_csv(template, args.grasps, client=client, workers=args.workers,
                             chunk_size=args.chunk_size, robustness=args.robustness,
-                            retries=args.retries)
+                            retries=args.retries, quality=not args.no_quality)
     except ValueError as e:
         print(f"bigrasp.batch: {e}", file=sys.stderr)
         return 2

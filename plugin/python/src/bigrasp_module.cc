@@ -215,7 +215,8 @@ std::vector<std::string> CheckGraspSet(const py::tuple& source_tuple, const std:
 // `bigrasp batch` on a chunk of a grasp set (its lines from first_line on): the CSV rows,
 // without the header.
 std::string RunBatch(const py::tuple& source_tuple, const std::string& text,
-                     const std::string& file, int first_line, bool robustness, int jobs) {
+                     const std::string& file, int first_line, bool robustness, int jobs,
+                     bool quality) {
   const ScenarioSource source = SourceFrom(source_tuple);
   py::gil_scoped_release release;
   try {
@@ -225,6 +226,7 @@ std::string RunBatch(const py::tuple& source_tuple, const std::string& text,
     plugin::GraspBatchOptions options;
     options.robustness = robustness;
     options.jobs = jobs;
+    options.quality = quality;
     std::string rows;
     for (const plugin::GraspBatchRow& row :
          plugin::RunGraspBatch(scenario_template, grasps, options))
@@ -266,7 +268,7 @@ PYBIND11_MODULE(_bigrasp, m) {
   m.def("validate", &Validate, py::arg("source"));
   m.def("check_grasp_set", &CheckGraspSet, py::arg("source"), py::arg("text"), py::arg("file"));
   m.def("run_batch", &RunBatch, py::arg("source"), py::arg("text"), py::arg("file"),
-        py::arg("first_line"), py::arg("robustness"), py::arg("jobs"));
+        py::arg("first_line"), py::arg("robustness"), py::arg("jobs"), py::arg("quality") = true);
   m.def("generate_grasp_set", &GenerateGraspSet, py::arg("source"), py::arg("count"),
         py::arg("seed"), py::arg("angle_spread_deg"), py::arg("point_spread_m"),
         py::arg("joint_spread_rad"), py::arg("mass_spread"));
