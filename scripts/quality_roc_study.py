@@ -12,8 +12,8 @@ interrupted study leaves a usable (smaller) CSV; a chunk whose CSV exists in WOR
 run again.
 
   quality_roc_study.py analyse STUDY.csv OUT_DIR
-reads such a CSV, prints two Markdown tables (the ROC AUC of each metric for the verdict, over
-all grasps with a 95 % bootstrap interval, per object and per scenario; and how many grasps are
+reads such a CSV, prints two Markdown tables (the ROC AUC of each metric for the verdict, with a
+95 % bootstrap interval, over all grasps, per object and per scenario; and how many grasps are
 force closure and how many of them hold) and writes
 OUT_DIR/figures/quality_roc.png (the ROC curves).
 
@@ -128,17 +128,9 @@ def auc(scores, labels):
     n_pos, n_neg = labels.sum(), (~labels).sum()
     if n_pos == 0 or n_neg == 0:
         return float("nan")
-    order = np.argsort(scores, kind="mergesort")
-    ranks = np.empty(len(scores))
-    sorted_scores = scores[order]
-    # Average ranks over ties (1-based).
-    i = 0
-    while i < len(scores):
-        j = i
-        while j + 1 < len(scores) and sorted_scores[j + 1] == sorted_scores[i]:
-            j += 1
-        ranks[order[i:j + 1]] = 0.5 * (i + j) + 1.0
-        i = j + 1
+    # Average 1-based ranks over ties: a value's rank is the mean of the positions it spans.
+    _, inverse, counts = np.unique(scores, return_inverse=True, return_counts=True)
+    ranks = (np.cumsum(counts) - (counts - 1) / 2.0)[inverse]
     return float((ranks[labels].sum() - n_pos * (n_pos + 1) / 2.0) / (n_pos * n_neg))
 
 
@@ -220,7 +212,7 @@ def table(scenarios, columns, passed):
         for column, _ in METRICS:
             value = auc(columns[column][mask], passed[mask])
             cell = format_auc(value)
-            if group == "all" and not math.isnan(value):
+            if not math.isnan(value):
                 low, high = auc_interval(columns[column][mask], passed[mask])
                 cell += f" [{low:.3f}, {high:.3f}]"
             cells.append(cell)

@@ -97,7 +97,7 @@ class StudyTest(unittest.TestCase):
         for (column, _), cell in zip(quality_roc_study.METRICS, cells):
             scores = [s for s, m in zip(self.columns[column], mask) if m]
             labels = [p for p, m in zip(self.passed, mask) if m]
-            self.assertEqual(cell, f"{pairwise_auc(scores, labels):.3f}", column)
+            self.assertEqual(cell.split(" [")[0], f"{pairwise_auc(scores, labels):.3f}", column)
         # Every rugby grasp holds: no AUC.
         self.assertEqual([c.strip() for c in rows["rugby_*"]][2:], ["-"] * 5)
 
