@@ -44,6 +44,46 @@ def test_the_grasp_set_has_passes_failures_and_errors(cli_batch_csv):
     assert list(overloaded["verdict"]) == ["fail"] * 2
 
 
+def test_rows_carry_the_quality_of_their_contacts(cli_batch_csv):
+    rows = bigrasp.batch.read_csv(cli_batch_csv)
+    built = rows[rows["error"].isna()]
+    # qhull can fail on the torque-limited set (a dupridge topology error, about 1 grasp in 40):
+    # that metric is then NaN and the status says so; the L1 metrics are always there.
+    assert set(built["quality_status"]) <= {"ok", "numerical_error"}
+    assert (built["quality_status"] == "ok").sum() > 0.9 * len(built)
+    assert built[["epsilon_l1", "volume_l1", "epsilon_linf"]].notna().all().all()
+    failed = built[built["quality_status"] == "numerical_error"]
+    assert failed["epsilon_torque_limited"].isna().all()
+    # The ellipsoid's largest semi-axis, about its centre (docs/quality.md).
+    assert (built["characteristic_length"] == 0.14).all()
+    closure = built["quality_force_closure"] == 1
+    assert closure.sum() > 0
+    assert (built.loc[closure, "epsilon_l1"] > 0).all()
+    assert (built.loc[~closure, "epsilon_l1"] == -1).all()
+    # The L-infinity set contains the L1 set; each bracket is ordered.
+    assert (built.loc[closure, "epsilon_linf"] >= built.loc[closure, "epsilon_l1"] - 1e-9).all()
+    assert (built["epsilon_linf_lower"] <= built["epsilon_linf"]).all()
+    ok = built[built["quality_status"] == "ok"]
+    assert (ok["epsilon_torque_limited_lower"] <= ok["epsilon_torque_limited"]).all()
+    errors = rows[rows["error"].notna()]
+    assert errors["quality_status"].isna().all() and errors["epsilon_l1"].isna().all()
+
+
+def test_no_quality_leaves_the_columns_empty_as_the_cli_does(short_template, grasp_set,
+                                                               tmp_path):
+    few = tmp_path / "few.jsonl"
+    with open(grasp_set) as f:
+        few.write_text("".join(f.readlines()[:6]))
+    out = tmp_path / "few.csv"
+    run_cli("batch", short_template, str(few), "--csv", str(out), "--no-quality")
+    text = bigrasp.batch.validate_csv(short_template, str(few), workers=1, quality=False)
+    assert without_timing(text) == without_timing(out.read_text())
+    rows = bigrasp.batch.read_csv(text)
+    quality = bigrasp.batch.COLUMNS[bigrasp.batch.COLUMNS.index("quality_status"):]
+    assert rows[quality].isna().all().all()
+    assert rows["verdict"].notna().any()
+
+
 def test_cli_rows_do_not_depend_on_jobs(short_template, grasp_set, cli_batch_csv, tmp_path):
     out = tmp_path / "one.csv"
     run_cli("batch", short_template, grasp_set, "--csv", str(out), "--jobs", "1")
