@@ -39,32 +39,35 @@ json HoldJson(const physics::HoldReport& h) {
                         {"force_error_max_rel", c.force_error_max_rel},
                         {"force_error_mean_rel", c.force_error_mean_rel}});
   }
-  return {{"load", h.load},
-          {"w_e", Vec(h.w_e)},
-          {"mass_kg", h.mass_kg},
-          {"simulated", h.simulated},
-          {"gains", {{"kp", h.gains.kp}, {"kd", h.gains.kd}}},
-          {"critical_kp", std::isfinite(h.critical_kp) ? json(h.critical_kp) : json(nullptr)},
-          {"verdict", physics::ToString(h.verdict)},
-          {"reasons", h.reasons},
-          {"translation_mm", {{"max", h.translation_mm.max}, {"final", h.translation_mm.final}}},
-          {"rotation_deg", {{"max", h.rotation_deg.max}, {"final", h.rotation_deg.final}}},
-          {"friction",
-           {{"max_utilization", h.friction.max_utilization},
-            {"violation_steps", h.friction.violation_steps},
-            {"boundary_steps", h.friction.boundary_steps}}},
-          {"contacts_lost", h.contacts_lost},
-          {"saturation_steps", h.saturation_steps},
-          {"slip_mm", {{"max", h.max_slip_mm}}},
-          {"force_error",
-           {{"max_rel", h.force_error.max_rel}, {"max_mean_rel", h.force_error.max_mean_rel}}},
-          {"unplanned_contact_steps", h.unplanned_contact_steps},
-          {"steps", h.steps},
-          {"solver_iterations_used",
-           {{"mean", h.solver_iterations_used.mean}, {"max", h.solver_iterations_used.max}}},
-          {"simulated_s", h.simulated_s},
-          {"wall_time_s", h.wall_time_s},
-          {"contacts", contacts}};
+  return {
+      {"load", h.load},
+      {"w_e", Vec(h.w_e)},
+      {"mass_kg", h.mass_kg},
+      {"simulated", h.simulated},
+      {"gains", {{"kp", h.gains.kp}, {"kd", h.gains.kd}}},
+      {"critical_kp", std::isfinite(h.critical_kp) ? json(h.critical_kp) : json(nullptr)},
+      {"unplanned_deflection_mm",
+       std::isfinite(h.unplanned_deflection_mm) ? json(h.unplanned_deflection_mm) : json(nullptr)},
+      {"verdict", physics::ToString(h.verdict)},
+      {"reasons", h.reasons},
+      {"translation_mm", {{"max", h.translation_mm.max}, {"final", h.translation_mm.final}}},
+      {"rotation_deg", {{"max", h.rotation_deg.max}, {"final", h.rotation_deg.final}}},
+      {"friction",
+       {{"max_utilization", h.friction.max_utilization},
+        {"violation_steps", h.friction.violation_steps},
+        {"boundary_steps", h.friction.boundary_steps}}},
+      {"contacts_lost", h.contacts_lost},
+      {"saturation_steps", h.saturation_steps},
+      {"slip_mm", {{"max", h.max_slip_mm}}},
+      {"force_error",
+       {{"max_rel", h.force_error.max_rel}, {"max_mean_rel", h.force_error.max_mean_rel}}},
+      {"unplanned_contact_steps", h.unplanned_contact_steps},
+      {"steps", h.steps},
+      {"solver_iterations_used",
+       {{"mean", h.solver_iterations_used.mean}, {"max", h.solver_iterations_used.max}}},
+      {"simulated_s", h.simulated_s},
+      {"wall_time_s", h.wall_time_s},
+      {"contacts", contacts}};
 }
 
 /// The answer JSON of one case, for the problem under that case's load.
@@ -113,17 +116,11 @@ std::string WriteReportJson(const physics::HoldScene& scene,
   }
   // The analytic quality of the planned contacts (one block: it does not depend on the load).
   json quality;
-  {
-    gfo::GraspProblem problem = scene.problem;
-    problem.mu = scene.mu;
-    problem.p_WRef = scene.X_WO * scene.object->p_OCom();
-    report.planning.ApplyTo(&problem);
-    try {
-      quality = json::parse(WriteQualityJson(
-          gfo::ComputeGraspQuality(problem, QualityOptionsFor(problem, kReportQualityEdges))));
-    } catch (const std::invalid_argument& e) {
-      quality = {{"status", "invalid_input"}, {"message", e.what()}};
-    }
+  try {
+    quality = json::parse(
+        WriteQualityJson(PlannedGraspQuality(scene, report.planning, kReportQualityEdges)));
+  } catch (const std::invalid_argument& e) {
+    quality = {{"status", "invalid_input"}, {"message", e.what()}};
   }
   json out = {
       {"verdict", physics::ToString(report.verdict)},
