@@ -109,12 +109,12 @@ struct ValidatorOptions {
   bool stiffness_from_plan = true;
   StiffnessRule stiffness_rule;  ///< its nominal_kp is impedance_gains.kp
 
-  // Simulation (WorldOptions of simulation_world.h). The defaults are the fastest settings the
-  // accuracy study (bench/validator_accuracy.cc, docs/speed.md) accepts: every verdict of the
-  // six paper grasps (gravity hold, six directions, robustness suite) as with 1 ms steps and 200
-  // iterations every step, and every drift within max(10 %, 1 um) of it. 3 ms steps change 17
-  // of the 96 cases, 20 iterations one drift.
-  double time_step_s = 2e-3;   ///< fixed step (s)
+  // Simulation (WorldOptions of simulation_world.h). 30 iterations every step: the fewest the
+  // accuracy study (bench/validator_accuracy.cc, docs/speed.md) accepts, every verdict of the
+  // six paper grasps (gravity hold, six directions, robustness suite) as with 200 iterations and
+  // every drift within max(10 %, 1 um) of it (at 2 ms, 20 iterations moved one out). 2 ms steps
+  // pass that study too but drop the pose case of the mug scenarios (tests/scenario/mug_*.yaml).
+  double time_step_s = 1e-3;   ///< fixed step (s)
   int solver_iterations = 30;  ///< multibody sequential-impulse iterations per step (reported);
                                ///< with solver_residual_threshold > 0 the cap per step
   /// Convergence test of Bullet's sequential-impulse loop ((m/s)^2; 0 runs every iteration).
