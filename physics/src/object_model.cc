@@ -198,7 +198,9 @@ class SphereSurfaceAlgorithm : public btActivatingCollisionAlgorithm {
       result->refreshContactPoints();
       return;
     }
-    const SurfacePoint sp = ClosestSurfacePoint(*surface, ToEigen(p_BC), &cache_);
+    // The per-pair cache (MeshProjectionCache) is not used: on the concave mug its point differed
+    // from FCL's by 1.6 mm at the same distance (ConvexDecompositionTest), not yet explained.
+    const SurfacePoint sp = ClosestSurfacePoint(*surface, ToEigen(p_BC), nullptr);
     const double distance = sp.centre_distance - sphere->getRadius();
     if (distance > manifold_->getContactBreakingThreshold()) {
       result->refreshContactPoints();
@@ -227,7 +229,6 @@ class SphereSurfaceAlgorithm : public btActivatingCollisionAlgorithm {
 
  private:
   btPersistentManifold* manifold_ = nullptr;
-  MeshProjectionCache cache_;  // this pair's sphere centre moves little from step to step
 };
 
 // The exact algorithm for a sphere against a Shape, Bullet's usual one for any other pair.
