@@ -15,6 +15,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "bigrasp/physics/contact_query.h"
@@ -198,9 +199,7 @@ class SphereSurfaceAlgorithm : public btActivatingCollisionAlgorithm {
       result->refreshContactPoints();
       return;
     }
-    // The per-pair cache (MeshProjectionCache) is not used: on the concave mug its point differed
-    // from FCL's by 1.6 mm at the same distance (ConvexDecompositionTest), not yet explained.
-    const SurfacePoint sp = ClosestSurfacePoint(*surface, ToEigen(p_BC), nullptr);
+    const SurfacePoint sp = ClosestSurfacePoint(*surface, ToEigen(p_BC), &cache_);
     const double distance = sp.centre_distance - sphere->getRadius();
     if (distance > manifold_->getContactBreakingThreshold()) {
       result->refreshContactPoints();
@@ -229,6 +228,7 @@ class SphereSurfaceAlgorithm : public btActivatingCollisionAlgorithm {
 
  private:
   btPersistentManifold* manifold_ = nullptr;
+  MeshProjectionCache cache_;  // this pair's sphere centre moves little from step to step
 };
 
 // The exact algorithm for a sphere against a Shape, Bullet's usual one for any other pair.
@@ -348,17 +348,84 @@ void MeshHullShape::UpdateSupportPlanes(const std::vector<Eigen::Vector3d>& mesh
   const int n = directions_B_.size();
   hull_support_.assign(n, -std::numeric_limits<double>::infinity());
   mesh_support_.assign(n, -std::numeric_limits<double>::infinity());
+  support_vertex_.assign(n, 0);
   const Eigen::Isometry3d X_BO = X_OB_.inverse();
   for (int j = 0; j < n; ++j) {
     const btVector3& u = directions_B_[j];
     for (int i = 0; i < getNumPoints(); ++i) {
-      hull_support_[j] = std::max(hull_support_[j], getScaledPoint(i).dot(u));
+      const double h = getScaledPoint(i).dot(u);
+      if (h > hull_support_[j]) {
+        hull_support_[j] = h;
+        support_vertex_[j] = i;
+      }
     }
     hull_support_[j] += getMargin();
     for (const Eigen::Vector3d& p_O : mesh_vertices_O) {
       mesh_support_[j] = std::max(mesh_support_[j], ToBullet(X_BO * p_O).dot(u));
     }
   }
+}
+
+void MeshHullShape::SetHullTriangles(const std::vector<Eigen::Vector3i>& triangles) {
+  const int n = getNumPoints();
+  std::vector<std::vector<int>> adjacent(n);
+  for (const Eigen::Vector3i& t : triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k];
+      const int b = t[(k + 1) % 3];
+      if (a < 0 || a >= n || b < 0 || b >= n) {
+        throw std::invalid_argument("MeshHullShape: a hull triangle indexes a point out of range");
+      }
+      adjacent[a].push_back(b);
+      adjacent[b].push_back(a);
+    }
+  }
+  neighbour_begin_.assign(1, 0);
+  neighbours_.clear();
+  for (int i = 0; i < n; ++i) {
+    std::vector<int>& a = adjacent[i];
+    if (a.empty()) {
+      throw std::invalid_argument("MeshHullShape: hull point " + std::to_string(i) +
+                                  " is on no triangle");
+    }
+    std::sort(a.begin(), a.end());
+    a.erase(std::unique(a.begin(), a.end()), a.end());
+    neighbours_.insert(neighbours_.end(), a.begin(), a.end());
+    neighbour_begin_.push_back(static_cast<int>(neighbours_.size()));
+  }
+}
+
+btVector3 MeshHullShape::localGetSupportingVertexWithoutMargin(const btVector3& direction) const {
+  if (neighbours_.empty() || support_vertex_.empty()) {
+    return btConvexHullShape::localGetSupportingVertexWithoutMargin(direction);
+  }
+  const btVector3 d = direction * getLocalScalingNV();
+  // Start at the support vertex of the fixed direction closest to d, then climb.
+  int seed = 0;
+  double seed_score = -std::numeric_limits<double>::infinity();
+  for (int j = 0; j < directions_B_.size(); ++j) {
+    const double score = directions_B_[j].dot(d);
+    if (score > seed_score) {
+      seed_score = score;
+      seed = j;
+    }
+  }
+  const btVector3* points = getUnscaledPoints();
+  int v = support_vertex_[seed];
+  double h = points[v].dot(d);
+  for (;;) {
+    int next = -1;
+    for (int k = neighbour_begin_[v]; k < neighbour_begin_[v + 1]; ++k) {
+      const double hk = points[neighbours_[k]].dot(d);
+      if (hk > h) {
+        h = hk;
+        next = neighbours_[k];
+      }
+    }
+    if (next < 0) break;
+    v = next;
+  }
+  return points[v] * getLocalScalingNV();
 }
 
 double MeshHullShape::SeparationLowerBound(const btConvexShape& other,
@@ -452,6 +519,7 @@ MeshHullShape::MeshHullShape(std::shared_ptr<const ContactQuery> query,
                              const Eigen::Isometry3d& X_OB)
     : query_(std::move(query)), X_OB_(X_OB) {
   if (query_ == nullptr) throw std::invalid_argument("MeshHullShape: no query");
+  m_shapeType = CUSTOM_POLYHEDRAL_SHAPE_TYPE;
 }
 
 template <class Surface>
@@ -592,6 +660,7 @@ ObjectModel ObjectModel::FromMesh(TriangleMesh mesh, double mass_kg, const std::
     shape->setMargin(kBulletMarginM);
     if (shrink) shape->initializePolyhedralFeatures();
     shape->UpdateSupportPlanes(model.mesh_->vertices);
+    shape->SetHullTriangles(core.triangles);
     model.bullet_shape_ = std::move(shape);
   } catch (const MeshError& e) {
     throw MeshError(source, e.what());

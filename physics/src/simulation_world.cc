@@ -8,6 +8,7 @@
 
 #include "bigrasp/gfo/internal/fail.h"
 #include "bigrasp/physics/internal/bullet_eigen_conversions.h"
+#include "bigrasp/physics/internal/compound_aabb_cull.h"
 #include "bigrasp/physics/object_model.h"
 
 namespace bigrasp::physics {
@@ -83,20 +84,32 @@ SimulationWorld::SimulationWorld(const WorldOptions& options) : options_(options
                                            sphere_ellipsoid_.get());
   // Fingertip spheres against a mesh object: the exact closest point of the mesh (MeshHullShape,
   // SphereMeshCreateFunc); other convex hulls keep Bullet's algorithm.
+  // The pieces of a decomposed mesh are plain convex hulls, which the same factory keeps away
+  // from spheres.
   sphere_mesh_ = std::make_unique<SphereMeshCreateFunc>(
       collision_configuration_->getCollisionAlgorithmCreateFunc(SPHERE_SHAPE_PROXYTYPE,
-                                                                CONVEX_HULL_SHAPE_PROXYTYPE));
-  dispatcher_->registerCollisionCreateFunc(SPHERE_SHAPE_PROXYTYPE, CONVEX_HULL_SHAPE_PROXYTYPE,
-                                           sphere_mesh_.get());
-  dispatcher_->registerCollisionCreateFunc(CONVEX_HULL_SHAPE_PROXYTYPE, SPHERE_SHAPE_PROXYTYPE,
-                                           sphere_mesh_.get());
+                                                                CUSTOM_POLYHEDRAL_SHAPE_TYPE));
+  for (const int type : {CUSTOM_POLYHEDRAL_SHAPE_TYPE, CONVEX_HULL_SHAPE_PROXYTYPE}) {
+    dispatcher_->registerCollisionCreateFunc(SPHERE_SHAPE_PROXYTYPE, type, sphere_mesh_.get());
+    dispatcher_->registerCollisionCreateFunc(type, SPHERE_SHAPE_PROXYTYPE, sphere_mesh_.get());
+  }
   // Other convex colliders (hand-link boxes and cylinders) against a mesh object: Bullet's
   // algorithm, skipped while provably out of contact range (ConvexMeshHullCreateFunc).
   convex_mesh_ = std::make_unique<ConvexMeshHullCreateFunc>(collision_configuration_.get());
   for (const int type : {BOX_SHAPE_PROXYTYPE, CONVEX_HULL_SHAPE_PROXYTYPE, CAPSULE_SHAPE_PROXYTYPE,
                          CONE_SHAPE_PROXYTYPE, CYLINDER_SHAPE_PROXYTYPE}) {
-    dispatcher_->registerCollisionCreateFunc(type, CONVEX_HULL_SHAPE_PROXYTYPE, convex_mesh_.get());
-    dispatcher_->registerCollisionCreateFunc(CONVEX_HULL_SHAPE_PROXYTYPE, type, convex_mesh_.get());
+    dispatcher_->registerCollisionCreateFunc(type, CUSTOM_POLYHEDRAL_SHAPE_TYPE,
+                                             convex_mesh_.get());
+    dispatcher_->registerCollisionCreateFunc(CUSTOM_POLYHEDRAL_SHAPE_TYPE, type,
+                                             convex_mesh_.get());
+  }
+  // Compound colliders (every hand link): Bullet's algorithms, not called while they would
+  // change nothing (internal/compound_aabb_cull.h).
+  compound_cull_ =
+      std::make_unique<internal::CompoundAabbCullCreateFunc>(collision_configuration_.get());
+  for (int type = 0; type < MAX_BROADPHASE_COLLISION_TYPES; ++type) {
+    dispatcher_->registerCollisionCreateFunc(COMPOUND_SHAPE_PROXYTYPE, type, compound_cull_.get());
+    dispatcher_->registerCollisionCreateFunc(type, COMPOUND_SHAPE_PROXYTYPE, compound_cull_.get());
   }
   broadphase_ = std::make_unique<btDbvtBroadphase>();
   solver_ = std::make_unique<btMultiBodyConstraintSolver>();
@@ -155,6 +168,7 @@ SimulationWorld::~SimulationWorld() {
   sphere_ellipsoid_.reset();
   sphere_mesh_.reset();
   convex_mesh_.reset();
+  compound_cull_.reset();
   collision_configuration_.reset();
 }
 

@@ -9,16 +9,20 @@
 #include <BulletDynamics/Dynamics/btRigidBody.h>
 #include <btBulletDynamicsCommon.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
 
+#include "bigrasp/gfo/internal/math_constants.h"
 #include "bigrasp/physics/contact_query.h"
 #include "bigrasp/physics/object_model.h"
 #include "bigrasp/physics/simulation_world.h"
 
 namespace bigrasp::physics {
 namespace {
+
+using bigrasp::internal::kPi;
 
 std::string MugPath() { return std::string(BIGRASP_SOURCE_DIR) + "/assets/objects/mug.obj"; }
 
@@ -181,18 +185,41 @@ TEST(ConvexDecompositionTest, BulletSeesTheConcavitiesOnlyWithTheDecomposition) 
     EXPECT_LT(with_hull.min_distance, -0.005);  // more than the box's half size deep
     EXPECT_EQ(with_pieces.points, 0);
   }
-  // A 12 mm fingertip in the cavity, 0.1 mm into the inner wall at -x (a vertex column of the
-  // 48-gon at radius 34 mm): the exact mesh point, one contact.
+  // A 12 mm fingertip in the cavity, 0.1 mm into the inner wall, one contact on the exact mesh.
+  // The inner wall is a 48-gon of radius 34 mm with a vertex column at -x.
   const ContactQuery query(pieces);
-  btSphereShape tip(0.012);
-  const Eigen::Vector3d centre(-(0.034 - 0.012 + 1e-4), 0.0, 0.05);
-  const SphereContact expected = query.Query(Eigen::Isometry3d::Identity(), centre, 0.012);
+  constexpr double kRadius = 0.012;
+  btSphereShape tip(kRadius);
+  // Facing the middle of the facet next to that column, the closest point is unique: Bullet's
+  // contact is the planner's point, to rounding.
+  const double facet_angle = kPi + kPi / 48.0;
+  const double facet_inradius = 0.034 * std::cos(kPi / 48.0);
+  const double r_facet = facet_inradius - kRadius + 1e-4;
+  const Eigen::Vector3d facing_facet(r_facet * std::cos(facet_angle),
+                                     r_facet * std::sin(facet_angle), 0.05);
+  const SphereContact expected = query.Query(Eigen::Isometry3d::Identity(), facing_facet, kRadius);
   ASSERT_TRUE(expected.in_contact);
+  // The file stores coordinates to 1 nm, which moves the facet by up to that much.
+  EXPECT_NEAR(expected.signed_distance_m, -1e-4, 1e-9);
   for (const ObjectModel* model : {&hull, &pieces}) {
-    const BulletContacts c = Collide(*model, tip, centre);
+    const BulletContacts c = Collide(*model, tip, facing_facet);
     EXPECT_EQ(c.points, 1);
     EXPECT_LT((c.p_W_on_object - expected.p_WC).norm(), 1e-12);
     EXPECT_NEAR(c.min_distance, expected.signed_distance_m, 1e-12);
+  }
+  // Facing the column itself, the two facets beside it are equally close (by symmetry about the
+  // x axis), so either foot point is exact: the contact must be at the closest distance and on
+  // the mesh, on one facet or the other (their foot points are 1.6 mm apart, at y = -+0.8 mm).
+  const Eigen::Vector3d facing_column(-(0.034 - kRadius + 1e-4), 0.0, 0.05);
+  const SphereContact tie = query.Query(Eigen::Isometry3d::Identity(), facing_column, kRadius);
+  ASSERT_TRUE(tie.in_contact);
+  for (const ObjectModel* model : {&hull, &pieces}) {
+    const BulletContacts c = Collide(*model, tip, facing_column);
+    EXPECT_EQ(c.points, 1);
+    EXPECT_NEAR(c.min_distance, tie.signed_distance_m, 1e-12);
+    EXPECT_NEAR((c.p_W_on_object - facing_column).norm(), kRadius + tie.signed_distance_m, 1e-12);
+    EXPECT_NEAR(query.SurfaceDistance(c.p_W_on_object), 0.0, 1e-12);
+    EXPECT_GT(std::abs(c.p_W_on_object.y()), 5e-4);  // on a facet, not on the column
   }
 }
 

@@ -548,6 +548,63 @@ TEST(MeshHullShapeTest, DistanceBoundsNeverExceedTheTrueDistance) {
   EXPECT_EQ(far_skipped, far);
 }
 
+TEST(MeshHullShapeTest, EdgeWalkSupportIsTheFullScan) {
+  // The support function walks the hull's edges uphill; on a convex polytope it must stop at the
+  // vertex of the largest dot product, the one btConvexHullShape's scan of every point returns
+  // (its first maximum). Seeded directions: uniform on the sphere, and near the fixed directions
+  // the walk starts from and near the axes, where faces of the bottle's prism-like hull are
+  // almost orthogonal to the direction and the maxima nearly tie.
+  const std::string path = std::string(BIGRASP_SOURCE_DIR) + "/assets/objects/detergent_bottle.obj";
+  if (!std::ifstream(path)) GTEST_SKIP() << path << " not checked in yet";
+  const ObjectModel bottle = ObjectModel::FromMeshFile(path, 2.923 / 9.81);
+  const auto* hull = dynamic_cast<const MeshHullShape*>(&bottle.bullet_shape());
+  ASSERT_NE(hull, nullptr);
+  ASSERT_GT(hull->getNumPoints(), 1000);
+  // Bullet's narrow phase calls the virtual function for this shape type only.
+  EXPECT_EQ(hull->getShapeType(), CUSTOM_POLYHEDRAL_SHAPE_TYPE);
+  const btVector3* points = hull->getUnscaledPoints();
+  auto scan = [&](const btVector3& d, double* best) {
+    int arg = 0;
+    *best = -1e300;
+    for (int i = 0; i < hull->getNumPoints(); ++i) {
+      if (points[i].dot(d) > *best) {
+        *best = points[i].dot(d);
+        arg = i;
+      }
+    }
+    return arg;
+  };
+  std::mt19937 rng(11);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  int same_point = 0, tied = 0;
+  constexpr int kTrials = 20000;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    btVector3 d(gauss(rng), gauss(rng), gauss(rng));
+    if (trial % 4 == 1) d = btVector3(1e-9 * gauss(rng), 1e-9 * gauss(rng), 1.0 + gauss(rng));
+    if (trial % 4 == 2) d = btVector3(1.0, 1e-6 * gauss(rng), 1e-6 * gauss(rng));
+    if (trial % 4 == 3) d = btVector3(gauss(rng), gauss(rng), 1e-12 * gauss(rng));
+    double best = 0.0;
+    const int arg = scan(d, &best);
+    const btVector3 walk = hull->localGetSupportingVertexWithoutMargin(d);
+    // The walk's vertex must be a maximum: its dot product equals the scan's exactly.
+    ASSERT_EQ(walk.dot(d), best) << "trial " << trial;
+    if (walk == points[arg]) {
+      ++same_point;
+    } else {
+      ++tied;
+    }
+    // With the margin, Bullet's rule: the core point plus the margin along the unit direction.
+    const btVector3 with_margin = hull->localGetSupportingVertex(d);
+    EXPECT_EQ(with_margin, walk + hull->getMargin() * d.normalized());
+  }
+  std::printf(
+      "[ measured ] %d directions: same point as the scan %d, another point of the same "
+      "maximum %d\n",
+      kTrials, same_point, tied);
+  // Ties aside, the same point.
+  EXPECT_GT(same_point, kTrials * 9 / 10);
+}
+
 TEST(ObjectModelTest, DetergentBottleLoadsWithPlausibleMassProperties) {
   const std::string path = std::string(BIGRASP_SOURCE_DIR) + "/assets/objects/detergent_bottle.obj";
   if (!std::ifstream(path)) GTEST_SKIP() << path << " not checked in yet";

@@ -83,6 +83,19 @@ class MeshHullShape : public btConvexHullShape {
   /// bounds below are -inf (nothing is skipped).
   void UpdateSupportPlanes(const std::vector<Eigen::Vector3d>& mesh_vertices_O);
 
+  /// Gives the support function the hull's edges, from its triangles (indices into the points,
+  /// in the order they were added). Without them it scans every point, as btConvexHullShape
+  /// does; with them it walks the edges uphill from the best of the support planes' vertices.
+  /// Both give the point of the largest dot product: on a convex polytope a vertex none of whose
+  /// neighbours is higher is a global maximum. Throws std::invalid_argument for an index out of
+  /// range.
+  void SetHullTriangles(const std::vector<Eigen::Vector3i>& triangles);
+
+  /// The hull point farthest along `direction` (B), without the margin; the edge walk once
+  /// SetHullTriangles was called. Shape type CUSTOM_POLYHEDRAL_SHAPE_TYPE, so that Bullet's GJK
+  /// calls this instead of its inline scan of a btConvexHullShape's points.
+  btVector3 localGetSupportingVertexWithoutMargin(const btVector3& direction) const override;
+
   /// A lower bound (m) of the distance between this shape (the hull core with its margin) and
   /// `other` (with its margin) whose frame C is at X_BC in this shape's frame B; <= 0 when they
   /// may touch. Exact arithmetic would give the width of a separating slab along one of the
@@ -106,6 +119,11 @@ class MeshHullShape : public btConvexHullShape {
   btAlignedObjectArray<btVector3> directions_B_;  // unit, fixed
   std::vector<double> hull_support_;  // max over hull points of p.u + margin, per direction
   std::vector<double> mesh_support_;  // max over mesh vertices of p_B.u, per direction
+  std::vector<int> support_vertex_;   // the hull point of hull_support_, per direction
+  // The hull's vertex graph (compressed rows): the neighbours of point i are
+  // neighbours_[neighbour_begin_[i] .. neighbour_begin_[i + 1]).
+  std::vector<int> neighbour_begin_;
+  std::vector<int> neighbours_;
   bool spheres_only_ = false;
 };
 
@@ -127,7 +145,7 @@ class MeshPieceShape : public btConvexHullShape {
 /// existing points are refreshed, as Bullet does. Same manifolds, same points, bit for bit.
 /// Why: GJK against the 1567-vertex bottle hull scans every hull point per support call, and
 /// the hand links inside the bottle's bounding box made it 60 % of a detergent hold's time.
-/// Register for (t, CONVEX_HULL_SHAPE_PROXYTYPE) and the reverse, for convex types t other than
+/// Register for (t, CUSTOM_POLYHEDRAL_SHAPE_TYPE) and the reverse, for convex types t other than
 /// the sphere; `configuration` must outlive this object.
 class ConvexMeshHullCreateFunc : public btCollisionAlgorithmCreateFunc {
  public:
@@ -150,7 +168,8 @@ class ConvexMeshHullCreateFunc : public btCollisionAlgorithmCreateFunc {
 /// Phi_0-optimal plan has (docs/measurements.md). Other pairs go to `fallback`
 /// (Bullet's convex-convex algorithm), which must outlive this object. Register for
 /// (SPHERE_SHAPE_PROXYTYPE, CUSTOM_CONVEX_SHAPE_TYPE) (ellipsoid) or (SPHERE_SHAPE_PROXYTYPE,
-/// CONVEX_HULL_SHAPE_PROXYTYPE) (mesh) and the reverse with
+/// CUSTOM_POLYHEDRAL_SHAPE_TYPE) (mesh; and CONVEX_HULL_SHAPE_PROXYTYPE, the pieces of a
+/// decomposed mesh, which spheres do not touch) and the reverse with
 /// btCollisionDispatcher::registerCollisionCreateFunc (SimulationWorld does both).
 template <class Surface>
 class SphereSurfaceCreateFunc : public btCollisionAlgorithmCreateFunc {

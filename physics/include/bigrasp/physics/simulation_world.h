@@ -100,6 +100,7 @@ class SimulationWorld {
   std::unique_ptr<btCollisionAlgorithmCreateFunc> sphere_ellipsoid_;  // outlives dispatcher_
   std::unique_ptr<btCollisionAlgorithmCreateFunc> sphere_mesh_;       // outlives dispatcher_
   std::unique_ptr<btCollisionAlgorithmCreateFunc> convex_mesh_;       // outlives dispatcher_
+  std::unique_ptr<btCollisionAlgorithmCreateFunc> compound_cull_;     // outlives dispatcher_
   std::unique_ptr<btCollisionDispatcher> dispatcher_;
   std::unique_ptr<btBroadphaseInterface> broadphase_;
   std::unique_ptr<btOverlapFilterCallback> pair_filter_;  // outlives world_
