@@ -302,9 +302,10 @@ class ConvexMeshHullAlgorithm : public btCollisionAlgorithm {
   }
 
  private:
-  static bool Separated(const btCollisionObjectWrapper* body0,
-                        const btCollisionObjectWrapper* body1,
-                        const btPersistentManifold& manifold) {
+  // Any fixed direction's slab is a lower bound: the one that proved the pair apart in the last
+  // step is tried first, as the pair moves little from step to step.
+  bool Separated(const btCollisionObjectWrapper* body0, const btCollisionObjectWrapper* body1,
+                 const btPersistentManifold& manifold) {
     const auto* hull0 = dynamic_cast<const MeshHullShape*>(body0->getCollisionShape());
     const btCollisionObjectWrapper* hull_wrap = hull0 != nullptr ? body0 : body1;
     const btCollisionObjectWrapper* other_wrap = hull0 != nullptr ? body1 : body0;
@@ -312,13 +313,17 @@ class ConvexMeshHullAlgorithm : public btCollisionAlgorithm {
     const auto* other = static_cast<const btConvexShape*>(other_wrap->getCollisionShape());
     const btTransform X_BC =
         hull_wrap->getWorldTransform().inverseTimes(other_wrap->getWorldTransform());
-    return hull->SeparationLowerBound(*other, X_BC) >
-           manifold.getContactBreakingThreshold() + kSkipSlackM;
+    const double apart = manifold.getContactBreakingThreshold() + kSkipSlackM;
+    if (last_direction_ >= 0 && hull->SlabSeparation(last_direction_, *other, X_BC) > apart) {
+      return true;
+    }
+    return hull->SeparationLowerBound(*other, X_BC, &last_direction_) > apart;
   }
 
   btCollisionAlgorithm* bullet_;
   bool called_ = false;
   btManifoldArray manifolds_;  // reused
+  int last_direction_ = -1;    // MeshHullShape's direction of the last bound
 };
 
 // Fixed unit directions of the support planes: the six axes and a Fibonacci sphere of 128
@@ -428,8 +433,24 @@ btVector3 MeshHullShape::localGetSupportingVertexWithoutMargin(const btVector3& 
   return points[v] * getLocalScalingNV();
 }
 
-double MeshHullShape::SeparationLowerBound(const btConvexShape& other,
-                                           const btTransform& X_BC) const {
+double MeshHullShape::SlabSeparation(int direction, const btConvexShape& other,
+                                     const btTransform& X_BC) const {
+  if (direction < 0 || direction >= directions_B_.size()) {
+    throw std::out_of_range("MeshHullShape::SlabSeparation: no such direction");
+  }
+  // The other shape with its margin lies inside its core grown by a ball of the margin, or for
+  // a box (whose stored extents include the margin) inside its core grown by the margin per
+  // axis; sqrt(3) margin bounds both.
+  const double other_margin = std::sqrt(3.0) * other.getMargin();
+  const btVector3& u_B = directions_B_[direction];
+  const btVector3 u_C = X_BC.getBasis().transpose() * u_B;
+  const btVector3 p_C = other.localGetSupportVertexWithoutMarginNonVirtual(-u_C);
+  return (X_BC * p_C).dot(u_B) - other_margin - hull_support_[direction];
+}
+
+double MeshHullShape::SeparationLowerBound(const btConvexShape& other, const btTransform& X_BC,
+                                           int* direction) const {
+  if (direction != nullptr) *direction = -1;
   const int n = directions_B_.size();
   if (n == 0) return -std::numeric_limits<double>::infinity();
   // Rank the directions by the separation of the other shape's bounding-box centre, then
@@ -461,17 +482,13 @@ double MeshHullShape::SeparationLowerBound(const btConvexShape& other,
       }
     }
   }
-  // The other shape with its margin lies inside its core grown by a ball of the margin, or for
-  // a box (whose stored extents include the margin) inside its core grown by the margin per
-  // axis; sqrt(3) margin bounds both.
-  const double other_margin = std::sqrt(3.0) * other.getMargin();
   double bound = -std::numeric_limits<double>::infinity();
   for (int k = 0; k < kExact && best[k] >= 0; ++k) {
-    const btVector3& u_B = directions_B_[best[k]];
-    const btVector3 u_C = X_BC.getBasis().transpose() * u_B;
-    const btVector3 p_C = other.localGetSupportVertexWithoutMarginNonVirtual(-u_C);
-    const double low = (X_BC * p_C).dot(u_B) - other_margin;
-    bound = std::max(bound, low - hull_support_[best[k]]);
+    const double slab = SlabSeparation(best[k], other, X_BC);
+    if (slab > bound) {
+      bound = slab;
+      if (direction != nullptr) *direction = best[k];
+    }
   }
   return bound;
 }

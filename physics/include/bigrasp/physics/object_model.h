@@ -100,7 +100,12 @@ class MeshHullShape : public btConvexHullShape {
   /// `other` (with its margin) whose frame C is at X_BC in this shape's frame B; <= 0 when they
   /// may touch. Exact arithmetic would give the width of a separating slab along one of the
   /// fixed directions; rounding is far below ObjectModel's margins.
-  double SeparationLowerBound(const btConvexShape& other, const btTransform& X_BC) const;
+  /// `direction`, when given, receives the index of the fixed direction that gave the bound.
+  double SeparationLowerBound(const btConvexShape& other, const btTransform& X_BC,
+                              int* direction = nullptr) const;
+  /// The same lower bound from one fixed direction (an index SeparationLowerBound gave): the
+  /// width of the slab between this shape and `other` along it, or less than 0.
+  double SlabSeparation(int direction, const btConvexShape& other, const btTransform& X_BC) const;
 
   /// With a convex decomposition (MeshPieceShape children beside this hull in one compound), the
   /// hull only carries the exact mesh query for spheres and collides with nothing else
