@@ -1,9 +1,9 @@
 // Real-time factor of the validator: a 2 s hold (plus the 0.2 s settle) of a bimanual 32-joint
 // scene (two 16-joint hands holding the rugby ball, configs/rugby_symmetric.yaml, or a
 // detergent bottle mesh, configs/detergent_{a,b,c}.yaml), exact linf torques, impedance mode, on
-// one thread, at the validator's defaults (docs/speed.md: 2 ms steps, Bullet's early exit at
-// 1e-16 (m/s)^2, the contact correction at 200/s) and, as *_1ms_fixed100, at the settings
-// before them (1 ms steps, 100 iterations every step, no early exit).
+// one thread, at the validator's defaults (ValidatorOptions: the step, the solver iterations and
+// the contact correction rate; docs/speed.md) and, as *_1ms_fixed100, at 1 ms steps with 100
+// iterations every step and no early exit.
 //
 //   taskset -c 1 build/bin/validator_bench --benchmark_repetitions=5
 //
