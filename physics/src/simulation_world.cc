@@ -174,6 +174,38 @@ void SimulationWorld::Step(int n) {
   for (int i = 0; i < n; ++i) Step();
 }
 
+void SimulationWorld::StepSubdivided(int substeps, const std::function<void()>& apply_forces) {
+  if (substeps < 1) throw std::invalid_argument("SimulationWorld::StepSubdivided: substeps < 1");
+  if (substeps == 1) {
+    if (apply_forces) apply_forces();
+    Step();
+    return;
+  }
+  // The world's current error reductions (the options', or what an owner set, e.g. the friction
+  // anchors' m_frictionERP) scaled to the substep, and restored after it.
+  btContactSolverInfo& info = world_->getSolverInfo();
+  const btScalar erp2 = info.m_erp2;
+  const btScalar erp = info.m_erp;
+  const btScalar friction_erp = info.m_frictionERP;
+  info.m_erp2 = erp2 / substeps;
+  info.m_erp = erp / substeps;
+  info.m_frictionERP = friction_erp / substeps;
+  const double h = options_.time_step_s / substeps;
+  int iterations = 0;
+  for (int k = 0; k < substeps; ++k) {
+    if (apply_forces) apply_forces();
+    world_->stepSimulation(h, 0, h);
+    world_->getAnalyticsData(analytics_);
+    for (int i = 0; i < analytics_.size(); ++i)
+      iterations = std::max(iterations, analytics_[i].m_numIterationsUsed);
+  }
+  info.m_erp2 = erp2;
+  info.m_erp = erp;
+  info.m_frictionERP = friction_erp;
+  ++num_steps_;
+  last_step_iterations_ = iterations;
+}
+
 int SimulationWorld::NumMultiBodies() const { return world_->getNumMultibodies(); }
 int SimulationWorld::NumCollisionObjects() const { return world_->getNumCollisionObjects(); }
 int SimulationWorld::NumMultiBodyConstraints() const {

@@ -198,6 +198,12 @@ bool ValidatorOptions::IsValid(std::string* why) const {
     return Fail(why, "solver_residual_threshold: must be in [0, 1e-4] (m/s)^2");
   if (!(contact_erp_per_s > 0.0 && contact_erp_per_s * time_step_s <= 1.0))
     return Fail(why, "contact_erp_per_s: must be in (0, 1 / time_step_s] 1/s");
+  if (!(start_s >= 0.0 && start_s <= kMaxPhaseSeconds))
+    return Fail(why, "start_s: must be in [0, 3600] s");
+  if (!(start_max_step_s >= 1e-6 && start_max_step_s <= kMaxTimeStepSeconds))
+    return Fail(why, "start_max_step_s: must be in [1e-6, 0.01] s");
+  if (start_s / start_max_step_s > kMaxStepsPerRun)
+    return Fail(why, "start_s: start_s / start_max_step_s exceeds 1e7 steps per run");
   if (!(settle_s >= 0.0 && settle_s <= kMaxPhaseSeconds))
     return Fail(why, "settle_s: must be in [0, 3600] s");
   if (!(hold_s >= time_step_s && hold_s <= kMaxPhaseSeconds))
@@ -534,16 +540,40 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
           ? std::max(1, static_cast<int>(std::llround(1.0 / (options.record_rate_hz * dt))))
           : 0;
 
+  // The start in shorter steps (ValidatorOptions::start_s): the first start_steps steps are taken
+  // as start_substeps substeps each.
+  const int start_substeps =
+      options.start_s > 0.0
+          ? std::max(1, static_cast<int>(std::ceil(dt / options.start_max_step_s - 1e-9)))
+          : 1;
+  const int start_steps =
+      start_substeps > 1 ? static_cast<int>(std::ceil(options.start_s / dt - 1e-9)) : 0;
+
   for (int step = 0; step < total_steps; ++step) {
+    const int substeps = step < start_steps ? start_substeps : 1;
     int clamped = 0;
     for (auto& controller : controllers) clamped += controller->ApplyTorques();
-    if (clamped > 0) ++r.saturation_steps;
     if (apply_extra) {
       object->applyCentralForce(extra_force);
       object->applyTorque(extra_moment);
     }
     if (observer && step == 0) observer(world, *object);
-    sim.Step();
+    if (substeps == 1) {
+      sim.Step();
+    } else {
+      // Bullet clears torques and forces after each of its steps: the controllers and the
+      // extra wrench act again in every substep after the first.
+      int substep = 0;
+      sim.StepSubdivided(substeps, [&] {
+        if (substep++ == 0) return;
+        for (auto& controller : controllers) clamped += controller->ApplyTorques();
+        if (apply_extra) {
+          object->applyCentralForce(extra_force);
+          object->applyTorque(extra_moment);
+        }
+      });
+    }
+    if (clamped > 0) ++r.saturation_steps;
     const int iterations = sim.LastStepSolverIterations();
     iterations_sum += iterations;
     r.solver_iterations_used.max = std::max(r.solver_iterations_used.max, iterations);
@@ -558,7 +588,8 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
     r.rotation_deg.final = rotation_deg;
 
     // Contacts, from Bullet's manifolds.
-    const StepContacts seen = measurement.Measure(*world.getDispatcher(), mu, dt);
+    // The impulses are the last (sub)step's.
+    const StepContacts seen = measurement.Measure(*world.getDispatcher(), mu, dt / substeps);
     for (const MeasuredContact& m : seen.contacts) {
       if (m.num_points > 0 && std::abs(m.combined_friction - mu) > 1e-12 * std::max(1.0, mu)) {
         throw std::logic_error("validator: Bullet combined friction " +

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 
 #include "bigrasp/physics/urdf_loader.h"
 #include "multibody_test_urdfs.h"
@@ -80,6 +81,83 @@ TEST(SimulationWorld, StepIsOneFixedStepWithExactTimeAccounting) {
   const double z = g * dt * dt * n * (n + 1) / 2.0;
   EXPECT_NEAR(body->X_WR().translation().z(), z, 1e-12 * std::abs(z));
   EXPECT_EQ(mb.getBaseVel().x(), 0.0);
+}
+
+// StepSubdivided(n) is n Bullet steps of time_step_s / n with every error reduction divided by
+// n and the forces applied before each: a 2 ms world stepped in two substeps is, bit for bit, a
+// 1 ms world with half the per-step error reductions stepped twice as often. The scene has what
+// the scaling acts on: a ball started 1 mm into a static floor (contact correction), pushed
+// sideways by a force re-applied in every substep (friction). A plain Step() of the 2 ms world
+// ends elsewhere, so the comparison can fail.
+TEST(SimulationWorld, StepSubdividedIsShorterStepsAtTheSameCorrectionRate) {
+  struct Run {
+    Eigen::Vector3d p, v;
+    std::int64_t steps;
+    double time_s, erp2, erp, friction_erp;
+  };
+  auto run = [](double dt, double erp, int substeps, int steps) {
+    WorldOptions o;
+    o.time_step_s = dt;
+    o.contact_erp = erp;
+    o.constraint_erp = erp;
+    SimulationWorld world(o);
+    world.world().getSolverInfo().m_frictionERP = erp;
+    btBoxShape floor_shape(btVector3(0.5, 0.5, 0.5));
+    btRigidBody floor(0.0, nullptr, &floor_shape);
+    floor.setWorldTransform(btTransform(btQuaternion::getIdentity(), btVector3(0, 0, -0.5)));
+    world.world().addRigidBody(&floor);
+    testing::TestRobot robot;
+    testing::TestLink ball;
+    ball.name = "ball";
+    ball.mass = 0.3;
+    ball.sphere_radius = 0.02;
+    robot.links = {ball};
+    UrdfLoadOptions load;
+    load.fixed_base = false;
+    auto body = LoadUrdf(WriteTempFile("ball_on_floor.urdf", ToUrdf(robot)), load);
+    Eigen::Isometry3d X_WR = Eigen::Isometry3d::Identity();
+    X_WR.translation().z() = 0.02 - 1e-3;
+    body->SetRootPose(X_WR);
+    body->AddToWorld(world.world());
+    auto push = [&] { body->multibody().addBaseForce(btVector3(0.5, 0.0, 0.0)); };
+    for (int i = 0; i < steps; ++i) {
+      if (substeps > 0) {
+        world.StepSubdivided(substeps, push);
+      } else {
+        push();
+        world.Step();
+      }
+    }
+    const btContactSolverInfo& info = world.world().getSolverInfo();
+    Run r{body->X_WR().translation(),
+          Eigen::Vector3d(body->multibody().getBaseVel().x(), body->multibody().getBaseVel().y(),
+                          body->multibody().getBaseVel().z()),
+          world.num_steps(),
+          world.time_s(),
+          info.m_erp2,
+          info.m_erp,
+          info.m_frictionERP};
+    body->RemoveFromWorld();
+    world.world().removeRigidBody(&floor);
+    return r;
+  };
+  const Run fine = run(1e-3, 0.2, 0, 200);        // 1 ms, Step()
+  const Run subdivided = run(2e-3, 0.4, 2, 100);  // 2 ms, two substeps
+  const Run coarse = run(2e-3, 0.4, 0, 100);      // 2 ms, Step()
+  EXPECT_EQ(subdivided.p, fine.p);
+  EXPECT_EQ(subdivided.v, fine.v);
+  EXPECT_NE(coarse.p, fine.p);
+  // The penetration was corrected and the push moved the ball: the contact and friction acted.
+  EXPECT_NEAR(fine.p.z(), 0.02, 1e-6);
+  EXPECT_GT(fine.p.x(), 1e-4);
+  // One step each, the time as configured, the error reductions restored.
+  EXPECT_EQ(subdivided.steps, 100);
+  EXPECT_DOUBLE_EQ(subdivided.time_s, 0.2);
+  EXPECT_EQ(subdivided.erp2, 0.4);
+  EXPECT_EQ(subdivided.erp, 0.4);
+  EXPECT_EQ(subdivided.friction_erp, 0.4);
+  SimulationWorld world;
+  EXPECT_THROW(world.StepSubdivided(0, {}), std::invalid_argument);
 }
 
 // Ownership, world outlives the body: the body's destructor removes everything it added.

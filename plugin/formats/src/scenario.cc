@@ -481,11 +481,11 @@ ScenarioSolve ReadSolve(const Reader& r, const YAML::Node& node, const std::stri
 }
 
 ScenarioValidate ReadValidate(const Reader& r, const YAML::Node& node, const std::string& field) {
-  r.CheckMap(
-      node, field,
-      {"mode", "kp", "kd", "time_step_s", "solver_iterations", "settle_s", "hold_s", "directions",
-       "extra_wrench", "ramp_steps", "ramp_increment_kg", "check_determinism", "friction_margin",
-       "solver_residual_threshold", "thresholds", "robustness", "friction_anchors"});
+  r.CheckMap(node, field,
+             {"mode", "kp", "kd", "time_step_s", "solver_iterations", "settle_s", "hold_s",
+              "directions", "extra_wrench", "ramp_steps", "ramp_increment_kg", "check_determinism",
+              "friction_margin", "solver_residual_threshold", "thresholds", "robustness",
+              "friction_anchors", "start_s", "start_max_step_s"});
   ScenarioValidate v;
   auto f = [&](const char* key) { return Reader::Join(field, key); };
   if (node["mode"]) v.mode = r.OneOf(node["mode"], f("mode"), {"torque", "impedance", "pd_only"});
@@ -528,6 +528,13 @@ ScenarioValidate ReadValidate(const Reader& r, const YAML::Node& node, const std
     v.solver_residual_threshold =
         r.Bounded(node["solver_residual_threshold"], f("solver_residual_threshold"), true,
                   Limits::kMaxSolverResidualThreshold, "(m/s)^2");
+  }
+  if (node["start_s"]) {
+    v.start_s = r.Bounded(node["start_s"], f("start_s"), true, Limits::kMaxPhaseSeconds, "s");
+  }
+  if (node["start_max_step_s"]) {
+    v.start_max_step_s = r.Bounded(node["start_max_step_s"], f("start_max_step_s"), false,
+                                   Limits::kMaxTimeStepSeconds, "s");
   }
   if (node["robustness"]) v.robustness = r.Bool(node["robustness"], f("robustness"));
   if (node["friction_anchors"]) {
@@ -666,8 +673,8 @@ bool ScenarioValidate::empty() const {
   return !mode && !kp && !kd && !time_step_s && !solver_iterations && !settle_s && !hold_s &&
          !directions && !extra_wrench && !ramp_steps && !ramp_increment_kg && !check_determinism &&
          !friction_margin && !solver_residual_threshold && !robustness && !friction_anchors &&
-         !max_translation_mm && !max_rotation_deg && !allow_contact_loss &&
-         !allow_friction_violation;
+         !start_s && !start_max_step_s && !max_translation_mm && !max_rotation_deg &&
+         !allow_contact_loss && !allow_friction_violation;
 }
 
 void PlanningOverride::ApplyTo(physics::PlanningOptions* planning) const {
@@ -696,6 +703,8 @@ void ApplyTo(const Scenario& scenario, physics::ValidatorOptions* options) {
   if (v.check_determinism) options->check_determinism = *v.check_determinism;
   if (v.robustness) options->robustness = *v.robustness;
   if (v.friction_anchors) options->friction_anchors = *v.friction_anchors;
+  if (v.start_s) options->start_s = *v.start_s;
+  if (v.start_max_step_s) options->start_max_step_s = *v.start_max_step_s;
   scenario.solve.planning.ApplyTo(&options->planning);
   if (v.solver_residual_threshold) {
     options->solver_residual_threshold = *v.solver_residual_threshold;

@@ -6,6 +6,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -78,6 +79,14 @@ class SimulationWorld {
   void Step();
   /// Steps n times.
   void Step(int n);
+  /// One step of options().time_step_s taken as `substeps` (>= 1) equal Bullet steps, with the
+  /// contact and joint-limit error reduction of each scaled by 1 / substeps, so that a
+  /// penetration is corrected at the same rate per second as by Step(). Bullet clears the applied
+  /// joint torques and body forces after every one of its steps: `apply_forces` is called before
+  /// each substep to apply them again (it may be empty). Counts as one step (num_steps, time_s);
+  /// LastStepSolverIterations is the largest of the substeps'. substeps == 1 is Step() exactly.
+  /// Throws std::invalid_argument for substeps < 1.
+  void StepSubdivided(int substeps, const std::function<void()>& apply_forces);
 
   /// Simulated time since construction: num_steps() * time_step_s (s).
   double time_s() const { return static_cast<double>(num_steps_) * options_.time_step_s; }

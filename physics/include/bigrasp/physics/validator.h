@@ -113,7 +113,8 @@ struct ValidatorOptions {
   // accuracy study (bench/validator_accuracy.cc, docs/speed.md) accepts, every verdict of the
   // six paper grasps (gravity hold, six directions, robustness suite) as with 200 iterations and
   // every drift within max(10 %, 1 um) of it (at 2 ms, 20 iterations moved one out). 2 ms steps
-  // pass that study too but drop the pose case of the mug scenarios (tests/scenario/mug_*.yaml).
+  // pass that study too; without the start in shorter steps (start_s) they drop the pose case of
+  // the mug scenarios (tests/scenario/mug_*.yaml).
   double time_step_s = 1e-3;   ///< fixed step (s)
   int solver_iterations = 30;  ///< multibody sequential-impulse iterations per step (reported);
                                ///< with solver_residual_threshold > 0 the cap per step
@@ -135,6 +136,19 @@ struct ValidatorOptions {
   /// pose case of the robustness suite starts with one) is corrected over the same time whatever
   /// the step. 200/s is Bullet's default 0.2 per 1 ms step. IsValid: (0, 1 / time_step_s].
   double contact_erp_per_s = 200.0;
+  /// The start of every hold, integrated with shorter steps: during the first start_s (s), each
+  /// step of time_step_s is taken as ceil(time_step_s / start_max_step_s) equal substeps
+  /// (SimulationWorld::StepSubdivided: the torques re-applied and the correction rates per second
+  /// kept in every substep). A hold starts out of equilibrium, and in the pose case some
+  /// fingertips start off the object: in the first step they travel under their planned torques
+  /// with no contact point to stop them, and Bullet's contact catches them only in the next, so
+  /// the length of the first steps decides the impact. With 2 ms steps this start alone drops
+  /// mug_handle_cavity's pose case and turns mug_cavity_spread 1.57 deg, where 1 ms steps hold
+  /// them (1.16 and 0.59 deg); 1 ms substeps for the first 10 ms give the 1 ms results
+  /// (docs/robust_planning.md). Nothing is subdivided while time_step_s <= start_max_step_s (the
+  /// 1 ms default: the same holds bit for bit), or with start_s = 0.
+  double start_s = 0.01;
+  double start_max_step_s = 1e-3;  ///< (s), in [1e-6, 0.01]
   double settle_s = 0.2;  ///< settle phase (s): the controller runs, metrics other than motion
                           ///< and saturation are not judged yet
   double hold_s = 2.0;    ///< hold phase after settling (s)

@@ -70,6 +70,9 @@ struct ScenarioValidate {
   std::optional<double> friction_margin;
   /// Bullet's early exit ((m/s)^2, 0 = off: every step runs solver_iterations)
   std::optional<double> solver_residual_threshold;
+  /// The start of every hold in shorter steps: its length (s) and the longest substep (s)
+  std::optional<double> start_s;
+  std::optional<double> start_max_step_s;
   // Verdict thresholds (physics::HoldThresholds).
   std::optional<double> max_translation_mm;
   std::optional<double> max_rotation_deg;
