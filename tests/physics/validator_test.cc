@@ -330,6 +330,39 @@ TEST(ValidatorTest, TwoRunsAreIdenticalBitForBit) {
   EXPECT_FALSE(SameHold(a, RunHold(pinch->hold, plan, heavier, o)));
 }
 
+// The start in shorter steps (ValidatorOptions::start_s) subdivides the first steps of a hold
+// only when the step is longer than start_max_step_s: at 1 ms it changes nothing, bit for bit;
+// at 2 ms it changes the hold of an object started off its pose, and a start_max_step_s of the
+// step itself is the hold without it. The hold keeps its step count.
+TEST(ValidatorTest, StartInShorterStepsSubdividesOnlyLongerSteps) {
+  auto pinch = MakePinch(0.1, 0.5, 5.0);
+  HoldLoad load = pinch->Weight(0.1);
+  load.pose_offset_p_W = Eigen::Vector3d(0.6, 0.0, 0.8) * 5e-4;
+  load.pose_offset_r_W = Eigen::Vector3d(0, 1, 0) * (0.5 * kPi / 180.0);
+  const gfo::GraspSolution plan = AnalyticPinch(pinch->hold, load.Wrench().head<3>(), 1.5);
+  ValidatorOptions o = ShortHold(ControlMode::kImpedance);
+  o.settle_s = 0.05;
+  o.hold_s = 0.1;
+  ValidatorOptions off = o;
+  off.start_s = 0.0;
+  ASSERT_EQ(o.time_step_s, o.start_max_step_s);
+  EXPECT_TRUE(SameHold(RunHold(pinch->hold, plan, load, o), RunHold(pinch->hold, plan, load, off)));
+
+  o.time_step_s = off.time_step_s = 2e-3;
+  const HoldReport with_start = RunHold(pinch->hold, plan, load, o);
+  const HoldReport without = RunHold(pinch->hold, plan, load, off);
+  EXPECT_FALSE(SameHold(with_start, without));
+  EXPECT_EQ(with_start.steps, 75);
+  EXPECT_EQ(with_start.steps, without.steps);
+  ValidatorOptions step_long = o;
+  step_long.start_max_step_s = 2e-3;
+  EXPECT_TRUE(SameHold(RunHold(pinch->hold, plan, load, step_long), without));
+  std::string why;
+  o.start_max_step_s = 1e-7;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("start_max_step_s"), std::string::npos);
+}
+
 TEST(ValidatorTest, ResidualThresholdEndsIterationsEarlyAndIsDeterministic) {
   // Bullet's early exit (ValidatorOptions::solver_residual_threshold, off in ShortHold) against
   // the same hold with all 100 iterations, on the stiff (2000 N/m) closed-form pinch planned at

@@ -320,7 +320,8 @@ TEST(ScenarioTest, ValidateMapsOntoValidatorOptions) {
   Scenario s = ParseScenario(
       Edit(ValidText(), "  mode: torque\n",
            "  mode: impedance\n  kp: 20\n  kd: 0.01\n  directions: 6\n  ramp_steps: 10\n"
-           "  friction_margin: 0.02\n  solver_residual_threshold: 1e-16\n"),
+           "  friction_margin: 0.02\n  solver_residual_threshold: 1e-16\n  start_s: 0.02\n"
+           "  start_max_step_s: 0.0005\n"),
       "x.yaml", kSource);
   physics::ValidatorOptions options;
   const physics::JointGains torque_before = options.torque_gains;
@@ -334,6 +335,8 @@ TEST(ScenarioTest, ValidateMapsOntoValidatorOptions) {
   EXPECT_EQ(options.ramp_steps, 10);
   EXPECT_EQ(options.planning.friction_margin, 0.02);
   EXPECT_EQ(options.solver_residual_threshold, 1e-16);
+  EXPECT_EQ(options.start_s, 0.02);
+  EXPECT_EQ(options.start_max_step_s, 0.0005);
   EXPECT_EQ(options.thresholds.max_translation_mm, 2.0);
   EXPECT_EQ(options.solve.cost, gfo::Cost::kL2);
   std::string why;
