@@ -201,6 +201,25 @@ void GraspScene::RemoveFromWorld() {
   world_ = nullptr;
 }
 
+std::unique_ptr<ArticulatedBody> LoadSceneHand(const SceneSpec& spec, int hand_index,
+                                               const GraspSceneOptions& options) {
+  const HandSpec& hand = spec.hands.at(static_cast<size_t>(hand_index));
+  UrdfLoadOptions load;
+  load.X_WR = hand.X_WR;
+  load.package_paths = hand.package_paths;
+  load.friction = options.hand_friction;
+  load.derive_inertia_density_kg_m3 = hand.inertia_density_kg_m3;
+  load.derive_total_mass_kg = hand.mass_kg;
+  load.default_effort_limit = hand.effort_limit_nm;
+  load.effort_limits = hand.effort_limits_nm;
+  load.fingertips = hand.fingertips;
+  try {
+    return LoadUrdf(hand.urdf_path, load);
+  } catch (const std::exception& e) {
+    throw GraspSceneError(Prefix(spec) + "hand '" + hand.name + "': " + e.what());
+  }
+}
+
 std::unique_ptr<GraspScene> BuildGraspScene(const SceneSpec& spec,
                                             const GraspSceneOptions& options) {
   std::string why;
@@ -226,20 +245,7 @@ std::unique_ptr<GraspScene> BuildGraspScene(const SceneSpec& spec,
   for (size_t h = 0; h < spec.hands.size(); ++h) {
     const HandSpec& hand = spec.hands[h];
     const std::string at = Prefix(spec) + "hand '" + hand.name + "': ";
-    UrdfLoadOptions load;
-    load.X_WR = hand.X_WR;
-    load.package_paths = hand.package_paths;
-    load.friction = options.hand_friction;
-    load.derive_inertia_density_kg_m3 = hand.inertia_density_kg_m3;
-    load.derive_total_mass_kg = hand.mass_kg;
-    load.default_effort_limit = hand.effort_limit_nm;
-    load.effort_limits = hand.effort_limits_nm;
-    load.fingertips = hand.fingertips;
-    try {
-      scene->hands_.push_back(LoadUrdf(hand.urdf_path, load));
-    } catch (const std::exception& e) {
-      throw GraspSceneError(at + e.what());
-    }
+    scene->hands_.push_back(LoadSceneHand(spec, static_cast<int>(h), options));
     ArticulatedBody& body = *scene->hands_.back();
     scene->fingertips_.push_back(FindFingertips(body));
     if (scene->fingertips_.back().empty()) {

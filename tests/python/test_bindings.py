@@ -144,7 +144,7 @@ def test_threads_run_in_parallel(short_template):
     second thread waits for the first call to end and only one clock moves (fraction ~0).
     The wall time against the same two calls made serially is measured too, and reported."""
     scenario = bigrasp.load_scenario(short_template)
-    scenario["validate"]["hold_s"] = 0.6  # ~1 s of CPU per call: many windows
+    scenario["validate"]["hold_s"] = 6.0  # ~0.5 s of CPU per call: about ten windows
 
     def call():
         bigrasp.validate(scenario)

@@ -8,6 +8,7 @@ HoldScenePool::HoldScenePool(const physics::SceneSpec& spec,
     : spec_(spec), problem_options_(problem_options) {
   if (first != nullptr) {
     free_.push_back(first);
+    model_ = first;
     num_copies_ = 1;
   }
 }
@@ -23,15 +24,37 @@ std::unique_ptr<HoldScenePool::Lease> HoldScenePool::Acquire() {
       return std::make_unique<Lease>(*this, *scene);
     }
   }
-  auto copy = std::make_unique<Copy>();
-  copy->scene = physics::BuildGraspScene(spec_);
-  copy->hold =
-      std::make_unique<physics::HoldScene>(physics::MakeHoldScene(*copy->scene, problem_options_));
+  const physics::HoldScene* model = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    model = model_;
+  }
+  std::unique_ptr<Copy> copy;
+  if (model != nullptr) {
+    copy = Twin(*model);
+  } else {
+    copy = std::make_unique<Copy>();
+    copy->scene = physics::BuildGraspScene(spec_);
+    copy->hold = std::make_unique<physics::HoldScene>(
+        physics::MakeHoldScene(*copy->scene, problem_options_));
+  }
   const physics::HoldScene* scene = copy->hold.get();
   std::lock_guard<std::mutex> lock(mutex_);
+  if (model_ == nullptr) model_ = scene;
   built_.push_back(std::move(copy));
   ++num_copies_;
   return std::make_unique<Lease>(*this, *scene);
+}
+
+std::unique_ptr<HoldScenePool::Copy> HoldScenePool::Twin(const physics::HoldScene& model) const {
+  auto copy = std::make_unique<Copy>();
+  copy->hold = std::make_unique<physics::HoldScene>(model);
+  for (size_t h = 0; h < model.hands.size(); ++h) {
+    copy->hands.push_back(physics::LoadSceneHand(spec_, static_cast<int>(h)));
+    copy->hands.back()->SetJointPositions(model.hands[h].q0);
+    copy->hold->hands[h].body = copy->hands.back().get();
+  }
+  return copy;
 }
 
 int HoldScenePool::num_copies() const {

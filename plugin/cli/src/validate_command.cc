@@ -204,8 +204,12 @@ void PrintSummaryTable(const std::vector<std::unique_ptr<PreparedRun>>& runs) {
 int RunValidate(const ValidateArgs& args) {
   std::vector<std::unique_ptr<PreparedRun>> runs;
   try {
-    for (const std::string& path : ExpandScenarioPaths(args.scenarios))
-      runs.push_back(Prepare(path, args));
+    // Each scenario's scene (mesh, hull, grasp set-up) is built on the threads too, not on one
+    // thread before the holds start.
+    const std::vector<std::string> paths = ExpandScenarioPaths(args.scenarios);
+    runs.resize(paths.size());
+    plugin::internal::ParallelFor(static_cast<int>(paths.size()), args.jobs,
+                                  [&](int k) { runs[k] = Prepare(paths[k], args); });
     if (!args.html_file.empty() && runs.size() != 1)
       throw std::invalid_argument("--html: draws one scenario, got " + std::to_string(runs.size()));
   } catch (const std::exception& e) {

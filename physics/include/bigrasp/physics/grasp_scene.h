@@ -184,6 +184,14 @@ class GraspScene {
 std::unique_ptr<GraspScene> BuildGraspScene(const SceneSpec& spec,
                                             const GraspSceneOptions& options = {});
 
+/// Hand `hand` of `spec` as BuildGraspScene loads it (LoadUrdf at HandSpec::X_WR, with the
+/// spec's masses, effort limits, fingertips and options.hand_friction), at its URDF's zero
+/// configuration: no grasp set-up. For a second copy of a built scene's hands. Throws
+/// GraspSceneError naming the scenario and hand when the URDF fails to load, std::out_of_range
+/// for a hand index out of range.
+std::unique_ptr<ArticulatedBody> LoadSceneHand(const SceneSpec& spec, int hand,
+                                               const GraspSceneOptions& options = {});
+
 /// Options of ToGraspProblem.
 struct GraspProblemOptions {
   /// When set, every contact is a soft finger with this torsional radius (m),

@@ -109,13 +109,13 @@ struct ValidatorOptions {
   bool stiffness_from_plan = true;
   StiffnessRule stiffness_rule;  ///< its nominal_kp is impedance_gains.kp
 
-  // Simulation (WorldOptions of simulation_world.h). 30 iterations every step: the fewest the
-  // accuracy study (bench/validator_accuracy.cc, docs/speed.md) accepts, every verdict of the
-  // six paper grasps (gravity hold, six directions, robustness suite) as with 200 iterations and
-  // every drift within max(10 %, 1 um) of it (at 2 ms, 20 iterations moved one out). 2 ms steps
-  // pass that study too; without the start in shorter steps (start_s) they drop the pose case of
-  // the mug scenarios (tests/scenario/mug_*.yaml).
-  double time_step_s = 1e-3;   ///< fixed step (s)
+  // Simulation (WorldOptions of simulation_world.h). 2 ms steps with 30 iterations every step:
+  // the accuracy study (bench/validator_accuracy.cc, docs/speed.md) accepts them, every verdict
+  // of the six paper grasps (gravity hold, six directions, robustness suite) as with 1 ms steps
+  // and 200 iterations, and every drift within max(10 %, 1 um) of it; 20 iterations at 2 ms move
+  // one drift out. The mug scenarios (tests/scenario/mug_*.yaml) need the start in shorter steps
+  // (start_s) at 2 ms.
+  double time_step_s = 2e-3;   ///< fixed step (s)
   int solver_iterations = 30;  ///< multibody sequential-impulse iterations per step (reported);
                                ///< with solver_residual_threshold > 0 the cap per step
   /// Convergence test of Bullet's sequential-impulse loop ((m/s)^2; 0 runs every iteration).
@@ -145,8 +145,8 @@ struct ValidatorOptions {
   /// the length of the first steps decides the impact. With 2 ms steps this start alone drops
   /// mug_handle_cavity's pose case and turns mug_cavity_spread 1.57 deg, where 1 ms steps hold
   /// them (1.16 and 0.59 deg); 1 ms substeps for the first 10 ms give the 1 ms results
-  /// (docs/robust_planning.md). Nothing is subdivided while time_step_s <= start_max_step_s (the
-  /// 1 ms default: the same holds bit for bit), or with start_s = 0.
+  /// (docs/robust_planning.md). Nothing is subdivided while time_step_s <= start_max_step_s
+  /// (1 ms steps hold bit for bit as without it), or with start_s = 0.
   double start_s = 0.01;
   double start_max_step_s = 1e-3;  ///< (s), in [1e-6, 0.01]
   double settle_s = 0.2;  ///< settle phase (s): the controller runs, metrics other than motion

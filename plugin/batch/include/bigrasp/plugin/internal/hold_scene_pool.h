@@ -1,8 +1,11 @@
 #pragma once
 // Internal to bigrasp (`bigrasp validate` and the load sweep): copies of one scenario's grasp
 // scene, so that several threads can hold its plans at the same time. A HoldScene's hands are
-// in one Bullet world at a time, so each thread needs its own; BuildGraspScene of the same spec
-// is deterministic, so every copy gives the same hold reports bit for bit.
+// in one Bullet world at a time, so each thread needs its own. The first copy is a whole
+// BuildGraspScene; later ones reload only the hands (LoadSceneHand) at the first one's grasp
+// configuration and share its object model, problem and contacts, which a hold only reads (the
+// object's Bullet shapes and exact query are const and safe to share between threads). Every
+// copy gives the same hold reports bit for bit.
 
 #include <memory>
 #include <mutex>
@@ -45,15 +48,19 @@ class HoldScenePool {
 
  private:
   struct Copy {
-    std::unique_ptr<physics::GraspScene> scene;
+    std::unique_ptr<physics::GraspScene> scene;  // the first copy built here, or none
+    std::vector<std::unique_ptr<physics::ArticulatedBody>> hands;  // a later copy's own hands
     std::unique_ptr<physics::HoldScene> hold;
   };
+  // A copy of `model`'s scene with hands of its own.
+  std::unique_ptr<Copy> Twin(const physics::HoldScene& model) const;
   void Release(const physics::HoldScene* scene);
 
   physics::SceneSpec spec_;
   physics::GraspProblemOptions problem_options_;
   mutable std::mutex mutex_;
   std::vector<const physics::HoldScene*> free_;
+  const physics::HoldScene* model_ = nullptr;  // the first copy: the caller's or built here
   std::vector<std::unique_ptr<Copy>> built_;
   int num_copies_ = 0;
 };
