@@ -85,6 +85,9 @@ struct SweepUnit {
 
 /// A unit's rows after their solves, and what their holds need.
 struct SolvedUnit {
+  // The scene the unit was solved in: the first copy of its scenario's holds.
+  std::unique_ptr<physics::GraspScene> scene;
+  std::unique_ptr<physics::HoldScene> hold_scene;
   std::vector<LoadSweepRow> rows;
   std::vector<physics::HoldLoad> loads;       // of rows[i]
   std::vector<gfo::GraspSolution> solutions;  // of rows[i]
@@ -102,10 +105,12 @@ physics::GraspProblemOptions ProblemOptionsOf(const Scenario& scenario) {
 SolvedUnit SolveUnit(const Scenario& scenario, gfo::Method method, const LoadSweepOptions& options,
                      std::chrono::steady_clock::time_point deadline,
                      const std::function<void(const LoadSweepRow&)>& on_row) {
-  const std::unique_ptr<physics::GraspScene> scene = physics::BuildGraspScene(scenario.scene);
-  const physics::HoldScene hold = physics::MakeHoldScene(*scene, ProblemOptionsOf(scenario));
-
   SolvedUnit unit;
+  unit.scene = physics::BuildGraspScene(scenario.scene);
+  unit.hold_scene = std::make_unique<physics::HoldScene>(
+      physics::MakeHoldScene(*unit.scene, ProblemOptionsOf(scenario)));
+  const physics::HoldScene& hold = *unit.hold_scene;
+
   physics::ValidatorOptions& validator = unit.validator;
   ApplyTo(scenario, &validator);
   if (options.hold_s) validator.hold_s = *options.hold_s;
@@ -276,10 +281,14 @@ LoadSweepResult RunLoadSweep(const std::vector<Scenario>& scenarios,
       for (int r = 0; r < static_cast<int>(solved[u].rows.size()); ++r) holds.emplace_back(u, r);
       holds_left[units[u].scenario_index] += static_cast<int>(solved[u].rows.size());
     }
+    // A scenario's first unit lends its scene to the pool as the first copy.
+    std::vector<const physics::HoldScene*> first(scenarios.size(), nullptr);
+    for (int u = static_cast<int>(units.size()) - 1; u >= 0; --u)
+      first[units[u].scenario_index] = solved[u].hold_scene.get();
     std::vector<std::unique_ptr<internal::HoldScenePool>> pools(scenarios.size());
     for (size_t sc = 0; sc < scenarios.size(); ++sc) {
-      pools[sc] = std::make_unique<internal::HoldScenePool>(scenarios[sc].scene,
-                                                            ProblemOptionsOf(scenarios[sc]));
+      pools[sc] = std::make_unique<internal::HoldScenePool>(
+          scenarios[sc].scene, ProblemOptionsOf(scenarios[sc]), first[sc]);
     }
     std::mutex pools_mutex;
     internal::ParallelFor(static_cast<int>(holds.size()), options.jobs, [&](int j) {
@@ -303,7 +312,13 @@ LoadSweepResult RunLoadSweep(const std::vector<Scenario>& scenarios,
       }
       on_row(solved[u].rows[r]);
       std::lock_guard<std::mutex> lock(pools_mutex);
-      if (--holds_left[sc] == 0) pools[sc].reset();
+      if (--holds_left[sc] > 0) return;
+      pools[sc].reset();
+      for (size_t v = 0; v < units.size(); ++v) {
+        if (units[v].scenario_index != sc) continue;
+        solved[v].hold_scene.reset();
+        solved[v].scene.reset();
+      }
     });
   }
 
