@@ -56,9 +56,14 @@ class RunGuard {
   explicit RunGuard(btMultiBodyDynamicsWorld& world) : world_(world) {}
   ~RunGuard() {
     if (object_ != nullptr) world_.removeRigidBody(object_);
-    for (auto& [body, frictions] : hands_) {
-      body->RemoveFromWorld();
-      for (auto& [collider, friction] : frictions) collider->setFriction(friction);
+    for (Hand& hand : hands_) {
+      hand.body->RemoveFromWorld();
+      for (auto& [collider, friction] : hand.frictions) collider->setFriction(friction);
+      // Bullet's step renormalises even a fixed base's quaternion (a last-bit change); the
+      // next hold in this scene must start where this one did.
+      hand.body->multibody().setBasePos(hand.p_WB);
+      hand.body->multibody().setWorldToBaseRot(hand.q_BW);
+      hand.body->SetJointPositions(hand.body->GetJointPositions());
     }
   }
   RunGuard(const RunGuard&) = delete;
@@ -76,7 +81,8 @@ class RunGuard {
       collider->setRollingFriction(0.0);
       collider->setSpinningFriction(0.0);
     }
-    hands_.emplace_back(&body, std::move(frictions));
+    hands_.push_back({&body, std::move(frictions), body.multibody().getBasePos(),
+                      body.multibody().getWorldToBaseRot()});
     body.AddToWorld(world_);
   }
   void AddObject(btRigidBody* object) {
@@ -86,9 +92,15 @@ class RunGuard {
 
  private:
   btMultiBodyDynamicsWorld& world_;
+  struct Hand {
+    ArticulatedBody* body;
+    std::vector<std::pair<btMultiBodyLinkCollider*, double>> frictions;  // the colliders' own
+    // The base pose before the run, as Bullet stores it (a btTransform would round it).
+    btVector3 p_WB;
+    btQuaternion q_BW;
+  };
   btRigidBody* object_ = nullptr;
-  std::vector<std::pair<ArticulatedBody*, std::vector<std::pair<btMultiBodyLinkCollider*, double>>>>
-      hands_;
+  std::vector<Hand> hands_;
 };
 
 /// Per-contact accumulators of one run.
@@ -476,6 +488,11 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
     object->setMassProps(load.mass_kg,
                          ToBullet(Eigen::Vector3d(scene.object->principal_moments() * scale)));
     object->updateInertiaTensor();
+  }
+  // Every hold starts from the same state of the hands, whatever the scene copy held before.
+  for (const HoldHand& hand : scene.hands) {
+    hand.body->SetJointPositions(hand.q0);
+    hand.body->SetJointVelocities(Eigen::VectorXd::Zero(hand.body->num_dofs()));
   }
   r.gains = HoldGains(scene, solution, have_answer, options, &r);
   RunGuard guard(world);

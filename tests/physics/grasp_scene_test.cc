@@ -4,7 +4,10 @@
 
 #include <cmath>
 
+#include "bigrasp/gfo/grasp_solver.h"
+#include "bigrasp/physics/grasp_stiffness.h"
 #include "bigrasp/physics/simulation_world.h"
+#include "bigrasp/physics/validator.h"
 
 namespace bigrasp::physics {
 namespace {
@@ -236,6 +239,37 @@ TEST(GraspSceneMesh, BottleGraspFromPointTargets) {
     EXPECT_NEAR(c.nhat_W.norm(), 1.0, 1e-12);
     EXPECT_LE(std::abs(c.signed_distance_m), 1e-6);
   }
+}
+
+// A hold leaves the hands as it found them, so that holds run one after another in one scene
+// (as each scene copy of `validate --jobs` does) do not depend on the holds before: the base
+// pose bit for bit (Bullet's step renormalises even a fixed base's quaternion, and a quaternion
+// from the rugby palm's rotation matrix is a last bit off unit length), and with it the grasp
+// stiffness check, which reads the hands' kinematics.
+TEST(HoldInAScene, LeavesTheHandsAsItFoundThem) {
+  const std::unique_ptr<GraspScene> scene = BuildGraspScene(SymmetricRugby());
+  const HoldScene hold = MakeHoldScene(*scene);
+  HoldLoad load;
+  load.mass_kg = hold.object->mass_kg();
+  load.object_gravity_W = hold.gravity_W;
+  ValidatorOptions o;
+  o.settle_s = 0.02;
+  o.hold_s = 0.02;
+  const gfo::GraspSolution plan = gfo::Solve(ProblemForLoad(hold, load, o.planning), o.solve);
+  ASSERT_EQ(plan.status, gfo::SolveStatus::kOptimal);
+  const double critical_kp = CheckGraspStiffness(hold, plan).critical_kp;
+  std::vector<btQuaternion> q_BW;
+  std::vector<btVector3> p_WB;
+  for (const HoldHand& hand : hold.hands) {
+    q_BW.push_back(hand.body->multibody().getWorldToBaseRot());
+    p_WB.push_back(hand.body->multibody().getBasePos());
+  }
+  RunHold(hold, plan, load, o);
+  for (size_t h = 0; h < hold.hands.size(); ++h) {
+    EXPECT_EQ(hold.hands[h].body->multibody().getWorldToBaseRot(), q_BW[h]);
+    EXPECT_EQ(hold.hands[h].body->multibody().getBasePos(), p_WB[h]);
+  }
+  EXPECT_EQ(CheckGraspStiffness(hold, plan).critical_kp, critical_kp);
 }
 
 }  // namespace
