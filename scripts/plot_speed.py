@@ -66,7 +66,7 @@ def main():
     ax.set_yscale("log")
     ax.set_xlabel("real-time factor on one core (validator_bench, cpu_real_time_factor)")
     ax.set_ylabel("grasps validated per core-hour")
-    ax.set_title("Before (x: 1 ms, 100 iterations) and after (o: 1 ms, 30 iterations)\n"
+    ax.set_title("Before (x: 1 ms steps, FCL mesh query) and after (o: 2 ms steps, exact collision levers)\n"
                  "dotted: the targets (20x rugby, 10x bottles)", fontsize=9)
     ax.legend(fontsize=8, loc="upper left")
     ax.grid(True, which="both", lw=0.3)
