@@ -7,6 +7,8 @@
 
 #include <stdexcept>
 
+#include "bigrasp/physics/internal/forwarding_algorithm.h"
+
 namespace bigrasp::physics::internal {
 
 namespace {
@@ -25,19 +27,13 @@ bool AabbsApart(const btCollisionObjectWrapper* body0, const btCollisionObjectWr
   return false;
 }
 
-class CompoundAabbCullAlgorithm : public btCollisionAlgorithm {
+class CompoundAabbCullAlgorithm : public ForwardingAlgorithm {
  public:
   // `compound_is_0`: the compound whose children Bullet's algorithm iterates is body0 (false
   // when Bullet swapped the pair: a non-compound first).
   CompoundAabbCullAlgorithm(const btCollisionAlgorithmConstructionInfo& info,
                             btCompoundCollisionAlgorithm* bullet, bool compound_is_0)
-      : btCollisionAlgorithm(info), bullet_(bullet), compound_is_0_(compound_is_0) {}
-  ~CompoundAabbCullAlgorithm() override {
-    bullet_->~btCompoundCollisionAlgorithm();
-    m_dispatcher->freeCollisionAlgorithm(bullet_);
-  }
-  CompoundAabbCullAlgorithm(const CompoundAabbCullAlgorithm&) = delete;
-  CompoundAabbCullAlgorithm& operator=(const CompoundAabbCullAlgorithm&) = delete;
+      : ForwardingAlgorithm(info, bullet), compound_(bullet), compound_is_0_(compound_is_0) {}
 
   void processCollision(const btCollisionObjectWrapper* body0,
                         const btCollisionObjectWrapper* body1, const btDispatcherInfo& info,
@@ -51,28 +47,19 @@ class CompoundAabbCullAlgorithm : public btCollisionAlgorithm {
     }
     called_ = true;
     revision_ = compound->getUpdateRevision();
-    bullet_->processCollision(body0, body1, info, result);
-  }
-
-  btScalar calculateTimeOfImpact(btCollisionObject* body0, btCollisionObject* body1,
-                                 const btDispatcherInfo& info, btManifoldResult* result) override {
-    return bullet_->calculateTimeOfImpact(body0, body1, info, result);
-  }
-
-  void getAllContactManifolds(btManifoldArray& manifolds) override {
-    bullet_->getAllContactManifolds(manifolds);
+    bullet().processCollision(body0, body1, info, result);
   }
 
  private:
   // After a call with the same revision, Bullet's algorithm holds one slot per child.
   bool NoChildAlgorithms(const btCompoundShape& compound) const {
     for (int i = 0; i < compound.getNumChildShapes(); ++i) {
-      if (bullet_->getChildAlgorithm(i) != nullptr) return false;
+      if (compound_->getChildAlgorithm(i) != nullptr) return false;
     }
     return true;
   }
 
-  btCompoundCollisionAlgorithm* bullet_;
+  const btCompoundCollisionAlgorithm* compound_;  // bullet(), as what it is
   bool compound_is_0_;
   bool called_ = false;
   int revision_ = 0;

@@ -21,6 +21,7 @@
 #include "bigrasp/physics/contact_query.h"
 #include "bigrasp/physics/convex_decomposition.h"
 #include "bigrasp/physics/internal/bullet_eigen_conversions.h"
+#include "bigrasp/physics/internal/forwarding_algorithm.h"
 
 namespace bigrasp::physics {
 namespace {
@@ -260,17 +261,9 @@ btCollisionAlgorithm* CreateSphereSurfaceAlgorithm(btCollisionAlgorithmCreateFun
 
 /// Bullet's algorithm for a convex collider against a MeshHullShape (ConvexMeshHullCreateFunc),
 /// skipped while the pair is provably beyond its manifold's contact breaking threshold.
-class ConvexMeshHullAlgorithm : public btCollisionAlgorithm {
+class ConvexMeshHullAlgorithm : public internal::ForwardingAlgorithm {
  public:
-  ConvexMeshHullAlgorithm(const btCollisionAlgorithmConstructionInfo& info,
-                          btCollisionAlgorithm* bullet)
-      : btCollisionAlgorithm(info), bullet_(bullet) {}
-  ~ConvexMeshHullAlgorithm() override {
-    bullet_->~btCollisionAlgorithm();
-    m_dispatcher->freeCollisionAlgorithm(bullet_);
-  }
-  ConvexMeshHullAlgorithm(const ConvexMeshHullAlgorithm&) = delete;
-  ConvexMeshHullAlgorithm& operator=(const ConvexMeshHullAlgorithm&) = delete;
+  using ForwardingAlgorithm::ForwardingAlgorithm;
 
   void processCollision(const btCollisionObjectWrapper* body0,
                         const btCollisionObjectWrapper* body1, const btDispatcherInfo& info,
@@ -279,7 +272,7 @@ class ConvexMeshHullAlgorithm : public btCollisionAlgorithm {
     // manifolds are created in the same order as without the skip.
     if (called_) {
       manifolds_.resize(0);
-      bullet_->getAllContactManifolds(manifolds_);
+      bullet().getAllContactManifolds(manifolds_);
       if (manifolds_.size() == 1 && Separated(body0, body1, *manifolds_[0])) {
         // What Bullet's convex-convex algorithm does when GJK finds the pair farther apart
         // than the threshold: no point added, the manifold's own points refreshed.
@@ -289,16 +282,7 @@ class ConvexMeshHullAlgorithm : public btCollisionAlgorithm {
       }
     }
     called_ = true;
-    bullet_->processCollision(body0, body1, info, result);
-  }
-
-  btScalar calculateTimeOfImpact(btCollisionObject* body0, btCollisionObject* body1,
-                                 const btDispatcherInfo& info, btManifoldResult* result) override {
-    return bullet_->calculateTimeOfImpact(body0, body1, info, result);
-  }
-
-  void getAllContactManifolds(btManifoldArray& manifolds) override {
-    bullet_->getAllContactManifolds(manifolds);
+    bullet().processCollision(body0, body1, info, result);
   }
 
  private:
@@ -320,7 +304,6 @@ class ConvexMeshHullAlgorithm : public btCollisionAlgorithm {
     return hull->SeparationLowerBound(*other, X_BC, &last_direction_) > apart;
   }
 
-  btCollisionAlgorithm* bullet_;
   bool called_ = false;
   btManifoldArray manifolds_;  // reused
   int last_direction_ = -1;    // MeshHullShape's direction of the last bound
