@@ -148,8 +148,8 @@ class MeshPieceShape : public btConvexHullShape {
 /// could not add a contact point (btManifoldResult::addContactPoint refuses deeper points than
 /// that threshold, and GJK's distance is never below the true one); then only the manifold's
 /// existing points are refreshed, as Bullet does. Same manifolds, same points, bit for bit.
-/// Why: GJK against the 1567-vertex bottle hull scans every hull point per support call, and
-/// the hand links inside the bottle's bounding box made it 60 % of a detergent hold's time.
+/// Why: the hand links inside the bottle's bounding box would run GJK against its hull (about
+/// 1.5k points) in every step, though most are millimetres away.
 /// Register for (t, CUSTOM_POLYHEDRAL_SHAPE_TYPE) and the reverse, for convex types t other than
 /// the sphere; `configuration` must outlive this object.
 class ConvexMeshHullCreateFunc : public btCollisionAlgorithmCreateFunc {
