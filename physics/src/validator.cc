@@ -908,6 +908,8 @@ ValidationReport FinishValidation(const HoldScene& scene, const ValidationPlan& 
   report.time_step_s = options.time_step_s;
   report.solver_iterations = options.solver_iterations;
   report.solver_residual_threshold = options.solver_residual_threshold;
+  report.start_s = options.start_s;
+  report.start_max_step_s = options.start_max_step_s;
   report.wall_time_s = plan.solve_wall_s;
   for (const HoldReport& h : holds) report.wall_time_s += h.wall_time_s;
   // In pd_only mode the optimiser's answer is not applied, so its status does not judge the hold.

@@ -69,6 +69,9 @@ def test_validate_equals_cli(short_template, tmp_path):
     python = bigrasp.validate(short_template)
     assert python["verdict"] == "pass"
     assert without_timing(python) == without_timing(cli)
+    # The report names the step settings it ran with (the defaults here).
+    assert (python["time_step_s"], python["start_s"], python["start_max_step_s"]) == (
+        0.002, 0.01, 0.001)
     # The same scenario as a dict, with the hold given as keywords, is the same validation.
     scenario = bigrasp.load_scenario(RUGBY)
     scenario.pop("expect")

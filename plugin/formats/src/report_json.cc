@@ -143,6 +143,8 @@ std::string WriteReportJson(const physics::HoldScene& scene,
       {"time_step_s", report.time_step_s},
       {"solver_iterations", report.solver_iterations},
       {"solver_residual_threshold", report.solver_residual_threshold},
+      {"start_s", report.start_s},
+      {"start_max_step_s", report.start_max_step_s},
       {"deterministic", report.determinism_checked ? json(report.deterministic) : json(nullptr)},
       {"wall_time_s", report.wall_time_s},
       {"hands", hands}};

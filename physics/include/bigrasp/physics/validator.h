@@ -381,6 +381,8 @@ struct ValidationReport {
   double time_step_s = 0.0;
   int solver_iterations = 0;  ///< Bullet's multibody solver iterations per step (the cap)
   double solver_residual_threshold = 0.0;  ///< ValidatorOptions::solver_residual_threshold
+  double start_s = 0.0;                    ///< ValidatorOptions::start_s (s)
+  double start_max_step_s = 0.0;           ///< ValidatorOptions::start_max_step_s (s)
   bool determinism_checked = false;
   bool deterministic = false;  ///< valid when determinism_checked
   double wall_time_s = 0.0;
