@@ -16,6 +16,7 @@ HoldScenePool::HoldScenePool(const physics::SceneSpec& spec,
 HoldScenePool::Lease::~Lease() { pool_->Release(scene_); }
 
 std::unique_ptr<HoldScenePool::Lease> HoldScenePool::Acquire() {
+  const physics::HoldScene* model = nullptr;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!free_.empty()) {
@@ -23,10 +24,6 @@ std::unique_ptr<HoldScenePool::Lease> HoldScenePool::Acquire() {
       free_.pop_back();
       return std::make_unique<Lease>(*this, *scene);
     }
-  }
-  const physics::HoldScene* model = nullptr;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
     model = model_;
   }
   std::unique_ptr<Copy> copy;
