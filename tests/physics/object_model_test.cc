@@ -40,6 +40,10 @@ Eigen::Vector3d RandomUnit(std::mt19937* rng) {
 
 using testing::TessellatedEllipsoid;
 
+std::string BottlePath() {
+  return std::string(BIGRASP_SOURCE_DIR) + "/assets/objects/detergent_bottle.obj";
+}
+
 TEST(ObjectModelTest, EllipsoidInertiaClosedFormAndTessellationCrossCheck) {
   const ObjectModel ball = ObjectModel::Ellipsoid(kRugby, kRugbyMass);
   EXPECT_EQ(ball.shape(), ObjectModel::Shape::kEllipsoid);
@@ -428,7 +432,7 @@ TEST(ObjectModelTest, SimulationWorldMeshContactIsTheContactQueryAnswer) {
   // random surface points of the bottle, gaps in [-0.5, 0.2] mm, both insertion orders.
   // Tolerance 1e-12 m / 1e-12: the same projection on the same mesh; only the pose algebra
   // (a few ulps of 0.25 m, ~1e-16 m) differs.
-  const std::string path = std::string(BIGRASP_SOURCE_DIR) + "/assets/objects/detergent_bottle.obj";
+  const std::string path = BottlePath();
   if (!std::ifstream(path)) GTEST_SKIP() << path << " not checked in yet";
   const ObjectModel bottle = ObjectModel::FromMeshFile(path, 2.923 / 9.81);
   const ContactQuery query(bottle);
@@ -489,7 +493,7 @@ TEST(MeshHullShapeTest, DistanceBoundsNeverExceedTheTrueDistance) {
   // mesh distance of ContactQuery. GJK's distance is that of a point of the Minkowski
   // difference, never below the true distance beyond rounding (~1e-15 m here): a bound above
   // it by more than 1e-9 m would be a bug, not rounding.
-  const std::string path = std::string(BIGRASP_SOURCE_DIR) + "/assets/objects/detergent_bottle.obj";
+  const std::string path = BottlePath();
   if (!std::ifstream(path)) GTEST_SKIP() << path << " not checked in yet";
   const ObjectModel bottle = ObjectModel::FromMeshFile(path, 2.923 / 9.81);
   const auto* hull = dynamic_cast<const MeshHullShape*>(&bottle.bullet_shape());
@@ -551,10 +555,10 @@ TEST(MeshHullShapeTest, DistanceBoundsNeverExceedTheTrueDistance) {
 TEST(MeshHullShapeTest, EdgeWalkSupportIsTheFullScan) {
   // The support function walks the hull's edges uphill; on a convex polytope it must stop at the
   // vertex of the largest dot product, the one btConvexHullShape's scan of every point returns
-  // (its first maximum). Seeded directions: uniform on the sphere, and near the fixed directions
-  // the walk starts from and near the axes, where faces of the bottle's prism-like hull are
+  // (its first maximum). Seeded directions: uniform on the sphere, and within 1e-6 or less of
+  // the z and x axes and of the x-y plane, where faces of the bottle's prism-like hull are
   // almost orthogonal to the direction and the maxima nearly tie.
-  const std::string path = std::string(BIGRASP_SOURCE_DIR) + "/assets/objects/detergent_bottle.obj";
+  const std::string path = BottlePath();
   if (!std::ifstream(path)) GTEST_SKIP() << path << " not checked in yet";
   const ObjectModel bottle = ObjectModel::FromMeshFile(path, 2.923 / 9.81);
   const auto* hull = dynamic_cast<const MeshHullShape*>(&bottle.bullet_shape());
@@ -606,7 +610,7 @@ TEST(MeshHullShapeTest, EdgeWalkSupportIsTheFullScan) {
 }
 
 TEST(ObjectModelTest, DetergentBottleLoadsWithPlausibleMassProperties) {
-  const std::string path = std::string(BIGRASP_SOURCE_DIR) + "/assets/objects/detergent_bottle.obj";
+  const std::string path = BottlePath();
   if (!std::ifstream(path)) GTEST_SKIP() << path << " not checked in yet";
   const ObjectModel bottle = ObjectModel::FromMeshFile(path, 2.923 / 9.81);
   const TriangleMesh& mesh = bottle.mesh();
