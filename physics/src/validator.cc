@@ -489,11 +489,6 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
                          ToBullet(Eigen::Vector3d(scene.object->principal_moments() * scale)));
     object->updateInertiaTensor();
   }
-  // Every hold starts from the same state of the hands, whatever the scene copy held before.
-  for (const HoldHand& hand : scene.hands) {
-    hand.body->SetJointPositions(hand.q0);
-    hand.body->SetJointVelocities(Eigen::VectorXd::Zero(hand.body->num_dofs()));
-  }
   r.gains = HoldGains(scene, solution, have_answer, options, &r);
   RunGuard guard(world);
   std::vector<std::unique_ptr<JointController>> controllers;

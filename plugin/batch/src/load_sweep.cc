@@ -271,6 +271,16 @@ LoadSweepResult RunLoadSweep(const std::vector<Scenario>& scenarios,
     solved[u] = SolveUnit(scenarios[units[u].scenario_index],
                           options.methods[units[u].method_index], options, deadline, on_row);
   });
+  // A scenario's first unit lends its scene to the holds as their first copy; the other units'
+  // scenes (and all of them without holds) are done with.
+  std::vector<int> first_unit(scenarios.size(), -1);
+  for (int u = static_cast<int>(units.size()) - 1; u >= 0; --u)
+    first_unit[units[u].scenario_index] = u;
+  for (int u = 0; u < static_cast<int>(units.size()); ++u) {
+    if (options.validate && first_unit[units[u].scenario_index] == u) continue;
+    solved[u].hold_scene.reset();
+    solved[u].scene.reset();
+  }
   if (options.validate) {
     // Every hold is one job, in a copy of its scenario's scene that no other thread uses
     // meanwhile (at most one copy per thread and scenario; a scenario's copies are freed after
@@ -281,14 +291,12 @@ LoadSweepResult RunLoadSweep(const std::vector<Scenario>& scenarios,
       for (int r = 0; r < static_cast<int>(solved[u].rows.size()); ++r) holds.emplace_back(u, r);
       holds_left[units[u].scenario_index] += static_cast<int>(solved[u].rows.size());
     }
-    // A scenario's first unit lends its scene to the pool as the first copy.
-    std::vector<const physics::HoldScene*> first(scenarios.size(), nullptr);
-    for (int u = static_cast<int>(units.size()) - 1; u >= 0; --u)
-      first[units[u].scenario_index] = solved[u].hold_scene.get();
     std::vector<std::unique_ptr<internal::HoldScenePool>> pools(scenarios.size());
     for (size_t sc = 0; sc < scenarios.size(); ++sc) {
-      pools[sc] = std::make_unique<internal::HoldScenePool>(
-          scenarios[sc].scene, ProblemOptionsOf(scenarios[sc]), first[sc]);
+      const physics::HoldScene* first =
+          first_unit[sc] >= 0 ? solved[first_unit[sc]].hold_scene.get() : nullptr;
+      pools[sc] = std::make_unique<internal::HoldScenePool>(scenarios[sc].scene,
+                                                            ProblemOptionsOf(scenarios[sc]), first);
     }
     std::mutex pools_mutex;
     internal::ParallelFor(static_cast<int>(holds.size()), options.jobs, [&](int j) {
@@ -314,11 +322,8 @@ LoadSweepResult RunLoadSweep(const std::vector<Scenario>& scenarios,
       std::lock_guard<std::mutex> lock(pools_mutex);
       if (--holds_left[sc] > 0) return;
       pools[sc].reset();
-      for (size_t v = 0; v < units.size(); ++v) {
-        if (units[v].scenario_index != sc) continue;
-        solved[v].hold_scene.reset();
-        solved[v].scene.reset();
-      }
+      solved[first_unit[sc]].hold_scene.reset();
+      solved[first_unit[sc]].scene.reset();
     });
   }
 
