@@ -15,8 +15,13 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "bigrasp/physics/internal/closest_on_triangle.h"
+
 namespace bigrasp::physics {
 namespace {
+
+using internal::ClosestOnTriangle;
+using internal::TriangleFeature;
 
 // ------------------------------------------------- Eberly's point-to-ellipsoid
 // Distance from a point to an ellipse/ellipsoid (D. Eberly, Geometric Tools,
@@ -149,57 +154,6 @@ Eigen::Vector3d ClosestOnSortedEllipsoid(const Eigen::Vector3d& e, const Eigen::
   return x;
 }
 
-// ------------------------------------------------------- closest on triangle
-// Feature of a triangle that holds the closest point: a vertex (index k), an
-// edge (k, k+1 mod 3), or the face interior.
-struct TriangleFeature {
-  enum Kind { kVertex, kEdge, kFace } kind = kFace;
-  int k = 0;
-};
-
-// Closest point of triangle (a, b, c) to p by Voronoi regions of its features
-// (as in Ericson, Real-Time Collision Detection, 5.1.5), with the feature.
-Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                  const Eigen::Vector3d& b, const Eigen::Vector3d& c,
-                                  TriangleFeature* feature) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0.0 && d2 <= 0.0) {
-    *feature = {TriangleFeature::kVertex, 0};
-    return a;
-  }
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0.0 && d4 <= d3) {
-    *feature = {TriangleFeature::kVertex, 1};
-    return b;
-  }
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
-    *feature = {TriangleFeature::kEdge, 0};
-    return a + d1 / (d1 - d3) * ab;
-  }
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0.0 && d5 <= d6) {
-    *feature = {TriangleFeature::kVertex, 2};
-    return c;
-  }
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
-    *feature = {TriangleFeature::kEdge, 2};  // edge (c, a)
-    return a + d2 / (d2 - d6) * ac;
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
-    *feature = {TriangleFeature::kEdge, 1};  // edge (b, c)
-    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
-  }
-  *feature = {TriangleFeature::kFace, 0};
-  const double denom = 1.0 / (va + vb + vc);
-  return a + ab * (vb * denom) + ac * (vc * denom);
-}
-
 void CheckFinite(const Eigen::Isometry3d& X, const Eigen::Vector3d& p, const char* what) {
   if (!X.matrix().allFinite() || !p.allFinite()) {
     throw std::invalid_argument(std::string("ContactQuery::") + what +
@@ -269,6 +223,7 @@ struct ContactQuery::Impl {
   // The mesh at the identity pose for ProjectMesh, built once: constructing an FCL collision
   // object recomputes the model's AABB over every vertex (measured: a fifth of a detergent hold).
   std::unique_ptr<fcl::CollisionObjectd> mesh_object;
+  std::unique_ptr<MeshCreases> creases;
 
   int64_t EdgeKey(int u, int v) const {
     return static_cast<int64_t>(std::min(u, v)) * mesh.num_vertices() + std::max(u, v);
@@ -305,6 +260,7 @@ struct ContactQuery::Impl {
     model->computeLocalAABB();
     geometry = model;
     mesh_object = std::make_unique<fcl::CollisionObjectd>(geometry, fcl::Transform3d::Identity());
+    creases = std::make_unique<MeshCreases>(mesh);
   }
 
   // Closest surface point of the mesh to p_O via FCL's BVH (a zero-radius
@@ -522,6 +478,18 @@ SurfaceProjection ContactQuery::ProjectToSurface(const Eigen::Vector3d& p_O,
   CheckFinite(Eigen::Isometry3d::Identity(), p_O, "ProjectToSurface");
   if (cache == nullptr || impl_->shape != ObjectModel::Shape::kMesh) return impl_->Project(p_O);
   return impl_->ProjectMeshNear(p_O, cache);
+}
+
+CreasePlacement ContactQuery::PlaceOffCreases(const Eigen::Vector3d& p_OS,
+                                              const Eigen::Vector3d& hint_O,
+                                              const CreaseClearance& rule) const {
+  if (impl_->shape == ObjectModel::Shape::kMesh) return impl_->creases->Place(p_OS, hint_O, rule);
+  std::string why;
+  if (!rule.IsValid(&why)) throw std::invalid_argument("ContactQuery::PlaceOffCreases: " + why);
+  CreasePlacement placement;
+  placement.p_OS = p_OS;
+  placement.clearance_m = std::numeric_limits<double>::infinity();
+  return placement;
 }
 
 double ContactQuery::SurfaceDistance(const Eigen::Vector3d& p_O) const {

@@ -40,14 +40,28 @@ SphereContact QueryTip(const ArticulatedBody& hand, const Fingertip& tip,
   return object.Query(X_WO, TipCenter_W(hand, tip), tip.radius_m, contact_options);
 }
 
-// Surface point and outward normal of a target, object frame.
-SurfaceProjection ResolveTarget(const ContactQuery& object, const ContactTarget& target) {
-  if (target.kind == ContactTarget::Kind::kPoint) return object.ProjectToSurface(target.p_O);
-  const Eigen::Vector3d p_OS = object.SurfacePoint(target.azimuth_rad, target.elevation_rad);
-  SurfaceProjection projection = object.ProjectToSurface(p_OS);
-  // SurfacePoint is on the surface already; keep it exactly and take the normal there.
-  projection.p_OS = p_OS;
-  return projection;
+// Surface point and outward normal of a target, object frame, with the crease rule applied;
+// *shift is how far the rule moved the point (m).
+SurfaceProjection ResolveTarget(const ContactQuery& object, const ContactTarget& target,
+                                const CreaseClearance& creases, double* shift) {
+  SurfaceProjection projection;
+  if (target.kind == ContactTarget::Kind::kPoint) {
+    projection = object.ProjectToSurface(target.p_O);
+  } else {
+    const Eigen::Vector3d p_OS = object.SurfacePoint(target.azimuth_rad, target.elevation_rad);
+    projection = object.ProjectToSurface(p_OS);
+    // SurfacePoint is on the surface already; keep it exactly and take the normal there.
+    projection.p_OS = p_OS;
+  }
+  const CreasePlacement placed =
+      object.PlaceOffCreases(projection.p_OS, projection.nhat_O_out, creases);
+  *shift = placed.shift_m;
+  if (placed.shift_m == 0.0) return projection;
+  // The normal at the new point: on the surface, the (pseudo-)normal of its feature.
+  SurfaceProjection moved = object.ProjectToSurface(placed.p_OS);
+  moved.p_OS = placed.p_OS;
+  moved.signed_distance_m = projection.signed_distance_m;
+  return moved;
 }
 
 // One damped least-squares run from the hand's current configuration. Moves only
@@ -340,6 +354,7 @@ bool GraspSetup::IsValid(std::string* why) const {
   std::string detail;
   if (!auto_close.IsValid(&detail)) return Fail(why, detail);
   if (!ik.IsValid(&detail)) return Fail(why, detail);
+  if (!creases.IsValid(&detail)) return Fail(why, detail);
   return true;
 }
 
@@ -482,10 +497,13 @@ FingerSetupResult ReachContactTarget(ArticulatedBody& hand, const Fingertip& tip
                                      const ContactQuery& object, const Eigen::Isometry3d& X_WO,
                                      const ContactTarget& target,
                                      const InverseKinematicsOptions& options,
-                                     const ContactQueryOptions& contact_options) {
+                                     const ContactQueryOptions& contact_options,
+                                     const CreaseClearance& creases) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument(why);
-  const SurfaceProjection surface = ResolveTarget(object, target);
+  if (!creases.IsValid(&why)) throw std::invalid_argument(why);
+  double crease_shift = 0.0;
+  const SurfaceProjection surface = ResolveTarget(object, target, creases, &crease_shift);
   const Eigen::Vector3d p_WT = X_WO * surface.p_OS;
   const Eigen::Vector3d c_target_W = X_WO * (surface.p_OS + tip.radius_m * surface.nhat_O_out);
 
@@ -516,6 +534,7 @@ FingerSetupResult ReachContactTarget(ArticulatedBody& hand, const Fingertip& tip
 
   FingerSetupResult result;
   result.finger = tip.finger;
+  result.crease_shift_m = crease_shift;
   // Seeds are tried in order until one reaches the tolerance with no other link
   // of the finger touching the object; otherwise the best one is kept, ranked
   // by (reached within max_residual_m and clear, then residual).
@@ -570,6 +589,10 @@ FingerSetupResult ReachContactTarget(ArticulatedBody& hand, const Fingertip& tip
     result.status = FingerSetupStatus::kInContact;
     msg << "on target, residual " << Mm(best) << ", contact " << Mm((contact.p_WC - p_WT).norm())
         << " from the target point";
+    if (crease_shift > 0.0) {
+      msg << ", which lies " << Mm(crease_shift) << " off the target's surface point, away from"
+          << " a crease";
+    }
   }
   result.message = msg.str();
   return result;
@@ -722,7 +745,8 @@ GraspSetupResult RunGraspSetup(ArticulatedBody& hand, const ContactQuery& object
                                       ": missing (every finger that must touch needs a target)");
         }
         finger =
-            ReachContactTarget(hand, tip, object, X_WO, target->second, setup.ik, contact_options);
+            ReachContactTarget(hand, tip, object, X_WO, target->second, setup.ik, contact_options,
+                               setup.creases);
         break;
       }
     }

@@ -71,12 +71,18 @@ double MaxPlannedUtilization(const gfo::GraspSolution& plan, const gfo::GraspPro
 /// be compared with `bigrasp validate` on the same file.
 class ScenarioWorld {
  public:
-  explicit ScenarioWorld(const std::string& scenario_file)
+  /// `world_friction_scale` scales the object's Bullet friction, so that the world's mu is that
+  /// fraction of the scenario's; the controller is told the scenario's mu (AttachmentOptions::mu)
+  /// and plans with it, as a user whose model of the friction is off would.
+  explicit ScenarioWorld(const std::string& scenario_file, double world_friction_scale = 1.0)
       : scenario_(LoadScenario(kSource + "/configs/" + scenario_file)),
         model_(MakeModel(scenario_.scene.object)),
-        body_(model_.MakeRigidBody(scenario_.scene.object.X_WO, scenario_.scene.mu)) {
+        body_(model_.MakeRigidBody(scenario_.scene.object.X_WO,
+                                   scenario_.scene.mu * world_friction_scale)) {
     world_.world().addRigidBody(body_.get());
-    attachment_ = std::make_unique<GraspAttachment>(world_.world());
+    AttachmentOptions attachment_options;
+    if (world_friction_scale != 1.0) attachment_options.mu = scenario_.scene.mu;
+    attachment_ = std::make_unique<GraspAttachment>(world_.world(), attachment_options);
     const AttachResult object = attachment_->SetObject(*body_, model_);
     if (!object.ok()) throw std::runtime_error(object.message);
     for (const physics::HandSpec& hand : scenario_.scene.hands) {
@@ -281,8 +287,9 @@ TEST(GraspControllerFrictionMarginTest, ScenarioKeysReachTheController) {
 /// Holds a scenario's grasp for the validator's 0.2 s settle + 2 s hold with the controller
 /// configured from the file (ApplyTo), the planning replaced by `planning` when given.
 GraspMetrics HoldScenario(const std::string& file,
-                          std::optional<physics::PlanningOptions> planning = std::nullopt) {
-  ScenarioWorld w(file);
+                          std::optional<physics::PlanningOptions> planning = std::nullopt,
+                          double world_friction_scale = 1.0) {
+  ScenarioWorld w(file, world_friction_scale);
   ControllerOptions options;
   ApplyTo(w.scenario(), &options);
   if (planning) options.planning = *planning;
@@ -294,20 +301,23 @@ GraspMetrics HoldScenario(const std::string& file,
 }
 
 TEST(GraspControllerFrictionMarginTest, TheBottleHoldsWithTheDefaultPlanningAndNotWithout) {
-  // detergent_a, a bottle grasp that drops when planned at mu itself: with the default robust
-  // planning the embedded controller holds it within the hold targets (<= 2 mm, <= 1 deg, no
-  // contact lost, no friction violation), as `bigrasp validate` does. Planned on the cone
-  // boundary (PlanningOptions::None()) the validator drops it; the controller's re-solves on
-  // moving contacts keep the bottle in the hand, but contacts creep off and are lost, which
-  // fails the validator's verdict (physics::HoldThresholds::allow_contact_loss is false).
-  const GraspMetrics with = HoldScenario("detergent_a.yaml");
+  // detergent_a in a world whose friction is 5 % below the mu the controller is told (the
+  // robustness suite's friction case): with the default robust planning the embedded
+  // controller holds it within the hold targets (<= 2 mm, <= 1 deg, no contact lost, no
+  // friction violation), as `bigrasp validate --robustness` does. Planned on the cone boundary
+  // of the mu it was told (PlanningOptions::None()) the plan asks for more friction than the
+  // world has: the validator drops the bottle, and in the controller, whose re-solves follow
+  // the moving contacts, the bottle slides beyond the hold targets or loses contacts.
+  constexpr double kWorldFriction = 0.95;
+  const GraspMetrics with = HoldScenario("detergent_a.yaml", std::nullopt, kWorldFriction);
   EXPECT_EQ(with.state, ControllerState::kRunning) << with.message;
   EXPECT_EQ(with.planning_mu, 0.4 * (1.0 - physics::PlanningOptions().friction_margin));
   EXPECT_LE(with.max_translation_mm, 2.0);
   EXPECT_LE(with.max_rotation_deg, 1.0);
   EXPECT_EQ(with.contacts_lost, 0);
   EXPECT_EQ(with.friction_violation_steps, 0);
-  const GraspMetrics without = HoldScenario("detergent_a.yaml", physics::PlanningOptions::None());
+  const GraspMetrics without =
+      HoldScenario("detergent_a.yaml", physics::PlanningOptions::None(), kWorldFriction);
   EXPECT_EQ(without.planning_mu, 0.4);
   const physics::HoldThresholds limits;
   const bool held = without.max_translation_mm <= limits.max_translation_mm &&
@@ -316,8 +326,8 @@ TEST(GraspControllerFrictionMarginTest, TheBottleHoldsWithTheDefaultPlanningAndN
   EXPECT_FALSE(held) << without.max_translation_mm << " mm, " << without.max_rotation_deg
                      << " deg, " << without.contacts_lost << " lost";
   std::printf(
-      "detergent_a in the controller: default planning: %.6f mm / %.6f deg, lost %d, %d "
-      "solves; margin 0: %.3f mm / %.3f deg, lost %d, %d solves\n",
+      "detergent_a in the controller, world mu 5 %% low: default planning: %.6f mm / %.6f deg, "
+      "lost %d, %d solves; margin 0: %.3f mm / %.3f deg, lost %d, %d solves\n",
       with.max_translation_mm, with.max_rotation_deg, with.contacts_lost, with.solves,
       without.max_translation_mm, without.max_rotation_deg, without.contacts_lost, without.solves);
 }

@@ -325,7 +325,7 @@ physics::ContactTarget ReadTarget(const Reader& r, const YAML::Node& node,
 physics::GraspSetup ReadGrasp(const Reader& r, const YAML::Node& node, const std::string& field) {
   r.CheckMap(node, field,
              {"mode", "joint_positions", "fingers", "targets", "close_directions", "auto_close",
-              "ik", "max_penetration_m"});
+              "ik", "max_penetration_m", "crease_clearance_m", "crease_angle_deg"});
   physics::GraspSetup setup;
   const std::string mode_field = Reader::Join(field, "mode");
   const std::string mode = r.OneOf(r.Required(node, field, "mode"), mode_field,
@@ -385,6 +385,18 @@ physics::GraspSetup ReadGrasp(const Reader& r, const YAML::Node& node, const std
   if (node["max_penetration_m"]) {
     setup.max_penetration_m =
         r.NonNegative(node["max_penetration_m"], Reader::Join(field, "max_penetration_m"));
+  }
+  if (node["crease_clearance_m"]) {
+    const std::string f = Reader::Join(field, "crease_clearance_m");
+    if (!targets_mode) r.Fail(node["crease_clearance_m"], f, "only for mode: contact_targets");
+    setup.creases.clearance_m = r.NonNegative(node["crease_clearance_m"], f);
+  }
+  if (node["crease_angle_deg"]) {
+    const std::string f = Reader::Join(field, "crease_angle_deg");
+    if (!targets_mode) r.Fail(node["crease_angle_deg"], f, "only for mode: contact_targets");
+    const double degrees = r.Number(node["crease_angle_deg"], f);
+    if (!(degrees > 0.0 && degrees < 180.0)) r.Fail(node["crease_angle_deg"], f, "must be in (0, 180)");
+    setup.creases.min_angle_rad = degrees * kPi / 180.0;
   }
   return setup;
 }

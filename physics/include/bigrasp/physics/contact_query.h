@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "bigrasp/physics/mesh_creases.h"
 #include "bigrasp/physics/object_model.h"
 
 namespace bigrasp::physics {
@@ -106,6 +107,12 @@ class ContactQuery {
   /// triangles at the same distance (they share the point; its rounding may differ). An
   /// ellipsoid ignores the cache. The cache is the caller's (not shared between threads).
   SurfaceProjection ProjectToSurface(const Eigen::Vector3d& p_O, MeshProjectionCache* cache) const;
+
+  /// The contact point for a target at the surface point p_OS under the crease rule
+  /// (MeshCreases::Place; hint_O, an outward direction, picks among the faces that meet at
+  /// p_OS). An ellipsoid has no creases: p_OS itself, shift 0.
+  CreasePlacement PlaceOffCreases(const Eigen::Vector3d& p_OS, const Eigen::Vector3d& hint_O,
+                                  const CreaseClearance& rule) const;
 
   /// Signed distance of p_O to the surface (m, < 0 inside).
   double SurfaceDistance(const Eigen::Vector3d& p_O) const;

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "bigrasp/physics/mesh_creases.h"
+
 namespace bigrasp::physics {
 
 class ArticulatedBody;
@@ -100,6 +102,10 @@ struct GraspSetup {
   /// Fingers that must end in contact; empty means every fingertip of the hand.
   /// Other fingers stay at their start pose (status kFree) and give no contact.
   std::vector<std::string> fingers;
+  /// kContactTargets: the contact point of a target keeps this clear of a mesh's convex
+  /// creases (MeshCreases::Place); a target whose surface point lies closer moves onto the
+  /// nearest point of its face that does. clearance_m = 0 places every target as it projects.
+  CreaseClearance creases;
   /// kJointPositions: a tip deeper in the object than this is kPenetrating (m).
   double max_penetration_m = 0.5e-3;
   AutoCloseOptions auto_close;
@@ -131,6 +137,9 @@ struct FingerSetupResult {
   double link_clearance_m = 0.0;
   std::string closest_link;  ///< the link at link_clearance_m
   int iterations = 0;        ///< IK iterations or auto-close steps + bisections
+  /// kContactTargets: how far the crease rule moved the contact point from the target's surface
+  /// point (m); 0 when it stayed.
+  double crease_shift_m = 0.0;
   std::string message;       ///< human-readable detail
 };
 
@@ -160,14 +169,15 @@ FingerSetupResult AutoCloseFinger(ArticulatedBody& hand, const Fingertip& tip,
                                   const AutoCloseOptions& options,
                                   const ContactQueryOptions& contact_options);
 
-/// Puts one fingertip sphere on the target (projected onto the surface) by
-/// damped least-squares IK within the joint limits, starting
-/// from the hand's current configuration; then checks the contact with FCL.
+/// Puts one fingertip sphere on the target (projected onto the surface, then moved off the
+/// mesh's convex creases by `creases`) by damped least-squares IK within the joint limits,
+/// starting from the hand's current configuration; then checks the contact with FCL.
 FingerSetupResult ReachContactTarget(ArticulatedBody& hand, const Fingertip& tip,
                                      const ContactQuery& object, const Eigen::Isometry3d& X_WO,
                                      const ContactTarget& target,
                                      const InverseKinematicsOptions& options,
-                                     const ContactQueryOptions& contact_options);
+                                     const ContactQueryOptions& contact_options,
+                                     const CreaseClearance& creases = {});
 
 /// Smallest signed distance (m) between the object at X_WO and the collision
 /// geometry of Bullet link `link` of `hand`, excluding sphere colliders when

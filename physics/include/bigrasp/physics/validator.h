@@ -42,7 +42,7 @@ struct PlanningOptions {
   /// Every planned force lies in the cone of mu (1 - friction_margin); in [0, 1).
   double friction_margin = 0.1;
   /// Every planned contact presses with f.n >= this (N), >= 0.
-  double min_normal_force_N = 0.2;
+  double min_normal_force_N = 0.1;
 
   static PlanningOptions None() { return {0.0, 0.0}; }
   bool IsValid(std::string* why) const;
