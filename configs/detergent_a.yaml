@@ -38,21 +38,19 @@ solve: {method: exact, cost: linf}
 expect:
   # Measured with the default planning (friction margin 0.1, minimum normal force 0.2 N):
   #   bigrasp export-problem configs/detergent_a.yaml | bigrasp solve /dev/stdin
-  # capacity 8.043 (x the weight) under the planning constraints; the bound sits 2 %
+  # capacity 8.986 (x the weight) under the planning constraints; the bound sits 2 %
   # below it, above what the IK (1e-6 m) or solver (1e-9) tolerances can move.
   # The gravity hold: the hold targets (<= 2 mm, <= 1 deg, no friction violation), not
-  # fitted to a run; measured 0.00025 mm, 0.00012 deg, Kp 1 N m/rad.
+  # fitted to a run; measured 0.00031 mm, 0.00013 deg, Kp 1 N m/rad.
   #   bigrasp validate configs/detergent_a.yaml --robustness
-  # passes 10 of 11 judged robustness cases (fails: pose); not judged: direction+x, direction+y, direction-y, direction+z (no equilibrium);
-  # the passing ones move the object at most 0.28 mm and 0.21 deg.
+  # passes 11 of 11 judged robustness cases; not judged: direction+x, direction+y, direction-y, direction+z (no equilibrium);
+  # the passing ones move the object at most 0.64 mm and 0.47 deg.
   solver_status: optimal
-  min_capacity: 7.8
-  # The robustness suite's failing cases (above) fail the whole validation's verdict; the
-  # gravity hold itself is bounded by the drift and friction keys below.
-  verdict: fail
+  min_capacity: 8.8
+  verdict: pass
   max_translation_mm: 2.0
   max_rotation_deg: 1.0
   max_friction_violations: 0
-  min_robustness_passed: 10
+  robustness_verdict: pass
   max_robustness_translation_mm: 2.0
   max_robustness_rotation_deg: 1.0

@@ -38,19 +38,19 @@ solve: {method: exact, cost: linf}
 expect:
   # Measured with the default planning (friction margin 0.1, minimum normal force 0.2 N):
   #   bigrasp export-problem configs/detergent_c.yaml | bigrasp solve /dev/stdin
-  # capacity 6.602 (x the weight) under the planning constraints; the bound sits 2 %
+  # capacity 6.810 (x the weight) under the planning constraints; the bound sits 2 %
   # below it, above what the IK (1e-6 m) or solver (1e-9) tolerances can move.
   # The gravity hold: the hold targets (<= 2 mm, <= 1 deg, no friction violation), not
-  # fitted to a run; measured 0.00011 mm, 0.00011 deg, Kp 1 N m/rad.
+  # fitted to a run; measured 0.00011 mm, 9.8e-05 deg, Kp 1 N m/rad.
   #   bigrasp validate configs/detergent_c.yaml --robustness
   # passes 15 of 15 judged robustness cases;
-  # the passing ones move the object at most 1.6 mm and 1.4 deg.
+  # the passing ones move the object at most 1.1 mm and 0.72 deg.
   solver_status: optimal
-  min_capacity: 6.4
+  min_capacity: 6.6
   verdict: pass
   max_translation_mm: 2.0
   max_rotation_deg: 1.0
   max_friction_violations: 0
   robustness_verdict: pass
-  max_robustness_translation_mm: 3
-  max_robustness_rotation_deg: 3
+  max_robustness_translation_mm: 2.0
+  max_robustness_rotation_deg: 1.0

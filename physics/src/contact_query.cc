@@ -481,9 +481,10 @@ SurfaceProjection ContactQuery::ProjectToSurface(const Eigen::Vector3d& p_O,
 }
 
 CreasePlacement ContactQuery::PlaceOffCreases(const Eigen::Vector3d& p_OS,
-                                              const Eigen::Vector3d& hint_O,
                                               const CreaseClearance& rule) const {
-  if (impl_->shape == ObjectModel::Shape::kMesh) return impl_->creases->Place(p_OS, hint_O, rule);
+  if (impl_->shape == ObjectModel::Shape::kMesh) {
+    return impl_->creases->Place(p_OS, p_OS - impl_->p_OCom, rule);
+  }
   std::string why;
   if (!rule.IsValid(&why)) throw std::invalid_argument("ContactQuery::PlaceOffCreases: " + why);
   CreasePlacement placement;

@@ -53,8 +53,7 @@ SurfaceProjection ResolveTarget(const ContactQuery& object, const ContactTarget&
     // SurfacePoint is on the surface already; keep it exactly and take the normal there.
     projection.p_OS = p_OS;
   }
-  const CreasePlacement placed =
-      object.PlaceOffCreases(projection.p_OS, projection.nhat_O_out, creases);
+  const CreasePlacement placed = object.PlaceOffCreases(projection.p_OS, creases);
   *shift = placed.shift_m;
   if (placed.shift_m == 0.0) return projection;
   // The normal at the new point: on the surface, the (pseudo-)normal of its feature.

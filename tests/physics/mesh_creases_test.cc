@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -136,17 +137,22 @@ TEST(MeshCreasesTest, TheBottleThumbTargetMovesOffTheFilletEdge) {
   const CreaseClearance rule;
   const SurfaceProjection target = query.ProjectToSurface(Eigen::Vector3d(0.05, -0.02, -0.13));
   EXPECT_LT(creases.Clearance(target.p_OS, rule.min_angle_rad), 1e-9);  // on the edge
-  const CreasePlacement placed = query.PlaceOffCreases(target.p_OS, target.nhat_O_out, rule);
+  const CreasePlacement placed = query.PlaceOffCreases(target.p_OS, rule);
   EXPECT_GE(placed.clearance_m, rule.clearance_m);
   EXPECT_GT(placed.shift_m, 0.0);
   EXPECT_LE(placed.shift_m, 3.0 * rule.clearance_m);
-  // On a face: its surface normal is the face's, the same a millimetre's tenth around it.
+  // Within a tenth of a millimetre around it no crease turns the normal: the patch's triangles
+  // meet at less than the crease angle (measured here: 0.057 deg), where across the fillet's
+  // edges the normal turns by 22.5 deg.
   const Eigen::Vector3d n = query.ProjectToSurface(placed.p_OS).nhat_O_out;
   for (const Eigen::Vector3d& d : {Eigen::Vector3d(1e-4, 0, 0), Eigen::Vector3d(0, 1e-4, 0),
                                    Eigen::Vector3d(0, 0, 1e-4)}) {
     const SurfaceProjection near = query.ProjectToSurface(placed.p_OS + d);
-    EXPECT_LT((near.nhat_O_out - n).norm(), 1e-9);
+    EXPECT_LT(std::acos(std::min(1.0, near.nhat_O_out.dot(n))), rule.min_angle_rad);
   }
+  // The face the object presents to the ray from its centre of mass: the fillet's lower facet,
+  // 33.75 deg from the vertical (its upper one is at 56.25 deg).
+  EXPECT_NEAR(std::acos(-n.z()) * 180.0 / kPi, 33.75, 0.1);
 }
 
 TEST(MeshCreasesTest, InvalidRulesAndPointsOffTheSurfaceAreRefused) {

@@ -109,10 +109,11 @@ class ContactQuery {
   SurfaceProjection ProjectToSurface(const Eigen::Vector3d& p_O, MeshProjectionCache* cache) const;
 
   /// The contact point for a target at the surface point p_OS under the crease rule
-  /// (MeshCreases::Place; hint_O, an outward direction, picks among the faces that meet at
-  /// p_OS). An ellipsoid has no creases: p_OS itself, shift 0.
-  CreasePlacement PlaceOffCreases(const Eigen::Vector3d& p_OS, const Eigen::Vector3d& hint_O,
-                                  const CreaseClearance& rule) const;
+  /// (MeshCreases::Place). At a crease it goes onto the face whose normal is closest to the
+  /// direction of p_OS from the centre of mass (the ray along which SurfacePoint places
+  /// angle targets): the face the object presents to that ray. An ellipsoid has no creases:
+  /// p_OS itself, shift 0.
+  CreasePlacement PlaceOffCreases(const Eigen::Vector3d& p_OS, const CreaseClearance& rule) const;
 
   /// Signed distance of p_O to the surface (m, < 0 inside).
   double SurfaceDistance(const Eigen::Vector3d& p_O) const;

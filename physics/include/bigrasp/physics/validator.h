@@ -39,10 +39,14 @@ bool ParseControlMode(const std::string& s, ControlMode* mode);
 /// every paper grasp through the robustness suite (docs/robust_planning.md has the study);
 /// None() is the paper's problem, exactly what `bigrasp solve` answers for a file without them.
 struct PlanningOptions {
-  /// Every planned force lies in the cone of mu (1 - friction_margin); in [0, 1).
+  /// Every planned force lies in the cone of mu (1 - friction_margin); in [0, 1). Nominal 0.1:
+  /// a margin must exceed the friction error it covers (the suite's 5 %); 0.06 holds every paper
+  /// grasp through every case, and 0.1 also the grasps on concave mug walls through the pose
+  /// case (they drop below it).
   double friction_margin = 0.1;
-  /// Every planned contact presses with f.n >= this (N), >= 0.
-  double min_normal_force_N = 0.1;
+  /// Every planned contact presses with f.n >= this (N), >= 0. Nominal 0.2 N: the smallest, on
+  /// a 0.025 N grid, under which every paper grasp passes every case.
+  double min_normal_force_N = 0.2;
 
   static PlanningOptions None() { return {0.0, 0.0}; }
   bool IsValid(std::string* why) const;
