@@ -743,9 +743,8 @@ GraspSetupResult RunGraspSetup(ArticulatedBody& hand, const ContactQuery& object
           throw std::invalid_argument("targets." + tip.finger +
                                       ": missing (every finger that must touch needs a target)");
         }
-        finger =
-            ReachContactTarget(hand, tip, object, X_WO, target->second, setup.ik, contact_options,
-                               setup.creases);
+        finger = ReachContactTarget(hand, tip, object, X_WO, target->second, setup.ik,
+                                    contact_options, setup.creases);
         break;
       }
     }

@@ -109,8 +109,7 @@ double MeshCreases::Clearance(const Eigen::Vector3d& p_O, double min_angle_rad) 
   double clearance = kInfinity;
   for (const Edge& e : edges_) {
     if (!IsConvexCrease(e, min_angle_rad)) continue;
-    clearance =
-        std::min(clearance, SegmentDistance(p_O, mesh_.vertices[e.a], mesh_.vertices[e.b]));
+    clearance = std::min(clearance, SegmentDistance(p_O, mesh_.vertices[e.a], mesh_.vertices[e.b]));
   }
   return clearance;
 }

@@ -145,8 +145,8 @@ TEST(MeshCreasesTest, TheBottleThumbTargetMovesOffTheFilletEdge) {
   // meet at less than the crease angle (measured here: 0.057 deg), where across the fillet's
   // edges the normal turns by 22.5 deg.
   const Eigen::Vector3d n = query.ProjectToSurface(placed.p_OS).nhat_O_out;
-  for (const Eigen::Vector3d& d : {Eigen::Vector3d(1e-4, 0, 0), Eigen::Vector3d(0, 1e-4, 0),
-                                   Eigen::Vector3d(0, 0, 1e-4)}) {
+  for (const Eigen::Vector3d& d :
+       {Eigen::Vector3d(1e-4, 0, 0), Eigen::Vector3d(0, 1e-4, 0), Eigen::Vector3d(0, 0, 1e-4)}) {
     const SurfaceProjection near = query.ProjectToSurface(placed.p_OS + d);
     EXPECT_LT(std::acos(std::min(1.0, near.nhat_O_out.dot(n))), rule.min_angle_rad);
   }

@@ -395,7 +395,8 @@ physics::GraspSetup ReadGrasp(const Reader& r, const YAML::Node& node, const std
     const std::string f = Reader::Join(field, "crease_angle_deg");
     if (!targets_mode) r.Fail(node["crease_angle_deg"], f, "only for mode: contact_targets");
     const double degrees = r.Number(node["crease_angle_deg"], f);
-    if (!(degrees > 0.0 && degrees < 180.0)) r.Fail(node["crease_angle_deg"], f, "must be in (0, 180)");
+    if (!(degrees > 0.0 && degrees < 180.0))
+      r.Fail(node["crease_angle_deg"], f, "must be in (0, 180)");
     setup.creases.min_angle_rad = degrees * kPi / 180.0;
   }
   return setup;

@@ -140,7 +140,7 @@ struct FingerSetupResult {
   /// kContactTargets: how far the crease rule moved the contact point from the target's surface
   /// point (m); 0 when it stayed.
   double crease_shift_m = 0.0;
-  std::string message;       ///< human-readable detail
+  std::string message;  ///< human-readable detail
 };
 
 /// Outcome for one hand.

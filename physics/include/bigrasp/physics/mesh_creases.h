@@ -74,17 +74,17 @@ class MeshCreases {
 
  private:
   struct Edge {
-    int a = -1, b = -1;          // vertices
-    int t0 = -1, t1 = -1;        // the two triangles (t1 = -1 on an open or non-manifold edge)
-    double angle_rad = 0.0;      // between the two face normals
-    bool convex = false;         // the solid angle at the edge is below pi
+    int a = -1, b = -1;      // vertices
+    int t0 = -1, t1 = -1;    // the two triangles (t1 = -1 on an open or non-manifold edge)
+    double angle_rad = 0.0;  // between the two face normals
+    bool convex = false;     // the solid angle at the edge is below pi
   };
   bool IsCrease(const Edge& e, double min_angle_rad) const;
   bool IsConvexCrease(const Edge& e, double min_angle_rad) const;
   double TriangleDistance(const Eigen::Vector3d& p, int t, Eigen::Vector3d* closest) const;
 
   TriangleMesh mesh_;
-  std::vector<Eigen::Vector3d> face_normals_;      // outward unit (zero for a degenerate one)
+  std::vector<Eigen::Vector3d> face_normals_;  // outward unit (zero for a degenerate one)
   std::vector<Edge> edges_;
   std::vector<std::array<int, 3>> triangle_edges_;  // edge (k, k+1 mod 3) of each triangle
 };

@@ -16,8 +16,8 @@ struct TriangleFeature {
 // (as in Ericson, Real-Time Collision Detection, 5.1.5), with the feature. Inline: it is the
 // inner loop of every mesh contact query.
 inline Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                  const Eigen::Vector3d& b, const Eigen::Vector3d& c,
-                                  TriangleFeature* feature) {
+                                         const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                                         TriangleFeature* feature) {
   const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0.0 && d2 <= 0.0) {
