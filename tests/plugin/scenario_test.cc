@@ -223,6 +223,26 @@ TEST(ScenarioTest, DurationsAndStepsHaveUpperBounds) {
   EXPECT_NE(e.find("ik.max_iterations: must be <= 10000"), std::string::npos) << e;
 }
 
+TEST(ScenarioTest, CreaseKeysReachTheGraspSetup) {
+  // Absent: physics::CreaseClearance's defaults (1.5 mm, 2 deg).
+  const Scenario d = ParseScenario(ValidText(), "configs/x.yaml", kSource);
+  EXPECT_EQ(d.scene.hands[0].setup.creases.clearance_m, physics::CreaseClearance().clearance_m);
+  EXPECT_EQ(d.scene.hands[0].setup.creases.min_angle_rad, physics::CreaseClearance().min_angle_rad);
+  const Scenario s = ParseScenario(
+      Edit(ValidText(), "mode: contact_targets\n",
+           "mode: contact_targets\n      crease_clearance_m: 0.002\n      crease_angle_deg: 5\n"),
+      "configs/x.yaml", kSource);
+  EXPECT_EQ(s.scene.hands[0].setup.creases.clearance_m, 0.002);
+  EXPECT_NEAR(s.scene.hands[0].setup.creases.min_angle_rad, 5.0 * M_PI / 180.0, 1e-15);
+  // Only where targets are placed.
+  const std::string e = ErrorOf(Edit(Edit(ValidText(), "mode: contact_targets", "mode: auto_close"),
+                                     "      targets:\n        index: {angles_deg: [-110, -30]}\n",
+                                     "      crease_clearance_m: 0.002\n"));
+  EXPECT_NE(e.find("hands[0].grasp.crease_clearance_m: only for mode: contact_targets"),
+            std::string::npos)
+      << e;
+}
+
 TEST(ScenarioTest, MissingKeysAndFiles) {
   int line = 0;
   std::string e = ErrorOf(Edit(ValidText(), "mu: 0.4\n", ""), &line);
