@@ -141,8 +141,8 @@ def main():
     parser.add_argument("config_dir")
     parser.add_argument("out_dir")
     parser.add_argument("--settings",
-                        default="0:0,0:0.2,0.04:0.2,0.05:0.2,0.06:0.2,0.1:0,0.1:0.1,0.1:0.175,"
-                                "0.1:0.2,0.15:0.2,0.1:0.2:anchors")
+                        default="0:0,0:0.2,0.04:0.2,0.05:0.2,0.06:0.2,0.1:0.2,0.15:0.2,"
+                                "0.1:0,0.1:0.1,0.1:0.175,0.1:0.2:anchors")
     parser.add_argument("--scenarios", default=",".join(SCENARIOS))
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--reports", default=None,
