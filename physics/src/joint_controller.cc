@@ -21,60 +21,119 @@ void CheckSize(const Eigen::Ref<const Eigen::VectorXd>& v, int n, const char* wh
 
 JointController::JointController(ArticulatedBody& body, const Eigen::Ref<const Eigen::VectorXd>& q0,
                                  const Eigen::Ref<const Eigen::VectorXd>& tau_max,
-                                 const JointGains& gains, const Eigen::Vector3d& gravity_W)
-    : body_(&body), q0_(q0), tau_max_(tau_max), gains_(gains), gravity_W_(gravity_W) {
-  const int n = body.num_dofs();
-  CheckSize(q0, n, "q0");
-  CheckSize(tau_max, n, "tau_max");
-  if (!q0.allFinite()) throw std::invalid_argument("JointController: q0 is not finite");
+                                 const JointGains& gains, const Eigen::Vector3d& gravity_W,
+                                 ImpedanceLaw law)
+    : body_(&body.multibody()),
+      articulated_(&body),
+      q0_(q0),
+      tau_max_(tau_max),
+      gains_(gains),
+      gravity_W_(gravity_W),
+      law_(law) {
+  Init();
+  if (law_ == ImpedanceLaw::kImplicit) {
+    if (body.world() == nullptr) {
+      throw std::logic_error("JointController: the implicit law needs the body in a world");
+    }
+    implicit_ = std::make_unique<ImplicitJointImpedance>(*body.world(), *body_);
+    implicit_->SetTarget(q0_, gains_);
+  }
+}
+
+JointController::JointController(btMultiBodyDynamicsWorld& world, btMultiBody& body,
+                                 const Eigen::Ref<const Eigen::VectorXd>& q0,
+                                 const Eigen::Ref<const Eigen::VectorXd>& tau_max,
+                                 const JointGains& gains, const Eigen::Vector3d& gravity_W,
+                                 ImpedanceLaw law)
+    : body_(&body), q0_(q0), tau_max_(tau_max), gains_(gains), gravity_W_(gravity_W), law_(law) {
+  Init();
+  if (law_ == ImpedanceLaw::kImplicit) {
+    implicit_ = std::make_unique<ImplicitJointImpedance>(world, *body_);
+    implicit_->SetTarget(q0_, gains_);
+  }
+}
+
+JointController::~JointController() = default;
+
+void JointController::Init() {
+  const int n = body_->getNumDofs();
+  CheckSize(q0_, n, "q0");
+  CheckSize(tau_max_, n, "tau_max");
+  if (!q0_.allFinite()) throw std::invalid_argument("JointController: q0 is not finite");
   for (int k = 0; k < n; ++k) {
     // +inf is allowed (no clamp); NaN and non-positive limits are not.
-    if (!(tau_max[k] > 0.0)) {
+    if (!(tau_max_[k] > 0.0)) {
       throw std::invalid_argument("JointController: tau_max[" + std::to_string(k) +
                                   "] must be > 0 (or +inf)");
     }
   }
-  if (!std::isfinite(gains.kp) || !std::isfinite(gains.kd) || gains.kp < 0.0 || gains.kd < 0.0) {
+  if (!std::isfinite(gains_.kp) || !std::isfinite(gains_.kd) || gains_.kp < 0.0 ||
+      gains_.kd < 0.0) {
     throw std::invalid_argument("JointController: gains must be finite and >= 0");
   }
-  if (!gravity_W.allFinite()) throw std::invalid_argument("JointController: gravity not finite");
+  if (!gravity_W_.allFinite()) throw std::invalid_argument("JointController: gravity not finite");
+  dof_link_.assign(n, -1);
+  for (int link = 0; link < body_->getNumLinks(); ++link) {
+    const btMultibodyLink& l = body_->getLink(link);
+    if (l.m_dofCount == 1) {
+      dof_link_[l.m_dofOffset] = link;
+    } else if (l.m_dofCount != 0) {
+      throw std::invalid_argument("JointController: link " + std::to_string(link) + " has " +
+                                  std::to_string(l.m_dofCount) + " dofs (one or none allowed)");
+    }
+  }
   tau_ff_ = Eigen::VectorXd::Zero(n);
   tau_raw_ = Eigen::VectorXd::Zero(n);
-  tau_cmd_ = Eigen::VectorXd::Zero(n);
-  dof_link_.assign(n, -1);
-  for (int link = 0; link < body.num_links(); ++link) {
-    const int dof = body.LinkDof(link);
-    if (dof >= 0) dof_link_[dof] = link;
-  }
+  tau_added_ = Eigen::VectorXd::Zero(n);
 }
 
 void JointController::set_feedforward(const Eigen::Ref<const Eigen::VectorXd>& tau_ff) {
-  CheckSize(tau_ff, body_->num_dofs(), "tau_ff");
+  CheckSize(tau_ff, body_->getNumDofs(), "tau_ff");
   if (!tau_ff.allFinite()) throw std::invalid_argument("JointController: tau_ff not finite");
   tau_ff_ = tau_ff;
 }
 
 int JointController::ApplyTorques() {
-  const Eigen::VectorXd q = body_->GetJointPositions();
-  const Eigen::VectorXd qdot = body_->GetJointVelocities();
-  const Eigen::VectorXd tau_g = GravityTorques(*body_, gravity_W_);
+  const int n = body_->getNumDofs();
+  Eigen::VectorXd q(n), qdot(n);
+  for (int k = 0; k < n; ++k) {
+    q[k] = body_->getJointPos(dof_link_[k]);
+    qdot[k] = body_->getJointVel(dof_link_[k]);
+  }
+  const Eigen::VectorXd tau_g =
+      articulated_ ? GravityTorques(*articulated_, gravity_W_) : GravityTorques(*body_, gravity_W_);
   tau_raw_ = tau_ff_ + tau_g + gains_.kp * (q0_ - q) - gains_.kd * qdot;
-  int clamped = 0;
-  btMultiBody& mb = body_->multibody();
-  for (int k = 0; k < tau_raw_.size(); ++k) {
+  tau_added_ = law_ == ImpedanceLaw::kExplicit ? tau_raw_ : Eigen::VectorXd(tau_ff_ + tau_g);
+  explicit_clamped_ = 0;
+  for (int k = 0; k < n; ++k) {
     const double limit = tau_max_[k];
-    double tau = tau_raw_[k];
+    double& tau = tau_added_[k];
     if (tau > limit) {
       tau = limit;
-      ++clamped;
+      ++explicit_clamped_;
     } else if (tau < -limit) {
       tau = -limit;
-      ++clamped;
+      ++explicit_clamped_;
     }
-    tau_cmd_[k] = tau;
-    mb.addJointTorque(dof_link_[k], tau);
+    body_->addJointTorque(dof_link_[k], tau);
   }
-  return clamped;
+  if (implicit_) implicit_->SetTorqueBounds(-tau_max_ - tau_added_, tau_max_ - tau_added_);
+  return explicit_clamped_;
+}
+
+Eigen::VectorXd JointController::last_command() const {
+  if (!implicit_) return tau_added_;
+  return tau_added_ + implicit_->LastTorques();
+}
+
+int JointController::SaturatedJoints() const {
+  if (!implicit_) return explicit_clamped_;
+  // A joint whose explicit part is clamped leaves its row a bound of 0: it counts once.
+  int n = 0;
+  for (Eigen::Index k = 0; k < tau_added_.size(); ++k) {
+    if (std::abs(tau_added_[k]) >= tau_max_[k] || implicit_->RowSaturated(k)) ++n;
+  }
+  return n;
 }
 
 }  // namespace bigrasp::physics

@@ -500,8 +500,8 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
     body.SetJointVelocities(Eigen::VectorXd::Zero(body.num_dofs()));
     body.multibody().clearForcesAndTorques();
     guard.AddHand(body, mu);
-    controllers.push_back(
-        std::make_unique<JointController>(body, hand.q0, hand.tau_max, r.gains, scene.gravity_W));
+    controllers.push_back(std::make_unique<JointController>(
+        body, hand.q0, hand.tau_max, r.gains, scene.gravity_W, options.impedance_law));
   }
   for (const HoldContact& c : scene.contacts)
     tracked_links.emplace_back(&scene.hands[c.hand].body->multibody(), c.link);
@@ -564,7 +564,7 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   for (int step = 0; step < total_steps; ++step) {
     const int substeps = step < start_steps ? start_substeps : 1;
     int clamped = 0;
-    for (auto& controller : controllers) clamped += controller->ApplyTorques();
+    for (auto& controller : controllers) controller->ApplyTorques();
     if (apply_extra) {
       object->applyCentralForce(extra_force);
       object->applyTorque(extra_moment);
@@ -578,13 +578,17 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
       int substep = 0;
       sim.StepSubdivided(substeps, [&] {
         if (substep++ == 0) return;
-        for (auto& controller : controllers) clamped += controller->ApplyTorques();
+        for (auto& controller : controllers) {
+          clamped += controller->SaturatedJoints();
+          controller->ApplyTorques();
+        }
         if (apply_extra) {
           object->applyCentralForce(extra_force);
           object->applyTorque(extra_moment);
         }
       });
     }
+    for (auto& controller : controllers) clamped += controller->SaturatedJoints();
     if (clamped > 0) ++r.saturation_steps;
     const int iterations = sim.LastStepSolverIterations();
     iterations_sum += iterations;

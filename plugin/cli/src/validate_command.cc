@@ -56,6 +56,9 @@ struct ValidateArgs {
   double kp = 0.0;
   CLI::Option* deflection_option = nullptr;
   double deflection_mm = 0.0;
+  CLI::Option* time_step_option = nullptr;
+  double time_step_s = 0.0;
+  std::string impedance_law;
 };
 
 constexpr int kMaxJobs = 256;
@@ -137,6 +140,20 @@ std::unique_ptr<PreparedRun> Prepare(const std::string& path, const ValidateArgs
   }
   if (args.directions != 0) options.directions = args.directions;
   ApplyDurationFlag(args.duration_s, &options);
+  if (!args.impedance_law.empty() &&
+      !physics::ParseImpedanceLaw(args.impedance_law, &options.impedance_law)) {
+    throw std::invalid_argument("--impedance-law: expected implicit or explicit, got '" +
+                                args.impedance_law + "'");
+  }
+  if (args.time_step_option != nullptr && args.time_step_option->count() > 0) {
+    constexpr double kMax = physics::ValidatorOptions::kMaxTimeStepSeconds;
+    if (!(std::isfinite(args.time_step_s) && args.time_step_s > 0.0 && args.time_step_s <= kMax)) {
+      std::ostringstream out;
+      out << "--time-step-s: must be in (0, " << kMax << "] s, got " << args.time_step_s;
+      throw std::invalid_argument(out.str());
+    }
+    options.time_step_s = args.time_step_s;
+  }
   // Checked here, before ValidatorOptions::IsValid, so that the message names the flag.
   if (args.ramp_steps_option != nullptr && args.ramp_steps_option->count() > 0) {
     constexpr int kMax = physics::ValidatorOptions::kMaxRampSteps;
@@ -377,6 +394,14 @@ void RegisterValidate(CLI::App& app, Registry& registry) {
       "impedance mode, Kp from the plan: also stiff enough that 5 % of the planned load along "
       "any axis moves the object at most this far in the linearised grasp model (mm, > 0; "
       "default: not used; docs/robust_planning.md)");
+  args->time_step_option = sub->add_option(
+      "--time-step-s", args->time_step_s,
+      "Bullet's fixed step (s, at most 0.01); overrides validate.time_step_s (default 0.002; "
+      "pybullet's is 1/240 = 0.0041667)");
+  sub->add_option("--impedance-law", args->impedance_law,
+                  "how the joint impedance enters each step: implicit (default; a soft "
+                  "constraint in Bullet's solver, stable at any step) or explicit (a torque from "
+                  "the state at the step's start); overrides validate.impedance_law");
   sub->add_option("--json", args->json_file, "write the report(s) as JSON to this file");
   sub->add_option("--html", args->html_file,
                   "write the 3-D view of the plan and of every hold (recorded at 50 Hz) as one "
@@ -396,6 +421,7 @@ void RegisterValidate(CLI::App& app, Registry& registry) {
       "  bigrasp validate configs/detergent_a.yaml --robustness    # friction, mass, pose, pushes\n"
       "  bigrasp validate configs/rugby_symmetric.yaml --robustness --html report.html\n"
       "  bigrasp validate configs/ --jobs 2      # every scenario, one summary table at the end\n"
+      "  bigrasp validate configs/rugby_symmetric.yaml --time-step-s 0.0041667  # pybullet's step\n"
       "Units: mm, deg, s. Exit codes: 0 every scenario holds, 1 one fails, 2 bad input (one\n"
       "line on stderr naming the file and field).");
   registry.Add(sub, [args] { return RunValidate(*args); });

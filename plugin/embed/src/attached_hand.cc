@@ -24,7 +24,10 @@ class UrdfHand final : public AttachedHand {
       throw std::logic_error("UrdfHand: fingertips differ from the description");
     }
   }
-  ~UrdfHand() override { owned_->RemoveFromWorld(); }
+  ~UrdfHand() override {
+    StopControl();
+    owned_->RemoveFromWorld();
+  }
 
   physics::ArticulatedBody* articulated() const override { return owned_.get(); }
 
@@ -39,40 +42,33 @@ class UrdfHand final : public AttachedHand {
     return physics::AngularJacobian(*owned_, link, dofs);
   }
 
-  void StartControl(const Eigen::VectorXd& q0, const physics::JointGains& gains,
-                    const Eigen::Vector3d& g_W) override {
-    controller_ =
-        std::make_unique<physics::JointController>(*owned_, q0, description().tau_max, gains, g_W);
+  void RemoveFromWorld() override {
+    StopControl();
+    owned_->RemoveFromWorld();
   }
-  void SetFeedforward(const Eigen::VectorXd& tau_ff) override {
-    Controller().set_feedforward(tau_ff);
+
+ protected:
+  std::unique_ptr<physics::JointController> MakeController(btMultiBodyDynamicsWorld&,
+                                                           const Eigen::VectorXd& q0,
+                                                           const physics::JointGains& gains,
+                                                           const Eigen::Vector3d& g_W,
+                                                           physics::ImpedanceLaw law) override {
+    return std::make_unique<physics::JointController>(*owned_, q0, description().tau_max, gains,
+                                                      g_W, law);
   }
-  int ApplyTorques() override {
-    const int clamped = Controller().ApplyTorques();
-    RecordApplied(controller_->last_command());
-    return clamped;
-  }
-  void StopControl() override { controller_.reset(); }
-  void RemoveFromWorld() override { owned_->RemoveFromWorld(); }
 
  private:
-  physics::JointController& Controller() {
-    if (!controller_) throw std::logic_error("UrdfHand: controller not started");
-    return *controller_;
-  }
-
   std::unique_ptr<physics::ArticulatedBody> owned_;
   std::vector<physics::Fingertip> tips_;
-  std::unique_ptr<physics::JointController> controller_;
 };
 
 // User-built hand: Bullet's own Jacobian, and the validator's control law
-//   tau = tau_ff + tau_g(q) + Kp (q0 - q) - Kd qdot, clamped to +-tau_max,
-// (physics::JointController, which needs an ArticulatedBody) on the bare btMultiBody.
+// (physics::JointController) on the bare btMultiBody.
 class UserHand final : public AttachedHand {
  public:
   UserHand(btMultiBody& body, HandDescription description)
       : AttachedHand(body, std::move(description)) {}
+  ~UserHand() override { StopControl(); }
 
   Eigen::Vector3d TipCenter_W(int t) const override {
     const FingertipDescription& tip = description().fingertips.at(t);
@@ -86,54 +82,15 @@ class UserHand final : public AttachedHand {
     return BulletJacobian(body(), link, Eigen::Vector3d::Zero(), dofs, true);
   }
 
-  void StartControl(const Eigen::VectorXd& q0, const physics::JointGains& gains,
-                    const Eigen::Vector3d& g_W) override {
-    if (q0.size() != num_dofs() || !q0.allFinite()) {
-      throw std::invalid_argument("UserHand: q0 needs " + std::to_string(num_dofs()) +
-                                  " finite entries");
-    }
-    q0_ = q0;
-    gains_ = gains;
-    g_W_ = g_W;
-    tau_ff_ = Eigen::VectorXd::Zero(num_dofs());
-    started_ = true;
+ protected:
+  std::unique_ptr<physics::JointController> MakeController(btMultiBodyDynamicsWorld& world,
+                                                           const Eigen::VectorXd& q0,
+                                                           const physics::JointGains& gains,
+                                                           const Eigen::Vector3d& g_W,
+                                                           physics::ImpedanceLaw law) override {
+    return std::make_unique<physics::JointController>(world, body(), q0, description().tau_max,
+                                                      gains, g_W, law);
   }
-  void SetFeedforward(const Eigen::VectorXd& tau_ff) override {
-    if (tau_ff.size() != num_dofs() || !tau_ff.allFinite()) {
-      throw std::invalid_argument("UserHand: tau_ff needs " + std::to_string(num_dofs()) +
-                                  " finite entries");
-    }
-    tau_ff_ = tau_ff;
-  }
-  int ApplyTorques() override {
-    if (!started_) throw std::logic_error("UserHand: controller not started");
-    btMultiBody& mb = body();
-    const Eigen::VectorXd tau_g = physics::GravityTorques(mb, g_W_);
-    const Eigen::VectorXd& tau_max = description().tau_max;
-    int clamped = 0;
-    Eigen::VectorXd applied(num_dofs());
-    for (int k = 0; k < num_dofs(); ++k) {
-      const int link = dof_link(k);
-      const double raw = tau_ff_[k] + tau_g[k] + gains_.kp * (q0_[k] - mb.getJointPos(link)) -
-                         gains_.kd * mb.getJointVel(link);
-      double tau = raw;
-      if (tau > tau_max[k]) tau = tau_max[k];
-      if (tau < -tau_max[k]) tau = -tau_max[k];
-      if (tau != raw) ++clamped;
-      mb.addJointTorque(link, tau);
-      applied[k] = tau;
-    }
-    RecordApplied(applied);
-    return clamped;
-  }
-  void StopControl() override { started_ = false; }
-
- private:
-  bool started_ = false;
-  Eigen::VectorXd q0_;
-  physics::JointGains gains_;
-  Eigen::Vector3d g_W_ = Eigen::Vector3d::Zero();
-  Eigen::VectorXd tau_ff_;
 };
 
 }  // namespace
@@ -145,6 +102,36 @@ AttachedHand::AttachedHand(btMultiBody& body, HandDescription description)
     if (body.getLink(i).m_dofCount == 1) dof_link_[body.getLink(i).m_dofOffset] = i;
   }
 }
+
+void AttachedHand::StartControl(btMultiBodyDynamicsWorld& world, const Eigen::VectorXd& q0,
+                                const physics::JointGains& gains, const Eigen::Vector3d& g_W,
+                                physics::ImpedanceLaw law) {
+  controller_.reset();  // its rows leave the world before the new ones enter
+  controller_ = MakeController(world, q0, gains, g_W, law);
+}
+
+physics::JointController& AttachedHand::Controller() const {
+  if (!controller_) throw std::logic_error("hand '" + description_.name + "': not controlled");
+  return *controller_;
+}
+
+void AttachedHand::SetFeedforward(const Eigen::VectorXd& tau_ff) {
+  Controller().set_feedforward(tau_ff);
+}
+
+int AttachedHand::ApplyTorques() {
+  const int clamped = Controller().ApplyTorques();
+  const Eigen::VectorXd& tau = controller_->added_torques();
+  if (have_applied_) {
+    applied_ += tau;
+  } else {
+    applied_ = tau;
+  }
+  have_applied_ = true;
+  return clamped;
+}
+
+int AttachedHand::SaturatedJoints() const { return Controller().SaturatedJoints(); }
 
 void AttachedHand::RemoveAppliedTorques() {
   if (!have_applied_) return;

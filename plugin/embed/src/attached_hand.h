@@ -35,14 +35,20 @@ class AttachedHand {
   /// Angular-velocity Jacobian (3 x dofs.size()) of `link`.
   virtual Eigen::Matrix3Xd AngularJacobian(int link, const std::vector<int>& dofs) const = 0;
 
-  /// Controller: holds q0 with `gains`, compensating gravity g_W, clamping to tau_max.
-  virtual void StartControl(const Eigen::VectorXd& q0, const physics::JointGains& gains,
-                            const Eigen::Vector3d& g_W) = 0;
-  virtual void SetFeedforward(const Eigen::VectorXd& tau_ff) = 0;
-  /// Adds this step's command with addJointTorque and records it; returns the number of
-  /// clamped joints.
-  virtual int ApplyTorques() = 0;
-  virtual void StopControl() = 0;
+  /// Controller (physics::JointController in `world`): holds q0 with `gains` by `law`,
+  /// compensating gravity g_W, clamping to tau_max. A second call restarts it.
+  void StartControl(btMultiBodyDynamicsWorld& world, const Eigen::VectorXd& q0,
+                    const physics::JointGains& gains, const Eigen::Vector3d& g_W,
+                    physics::ImpedanceLaw law);
+  void SetFeedforward(const Eigen::VectorXd& tau_ff);
+  /// Adds this step's explicit command with addJointTorque and records it; returns the number
+  /// of joints whose explicit part was clamped.
+  int ApplyTorques();
+  /// After a step: the joints whose command was held at +-tau_max in it.
+  int SaturatedJoints() const;
+  /// Takes the controller (and its implicit rows) out of the world.
+  void StopControl() { controller_.reset(); }
+  bool controlling() const { return controller_ != nullptr; }
 
   /// Takes the torques recorded by the last ApplyTorques() back out of Bullet's joint-torque
   /// accumulator (addJointTorque of their negatives), so that the next internal step does not
@@ -61,24 +67,21 @@ class AttachedHand {
  protected:
   AttachedHand(btMultiBody& body, HandDescription description);
 
-  /// Bullet link of each dof (the body's dof order, m_dofOffset).
-  int dof_link(int dof) const { return dof_link_[dof]; }
-  /// Records the torques (dof order, N m) that ApplyTorques() added; they add up until
-  /// RemoveAppliedTorques() takes them out.
-  void RecordApplied(const Eigen::VectorXd& tau) {
-    if (have_applied_) {
-      applied_ += tau;
-    } else {
-      applied_ = tau;
-    }
-    have_applied_ = true;
-  }
+  /// A JointController for this hand's body (URDF hands use their ArticulatedBody's kinematics).
+  virtual std::unique_ptr<physics::JointController> MakeController(btMultiBodyDynamicsWorld& world,
+                                                                   const Eigen::VectorXd& q0,
+                                                                   const physics::JointGains& gains,
+                                                                   const Eigen::Vector3d& g_W,
+                                                                   physics::ImpedanceLaw law) = 0;
 
  private:
+  physics::JointController& Controller() const;
+
   btMultiBody* body_;
   HandDescription description_;
   std::vector<int> dof_link_;
-  Eigen::VectorXd applied_;
+  std::unique_ptr<physics::JointController> controller_;
+  Eigen::VectorXd applied_;  // added since the last RemoveAppliedTorques (dof order, N m)
   bool have_applied_ = false;
 };
 

@@ -17,6 +17,10 @@ void ApplyTo(const Scenario& scenario, ControllerOptions* options) {
     options->gains = gains;
   }
   if (block.settle_s) options->settle_s = *block.settle_s;
+  if (block.impedance_law) options->impedance_law = v.impedance_law;
+  if (block.max_translation_mm || block.max_rotation_deg || block.allow_contact_loss) {
+    options->drop_thresholds = v.thresholds;
+  }
   scenario.solve.planning.ApplyTo(&options->planning);
   options->solve.method = v.solve.method;
   options->solve.cost = v.solve.cost;

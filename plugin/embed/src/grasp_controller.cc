@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -84,6 +86,7 @@ bool ControllerOptions::IsValid(std::string* why) const {
   }
 
   if (!planning.IsValid(&sub)) return Fail(why, "planning." + sub);
+  if (!drop_thresholds.IsValid(&sub)) return Fail(why, "drop_thresholds." + sub);
   if (min_steps_between_solves < 1) return Fail(why, "min_steps_between_solves: must be >= 1");
   if (contact_lost_steps < 1) return Fail(why, "contact_lost_steps: must be >= 1");
   return true;
@@ -97,6 +100,8 @@ const char* ToString(ControllerState state) {
       return "running";
     case ControllerState::kFaulted:
       return "faulted";
+    case ControllerState::kDropped:
+      return "dropped";
   }
   return "?";
 }
@@ -155,6 +160,9 @@ void GraspController::ResetMetrics() {
   metrics_.friction_violation_steps = 0;
   metrics_.contacts_lost = 0;
   metrics_.saturation_steps = 0;
+  if (metrics_.state == ControllerState::kDropped) metrics_.state = ControllerState::kRunning;
+  metrics_.dropped_at_s = 0.0;
+  metrics_.drop_reason.clear();
   for (ContactMetrics& c : metrics_.contacts) {
     c.present = false;
     c.lost = false;
@@ -200,7 +208,7 @@ EnableResult GraspController::Enable() {
   for (int h = 0; h < attachment_->num_hands(); ++h) {
     AttachedHand& hand = attachment_->hand(h);
     impl.q0.push_back(JointPositions(hand.body()));
-    hand.StartControl(impl.q0.back(), impl.gains, impl.g_hands_W);
+    hand.StartControl(world, impl.q0.back(), impl.gains, impl.g_hands_W, options_.impedance_law);
     impl.contact_index.emplace_back();
     const HandDescription& d = hand.description();
     for (int t = 0; t < static_cast<int>(d.fingertips.size()); ++t) {
@@ -245,6 +253,15 @@ EnableResult GraspController::Enable() {
   world.setInternalTickCallback(&GraspController::PostTick, user_info, false);
   attachment_->set_controller_active(true);
   metrics_.state = ControllerState::kRunning;
+  metrics_.largest_stable_step_s = std::numeric_limits<double>::infinity();
+  for (int h = 0; h < attachment_->num_hands(); ++h) {
+    metrics_.largest_stable_step_s =
+        std::min(metrics_.largest_stable_step_s,
+                 physics::LargestStableStep(attachment_->hand(h).body(), impl.gains,
+                                            options_.impedance_law));
+  }
+  const std::string step = StepWarning(world.getSolverInfo().m_timeStep);
+  if (!step.empty()) r.warnings.push_back(step);
   const int solver_mode = world.getSolverInfo().m_solverMode;
   if ((solver_mode & SOLVER_USE_2_FRICTION_DIRECTIONS) == 0) {
     r.warnings.push_back(
@@ -289,8 +306,27 @@ void GraspController::Disable() {
   }
 }
 
+std::string GraspController::StepWarning(double dt) const {
+  if (!(dt > metrics_.largest_stable_step_s)) return "";
+  char text[256];
+  std::snprintf(text, sizeof(text),
+                "the world's step %.4g s is longer than the largest step at which the %s joint "
+                "impedance is stable on these hands (%.4g s): use substeps of at most that, or "
+                "the implicit law",
+                dt, physics::ToString(options_.impedance_law), metrics_.largest_stable_step_s);
+  return text;
+}
+
 void GraspController::Fault(const char* stage, const char* what) noexcept {
   metrics_.state = ControllerState::kFaulted;
+  // No torque after a fault: the explicit ones stop with the state, the implicit rows go here.
+  for (int h = 0; h < attachment_->num_hands(); ++h) {
+    try {
+      attachment_->hand(h).StopControl();
+    } catch (...) {
+      // hand(h) is in range by the loop; removing a constraint from a world does not throw.
+    }
+  }
   try {
     metrics_.message = std::string("controller stopped in ") + stage + ": " + what;
   } catch (...) {
@@ -388,7 +424,7 @@ std::string GraspController::ResolveReason(const WorldProblem& now) const {
 }
 
 void GraspController::Control() {
-  if (metrics_.state != ControllerState::kRunning) return;
+  if (!applying()) return;
   Impl& impl = *impl_;
   ++impl.steps_since_solve;
   // Gravity compensation follows a change of the world's gravity.
@@ -397,7 +433,7 @@ void GraspController::Control() {
     impl.g_hands_W = g_W;
     for (int h = 0; h < attachment_->num_hands(); ++h) {
       AttachedHand& hand = attachment_->hand(h);
-      hand.StartControl(impl.q0[h], impl.gains, g_W);
+      hand.StartControl(*impl.world, impl.q0[h], impl.gains, g_W, options_.impedance_law);
     }
     for (int h = 0; h < attachment_->num_hands(); ++h) {
       attachment_->hand(h).SetFeedforward(impl.tau_ff[h]);
@@ -412,14 +448,18 @@ void GraspController::Control() {
       metrics_.message = "no fingertip touches the object; the last plan is kept";
     }
   }
-  int clamped = 0;
-  for (int h = 0; h < attachment_->num_hands(); ++h) clamped += attachment_->hand(h).ApplyTorques();
-  if (clamped > 0) ++metrics_.saturation_steps;
+  for (int h = 0; h < attachment_->num_hands(); ++h) attachment_->hand(h).ApplyTorques();
 }
 
 void GraspController::Measure(double dt) {
-  if (metrics_.state != ControllerState::kRunning) return;
+  if (!applying()) return;
   Impl& impl = *impl_;
+  if (metrics_.step_warning.empty()) metrics_.step_warning = StepWarning(dt);
+  int saturated = 0;
+  for (int h = 0; h < attachment_->num_hands(); ++h) {
+    if (attachment_->hand(h).controlling()) saturated += attachment_->hand(h).SaturatedJoints();
+  }
+  if (saturated > 0) ++metrics_.saturation_steps;
   ++metrics_.steps;
   metrics_.time_s += dt;
   impl.elapsed_s += dt;
@@ -447,6 +487,7 @@ void GraspController::Measure(double dt) {
       c.measured_force_W = step.contacts[i].force_W;
     }
   }
+  CheckDropped();  // drift counts from the start; contact loss only after settling
   if (impl.elapsed_s <= options_.settle_s) return;
   bool violation = false;
   int lost = 0;
@@ -463,6 +504,31 @@ void GraspController::Measure(double dt) {
   }
   if (violation) ++metrics_.friction_violation_steps;
   metrics_.contacts_lost = lost;
+  CheckDropped();
+}
+
+void GraspController::CheckDropped() {
+  if (metrics_.state != ControllerState::kRunning) return;
+  const physics::HoldThresholds& t = options_.drop_thresholds;
+  char reason[160] = "";
+  if (metrics_.translation_mm > t.max_translation_mm) {
+    std::snprintf(reason, sizeof(reason), "translation %.3g mm > %.3g mm", metrics_.translation_mm,
+                  t.max_translation_mm);
+  } else if (metrics_.rotation_deg > t.max_rotation_deg) {
+    std::snprintf(reason, sizeof(reason), "rotation %.3g deg > %.3g deg", metrics_.rotation_deg,
+                  t.max_rotation_deg);
+  } else if (!t.allow_contact_loss) {
+    for (const ContactMetrics& c : metrics_.contacts) {
+      if (!c.lost) continue;
+      std::snprintf(reason, sizeof(reason), "contact %s/%s lost", c.hand.c_str(), c.finger.c_str());
+      break;
+    }
+  }
+  if (reason[0] == '\0') return;
+  metrics_.state = ControllerState::kDropped;
+  metrics_.dropped_at_s = impl_->elapsed_s;
+  metrics_.drop_reason = reason;
+  if (options_.on_drop) options_.on_drop(metrics_);
 }
 
 // Bullet calls these from inside stepSimulation(); nothing may propagate through it. Everything,

@@ -495,15 +495,34 @@ ScenarioSolve ReadSolve(const Reader& r, const YAML::Node& node, const std::stri
 
 ScenarioValidate ReadValidate(const Reader& r, const YAML::Node& node, const std::string& field) {
   r.CheckMap(node, field,
-             {"mode", "kp", "kd", "time_step_s", "solver_iterations", "settle_s", "hold_s",
-              "directions", "extra_wrench", "ramp_steps", "ramp_increment_kg", "check_determinism",
-              "friction_margin", "solver_residual_threshold", "thresholds", "robustness",
-              "friction_anchors", "start_s", "start_max_step_s"});
+             {"mode",
+              "kp",
+              "kd",
+              "impedance_law",
+              "time_step_s",
+              "solver_iterations",
+              "settle_s",
+              "hold_s",
+              "directions",
+              "extra_wrench",
+              "ramp_steps",
+              "ramp_increment_kg",
+              "check_determinism",
+              "friction_margin",
+              "solver_residual_threshold",
+              "thresholds",
+              "robustness",
+              "friction_anchors",
+              "start_s",
+              "start_max_step_s"});
   ScenarioValidate v;
   auto f = [&](const char* key) { return Reader::Join(field, key); };
   if (node["mode"]) v.mode = r.OneOf(node["mode"], f("mode"), {"torque", "impedance", "pd_only"});
   if (node["kp"]) v.kp = r.NonNegative(node["kp"], f("kp"));
   if (node["kd"]) v.kd = r.NonNegative(node["kd"], f("kd"));
+  if (node["impedance_law"]) {
+    v.impedance_law = r.OneOf(node["impedance_law"], f("impedance_law"), {"implicit", "explicit"});
+  }
   // The same upper bounds as physics::ValidatorOptions::IsValid, reported here with the line.
   using Limits = physics::ValidatorOptions;
   if (node["time_step_s"]) {
@@ -686,8 +705,8 @@ bool ScenarioValidate::empty() const {
   return !mode && !kp && !kd && !time_step_s && !solver_iterations && !settle_s && !hold_s &&
          !directions && !extra_wrench && !ramp_steps && !ramp_increment_kg && !check_determinism &&
          !friction_margin && !solver_residual_threshold && !robustness && !friction_anchors &&
-         !start_s && !start_max_step_s && !max_translation_mm && !max_rotation_deg &&
-         !allow_contact_loss && !allow_friction_violation;
+         !start_s && !start_max_step_s && !impedance_law && !max_translation_mm &&
+         !max_rotation_deg && !allow_contact_loss && !allow_friction_violation;
 }
 
 void PlanningOverride::ApplyTo(physics::PlanningOptions* planning) const {
@@ -705,6 +724,7 @@ void ApplyTo(const Scenario& scenario, physics::ValidatorOptions* options) {
     options->stiffness_from_plan = false;  // a stiffness the file fixes
   }
   if (v.kd) gains->kd = *v.kd;
+  if (v.impedance_law) physics::ParseImpedanceLaw(*v.impedance_law, &options->impedance_law);
   if (v.time_step_s) options->time_step_s = *v.time_step_s;
   if (v.solver_iterations) options->solver_iterations = *v.solver_iterations;
   if (v.settle_s) options->settle_s = *v.settle_s;

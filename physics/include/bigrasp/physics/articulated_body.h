@@ -128,6 +128,8 @@ class ArticulatedBody {
   /// Removes everything AddToWorld added. Idempotent. The world must still exist.
   void RemoveFromWorld();
   bool in_world() const { return world_ != nullptr; }
+  /// The world the body was added to, or nullptr.
+  btMultiBodyDynamicsWorld* world() const { return world_; }
 
   btMultiBody& multibody() { return *multibody_; }
   const btMultiBody& multibody() const { return *multibody_; }

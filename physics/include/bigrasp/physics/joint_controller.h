@@ -2,11 +2,13 @@
 // Joint-torque controller of one hand in the validator, and the feedforward torques of a plan.
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "bigrasp/gfo/grasp_solver.h"
 #include "bigrasp/physics/articulated_body.h"
-#include "bigrasp/physics/validator.h"
+#include "bigrasp/physics/joint_impedance.h"
 
 namespace bigrasp::physics {
 
@@ -27,23 +29,38 @@ std::vector<Eigen::VectorXd> ContactFeedforward(const std::vector<int>& num_dofs
   return tau_ff;
 }
 
-/// Drives every movable joint of one ArticulatedBody with
-///   tau_cmd = tau_ff + tau_gravity(q) + Kp (q0 - q) - Kd qdot,   clamped to [-tau_max, tau_max],
-/// applied through btMultiBody::addJointTorque before each step (Bullet ignores the link fields
-/// m_jointDamping, m_jointMaxForce, ..., so damping and limits are done here).
+/// Drives every movable joint of one multibody hand with
+///   tau_cmd = tau_ff + tau_gravity(q) + Kp (q0 - q) - Kd qdot,   clamped to [-tau_max, tau_max].
+/// tau_ff + tau_gravity(q) is added through btMultiBody::addJointTorque before each step (Bullet
+/// ignores the link fields m_jointDamping, m_jointMaxForce, ..., so damping and limits are done
+/// here). The impedance Kp (q0 - q) - Kd qdot follows `law` (joint_impedance.h): with the
+/// implicit law (the default) it is a soft constraint row per joint in the world's solver,
+/// bounded so that the whole command stays within tau_max; with the explicit law it is added
+/// with the rest, from the state at the start of the step.
 ///
 /// tau_ff is the optimiser's torque (zero in pd_only mode); tau_gravity(q) = GravityTorques(body,
 /// g_W) exactly balances the links' own weight at the CURRENT configuration, so with tau_ff = 0
 /// and the hand at rest in q0 the command produces no joint acceleration. All vectors are in the
-/// body's dof order (ArticulatedBody::MovableJointNames()). The body is borrowed.
+/// body's dof order. The body (and the world) are borrowed; with the implicit law the controller
+/// adds its constraint rows to the world and removes them when it is destroyed.
 class JointController {
  public:
+  /// A hand loaded by bigrasp. With the implicit law the body must be in a world (its own).
   /// q0 and tau_max have body.num_dofs() entries; tau_max entries are > 0 (N m or N) or +inf
   /// (no clamp). tau_ff starts at zero. Throws std::invalid_argument on a size mismatch, a
-  /// non-positive or NaN limit, negative or non-finite gains, or a non-finite gravity.
+  /// non-positive or NaN limit, negative or non-finite gains, or a non-finite gravity, and
+  /// std::logic_error for the implicit law on a body that is in no world.
   JointController(ArticulatedBody& body, const Eigen::Ref<const Eigen::VectorXd>& q0,
                   const Eigen::Ref<const Eigen::VectorXd>& tau_max, const JointGains& gains,
-                  const Eigen::Vector3d& gravity_W);
+                  const Eigen::Vector3d& gravity_W, ImpedanceLaw law = ImpedanceLaw::kImplicit);
+  /// A bare multibody in `world` (its joints revolute or prismatic, one dof each).
+  JointController(btMultiBodyDynamicsWorld& world, btMultiBody& body,
+                  const Eigen::Ref<const Eigen::VectorXd>& q0,
+                  const Eigen::Ref<const Eigen::VectorXd>& tau_max, const JointGains& gains,
+                  const Eigen::Vector3d& gravity_W, ImpedanceLaw law = ImpedanceLaw::kImplicit);
+  ~JointController();
+  JointController(const JointController&) = delete;
+  JointController& operator=(const JointController&) = delete;
 
   /// Sets the feedforward torque (num_dofs entries, N m). Throws std::invalid_argument.
   void set_feedforward(const Eigen::Ref<const Eigen::VectorXd>& tau_ff);
@@ -51,26 +68,40 @@ class JointController {
   const Eigen::VectorXd& q0() const { return q0_; }
   const Eigen::VectorXd& tau_max() const { return tau_max_; }
   const JointGains& gains() const { return gains_; }
+  ImpedanceLaw law() const { return law_; }
 
-  /// Computes tau_cmd from the body's current joint positions and velocities and adds it to
-  /// the multibody with addJointTorque. Call once before every world step (Bullet clears the
-  /// added torques after each step). Returns the number of joints whose command was clamped.
+  /// Computes the explicit part of the command from the body's current joint positions and
+  /// velocities, adds it to the multibody with addJointTorque, and bounds the implicit rows of
+  /// the coming step. Call once before every world step (Bullet clears the added torques after
+  /// each step). Returns the number of joints whose explicit part was clamped.
   int ApplyTorques();
 
-  /// The last command applied (after clamping) and the unclamped one (N m).
-  const Eigen::VectorXd& last_command() const { return tau_cmd_; }
+  /// The torques the last ApplyTorques() added with addJointTorque (after clamping, N m).
+  const Eigen::VectorXd& added_torques() const { return tau_added_; }
+  /// The whole command of the last step (N m): added_torques() plus, with the implicit law, the
+  /// impedance torque the solver applied in that step (read after the step).
+  Eigen::VectorXd last_command() const;
+  /// The command before clamping, with the impedance evaluated at the start of the step (N m).
   const Eigen::VectorXd& last_unclamped_command() const { return tau_raw_; }
+  /// After a step: the joints whose command of that step was held at +-tau_max.
+  int SaturatedJoints() const;
 
  private:
-  ArticulatedBody* body_;
+  void Init();  // checks the arguments and sizes the state
+
+  btMultiBody* body_;
+  const ArticulatedBody* articulated_ = nullptr;  // for its gravity torques, when given
   Eigen::VectorXd q0_;
   Eigen::VectorXd tau_max_;
   JointGains gains_;
   Eigen::Vector3d gravity_W_;
+  ImpedanceLaw law_;
   Eigen::VectorXd tau_ff_;
   Eigen::VectorXd tau_raw_;
-  Eigen::VectorXd tau_cmd_;
+  Eigen::VectorXd tau_added_;
+  int explicit_clamped_ = 0;
   std::vector<int> dof_link_;  // dof -> Bullet link index
+  std::unique_ptr<ImplicitJointImpedance> implicit_;
 };
 
 }  // namespace bigrasp::physics

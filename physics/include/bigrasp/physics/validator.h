@@ -15,6 +15,7 @@
 #include "bigrasp/gfo/grasp_solver.h"
 #include "bigrasp/physics/grasp_scene.h"
 #include "bigrasp/physics/grasp_stiffness.h"
+#include "bigrasp/physics/joint_impedance.h"
 #include "bigrasp/physics/simulation_world.h"
 #include "bigrasp/physics/standard_gravity.h"
 
@@ -52,12 +53,6 @@ struct PlanningOptions {
   bool IsValid(std::string* why) const;
   /// Writes both fields onto `problem` (its mu stays the scene's).
   void ApplyTo(gfo::GraspProblem* problem) const;
-};
-
-/// Joint-space gains of the finger controller.
-struct JointGains {
-  double kp = 0.0;  ///< stiffness about q0 (N m/rad, or N/m for a prismatic joint)
-  double kd = 0.0;  ///< damping (N m s/rad, or N s/m)
 };
 
 /// Pass/fail thresholds of one hold. Each may be overridden per scenario.
@@ -111,6 +106,10 @@ struct ValidatorOptions {
   /// unplanned-load deflection terms). false holds
   /// every plan at impedance_gains.kp (a scenario's validate.kp, or the --kp flag, sets that).
   bool stiffness_from_plan = true;
+  /// How the joint impedance enters each step (joint_impedance.h). The implicit law is stable at
+  /// every step size; the explicit one only below a few milliseconds on the bundled hands'
+  /// fingertip links (docs/step_size.md).
+  ImpedanceLaw impedance_law = ImpedanceLaw::kImplicit;
   StiffnessRule stiffness_rule;  ///< its nominal_kp is impedance_gains.kp
 
   // Simulation (WorldOptions of simulation_world.h). 2 ms steps with 30 iterations every step:

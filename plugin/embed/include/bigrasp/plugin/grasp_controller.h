@@ -6,6 +6,7 @@
 // contact manifolds after every step.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -22,6 +23,8 @@
 
 namespace bigrasp::plugin {
 
+struct GraspMetrics;
+
 /// Options of a GraspController. Defaults match the validator's (physics::ValidatorOptions).
 struct ControllerOptions {
   /// impedance (default): tau_gfo + gravity + Kp (q0 - q) - Kd qdot; torque: Kp = 0; pd_only:
@@ -29,6 +32,11 @@ struct ControllerOptions {
   physics::ControlMode mode = physics::ControlMode::kImpedance;
   /// Joint gains; unset: the validator's defaults for `mode` (ValidatorOptions::gains()).
   std::optional<physics::JointGains> gains;
+  /// How the joint impedance enters each internal step (physics/joint_impedance.h). The
+  /// implicit law (the default) adds one soft constraint row per joint to the world's solver and
+  /// is stable at every step size; the explicit law is a torque from the state at the start of
+  /// the step, stable only below physics::LargestStableStep (Enable() warns past it).
+  physics::ImpedanceLaw impedance_law = physics::ImpedanceLaw::kImplicit;
   /// Method, cost and tolerances of every solve (warm_start is managed by the controller).
   gfo::SolveOptions solve;
   /// Robust-planning constraints of every plan (the first and every re-solve), as the
@@ -75,12 +83,24 @@ struct ControllerOptions {
   /// or ResetMetrics() (s); drift and saturation are measured from the start.
   double settle_s = 0.2;
 
+  // Dropping.
+  /// The grasp has dropped when, after settling, the object's drift from its pose at
+  /// Enable()/ResetMetrics() exceeds one of these (the validator's hold thresholds: 5 mm,
+  /// 3 deg), or a planned contact is lost (contact_lost_steps), unless allow_contact_loss.
+  /// allow_friction_violation is not used here.
+  physics::HoldThresholds drop_thresholds;
+  /// Called once, from inside the world's step (the post-tick callback), when the grasp drops;
+  /// metrics() then has state kDropped, dropped_at_s and drop_reason. It must not throw (an
+  /// exception faults the controller) and must not step the world.
+  std::function<void(const GraspMetrics&)> on_drop;
+
   bool IsValid(std::string* why) const;
 };
 
 /// Copies a scenario's `validate:` keys that mean the same for an embedding controller onto
 /// `options`: `mode`, `kp`/`kd` (the gains of the chosen mode; without either, options->gains is
-/// left as it is), `settle_s`, `friction_margin`, and the scenario's method and cost. The
+/// left as it is), `settle_s`, `impedance_law`, the hold thresholds (as drop_thresholds),
+/// `friction_margin`, and the scenario's method and cost. The
 /// simulation keys (time step, iterations, hold, directions, ramp, thresholds) belong to the
 /// validator or to the user's world and are not copied.
 void ApplyTo(const Scenario& scenario, ControllerOptions* options);
@@ -89,8 +109,13 @@ enum class ControllerState {
   kDisabled,  ///< not installed
   kRunning,   ///< installed and applying torques
   kFaulted,   ///< installed, but an error stopped it: no torques are applied (see message)
+  /// installed and still applying torques, but the grasp has dropped (drift past
+  /// ControllerOptions::drop_thresholds, or a contact lost): see dropped_at_s and drop_reason.
+  /// ResetMetrics() returns to kRunning.
+  kDropped,
 };
-const char* ToString(ControllerState state);  ///< "disabled" | "running" | "faulted"
+/// "disabled" | "running" | "faulted" | "dropped"
+const char* ToString(ControllerState state);
 
 /// Outcome of Enable().
 struct EnableResult {
@@ -107,6 +132,10 @@ struct EnableResult {
   /// World settings that make Bullet's friction differ from the cone the optimiser plans with
   /// (one friction direction per multibody contact without SOLVER_USE_2_FRICTION_DIRECTIONS;
   /// a pyramid with SOLVER_DISABLE_IMPLICIT_CONE_FRICTION). bigrasp does not change them.
+  ///
+  /// Also, with the explicit impedance law, a world whose step (its solver info's m_timeStep:
+  /// the fixed step it last took, Bullet's default 1/60 s before its first step) is longer than
+  /// the largest stable step of a hand's joints (physics::LargestStableStep), which it names.
   std::vector<std::string> warnings;
   bool ok() const { return status == Status::kOk; }
 };
@@ -157,6 +186,17 @@ struct GraspMetrics {
   std::optional<gfo::GraspProblem> planned_problem;
 
   std::vector<ContactMetrics> contacts;  ///< one per fingertip of every hand, hand order
+
+  /// Set when the grasp dropped (state kDropped): the simulated time since Enable() /
+  /// ResetMetrics() of the step it happened in (s), and why ("translation 5.3 mm > 5 mm",
+  /// "rotation ...", "contact right/thumb lost").
+  double dropped_at_s = 0.0;
+  std::string drop_reason;
+  /// The largest internal step at which the impedance law is stable on every hand (s): +inf
+  /// for the implicit law. A step longer than this (seen in any tick) is recorded in
+  /// step_warning, once.
+  double largest_stable_step_s = 0.0;
+  std::string step_warning;
 };
 
 /// Drives the hands of a GraspAttachment inside the user's world.
@@ -194,6 +234,11 @@ class GraspController {
   /// Restores the world's previous tick callbacks. Idempotent. Metrics are kept.
   void Disable();
   bool enabled() const { return metrics_.state != ControllerState::kDisabled; }
+  /// Running or dropped: the torques are being applied.
+  bool applying() const {
+    return metrics_.state == ControllerState::kRunning ||
+           metrics_.state == ControllerState::kDropped;
+  }
 
   const GraspMetrics& metrics() const { return metrics_; }
   /// Restarts the drift reference at the object's current pose and the settle clock, and zeroes
@@ -210,6 +255,8 @@ class GraspController {
   bool Replan(const WorldProblem& now, const std::string& reason);
   std::string ResolveReason(const WorldProblem& now) const;
   void Fault(const char* stage, const char* what) noexcept;
+  void CheckDropped();
+  std::string StepWarning(double dt) const;
   void RemoveAppliedTorques() noexcept;
 
   GraspAttachment* attachment_;
