@@ -9,4 +9,15 @@ if(BIGRASP_BUILD_TESTS)
   # fails then. It steps in 1/60 s frames of 1 ms sub-steps, so the joint torques of one
   # sub-step must not pile up over the sub-steps of one stepSimulation call.
   set_tests_properties(example.embed_in_bullet PROPERTIES LABELS "example" TIMEOUT 120)
+  # pybullet's default step, 1/240 s, one internal step per call and no substeps: the joint
+  # impedance is implicit in Bullet's solver, so the grasp holds at the user's step. Once in the
+  # example's world, once in a world left at Bullet's defaults (its GJK contacts, 10 iterations).
+  add_test(NAME example.embed_in_bullet_240hz
+           COMMAND embed_in_bullet ${PROJECT_SOURCE_DIR}/assets/hands --step 0.004166666666666667
+                   --frame 0.004166666666666667 --max-translation-mm 2)
+  add_test(NAME example.embed_in_bullet_240hz_plain_world
+           COMMAND embed_in_bullet ${PROJECT_SOURCE_DIR}/assets/hands --step 0.004166666666666667
+                   --frame 0.004166666666666667 --plain-world --max-translation-mm 2)
+  set_tests_properties(example.embed_in_bullet_240hz example.embed_in_bullet_240hz_plain_world
+                       PROPERTIES LABELS "example" TIMEOUT 120)
 endif()

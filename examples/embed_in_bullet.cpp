@@ -3,7 +3,14 @@
 // user's; bigrasp attaches the hands, solves the grasp forces and drives the fingers from the
 // world's internal tick callback.
 //
-// Usage: embed_in_bullet [ASSETS_HANDS_DIR]   (default: assets/hands). Exit 0 if the ball is held.
+// Usage: embed_in_bullet [ASSETS_HANDS_DIR] [--step S] [--frame S] [--plain-world]
+//   ASSETS_HANDS_DIR  default assets/hands
+//   --step S          the world's fixed internal step (s; default 0.001; pybullet's is 1/240)
+//   --frame S         the period of the user's stepSimulation calls (s; default 1/60: several
+//                     internal steps per call; equal to --step: one per call)
+//   --plain-world     Bullet's defaults: its own GJK fingertip contacts and 10 solver iterations
+//   --max-translation-mm X   the drift that counts as held (default 5, the validator's)
+// Exit 0 if the ball is held (5 mm, 3 deg, no contact lost, no step outside the cone).
 
 #include <btBulletDynamicsCommon.h>
 
@@ -12,6 +19,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -22,7 +31,32 @@ namespace bp = bigrasp::physics;
 namespace bg = bigrasp::plugin;
 
 int main(int argc, char** argv) {
-  const std::string hands_dir = argc > 1 ? argv[1] : "assets/hands";
+  std::string hands_dir = "assets/hands";
+  double step_s = 1e-3;
+  double frame_s = 1.0 / 60.0;
+  bool plain_world = false;
+  bp::HoldThresholds limits;  // the validator's: 5 mm, 3 deg, no contact lost
+  for (int i = 1; i < argc; ++i) {
+    const bool has_value = i + 1 < argc;
+    if (std::strcmp(argv[i], "--step") == 0 && has_value) {
+      step_s = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--frame") == 0 && has_value) {
+      frame_s = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--max-translation-mm") == 0 && has_value) {
+      limits.max_translation_mm = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--plain-world") == 0) {
+      plain_world = true;
+    } else if (argv[i][0] != '-') {
+      hands_dir = argv[i];
+    } else {
+      std::fprintf(stderr, "embed_in_bullet: unknown argument '%s'\n", argv[i]);
+      return 2;
+    }
+  }
+  if (!(step_s > 0.0 && step_s <= 0.1 && frame_s >= step_s && frame_s <= 1.0)) {
+    std::fprintf(stderr, "embed_in_bullet: --step must be in (0, 0.1] s, --frame in [step, 1] s\n");
+    return 2;
+  }
 
   // 1. The user's world. Two friction directions with the implicit cone: the friction cone the
   //    optimiser plans with (the controller warns otherwise).
@@ -32,15 +66,17 @@ int main(int argc, char** argv) {
   bp::SphereEllipsoidCreateFunc exact_tips(configuration.getCollisionAlgorithmCreateFunc(
       SPHERE_SHAPE_PROXYTYPE, CUSTOM_CONVEX_SHAPE_TYPE));
   btCollisionDispatcher dispatcher(&configuration);
-  dispatcher.registerCollisionCreateFunc(SPHERE_SHAPE_PROXYTYPE, CUSTOM_CONVEX_SHAPE_TYPE,
-                                         &exact_tips);
-  dispatcher.registerCollisionCreateFunc(CUSTOM_CONVEX_SHAPE_TYPE, SPHERE_SHAPE_PROXYTYPE,
-                                         &exact_tips);
+  if (!plain_world) {
+    dispatcher.registerCollisionCreateFunc(SPHERE_SHAPE_PROXYTYPE, CUSTOM_CONVEX_SHAPE_TYPE,
+                                           &exact_tips);
+    dispatcher.registerCollisionCreateFunc(CUSTOM_CONVEX_SHAPE_TYPE, SPHERE_SHAPE_PROXYTYPE,
+                                           &exact_tips);
+  }
   btDbvtBroadphase broadphase;
   btMultiBodyConstraintSolver solver;
   btMultiBodyDynamicsWorld world(&dispatcher, &broadphase, &solver, &configuration);
   world.setGravity(btVector3(0, 0, -9.81));
-  world.getSolverInfo().m_numIterations = 100;
+  if (!plain_world) world.getSolverInfo().m_numIterations = 100;
   world.getSolverInfo().m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
 
   // 2. The user's object: a 218 g rugby ball (semi-axes 140, 90, 90 mm) at the origin. Its
@@ -97,12 +133,18 @@ int main(int argc, char** argv) {
   std::printf("plan: %d contacts, Phi_0 = %.3f, capacity %.2f x weight, FDI %.3f\n",
               controller.metrics().planned_contacts, plan.objective, plan.capacity, plan.fdi);
 
-  // 5. The user's loop: 2 s in 1/60 s frames of fixed 1 ms internal steps.
-  for (int frame = 0; frame < 120; ++frame) world.stepSimulation(1.0 / 60.0, 20, 1e-3);
+  // 5. The user's loop: 2.2 s (the validator's settle and hold) in frames of fixed internal
+  //    steps. The controller says when the grasp drops, from inside the step.
+  const int max_substeps = static_cast<int>(std::ceil(frame_s / step_s - 1e-9)) + 1;
+  const int frames = static_cast<int>(std::lround(2.2 / frame_s));
+  for (int frame = 0; frame < frames; ++frame) world.stepSimulation(frame_s, max_substeps, step_s);
 
   const bg::GraspMetrics& m = controller.metrics();
-  std::printf("after %.3f s (%lld steps): controller %s\n", m.time_s,
-              static_cast<long long>(m.steps), bg::ToString(m.state));
+  std::printf("after %.3f s (%lld steps of %.4g s): controller %s\n", m.time_s,
+              static_cast<long long>(m.steps), step_s, bg::ToString(m.state));
+  if (m.state == bg::ControllerState::kDropped)
+    std::printf("  dropped at %.3f s: %s\n", m.dropped_at_s, m.drop_reason.c_str());
+  if (!m.step_warning.empty()) std::printf("  warning: %s\n", m.step_warning.c_str());
   std::printf("  drift: %.3f mm (max %.3f), %.3f deg (max %.3f)\n", m.translation_mm,
               m.max_translation_mm, m.rotation_deg, m.max_rotation_deg);
   std::printf("  friction use: max %.3f, %d violation steps; contacts lost %d of %d\n",
@@ -116,8 +158,7 @@ int main(int argc, char** argv) {
                 c.measured_force_W.norm());
   }
   // Held: the validator's verdict thresholds (physics::HoldThresholds: 5 mm, 3 degrees, no
-  //  contact lost, no step outside the friction cone).
-  const bp::HoldThresholds limits;
+  //  contact lost, no step outside the friction cone), the translation as given.
   const bool held = m.state == bg::ControllerState::kRunning &&
                     m.max_translation_mm <= limits.max_translation_mm &&
                     m.max_rotation_deg <= limits.max_rotation_deg && m.contacts_lost == 0 &&

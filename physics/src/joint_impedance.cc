@@ -148,10 +148,18 @@ class ImpedanceRow final : public btMultiBodyConstraint {
   // The solver's impulse of the last step (internalSetAppliedImpulse writes row 0 of m_data;
   // Bullet's getAppliedImpulse is not const).
   double AppliedImpulse() const { return m_data[0]; }
+  // The simulation island of the row: its link's collider's, or, for a link without one, that
+  // of any other moving link of the body (Bullet joins a multibody's link colliders into one
+  // island). A row of island -1 would be left out of a world that splits its islands.
   static int IslandOf(const btMultiBody* body, int link) {
-    const btMultiBodyLinkCollider* collider =
-        link < 0 ? body->getBaseCollider() : body->getLink(link).m_collider;
-    return collider ? collider->getIslandTag() : -1;
+    auto tag = [](const btMultiBodyLinkCollider* c) { return c ? c->getIslandTag() : -1; };
+    const int own = tag(link < 0 ? body->getBaseCollider() : body->getLink(link).m_collider);
+    if (own >= 0) return own;
+    for (int other = 0; other < body->getNumLinks(); ++other) {
+      const int t = tag(body->getLink(other).m_collider);
+      if (t >= 0) return t;
+    }
+    return tag(body->getBaseCollider());
   }
 
   double q0_ = 0.0;

@@ -32,20 +32,26 @@ Eigen::VectorXd MidRange(const ArticulatedBody& hand) {
 /// Holds the hand (palm tilted so that gravity has components along every joint axis) for
 /// `seconds` with the controller and returns the largest |q - q0| seen (rad).
 double MaxPoseError(ArticulatedBody& hand, const JointGains& gains,
-                    const Eigen::Vector3d& compensated_gravity_W, double seconds) {
-  WorldOptions wo;  // 1 ms, gravity -9.81 z
+                    const Eigen::Vector3d& compensated_gravity_W, double seconds,
+                    ImpedanceLaw law = ImpedanceLaw::kImplicit, double h = 1e-3,
+                    double start_offset = 0.0) {
+  WorldOptions wo;  // gravity -9.81 z
+  wo.time_step_s = h;
   SimulationWorld sim(wo);
   const Eigen::VectorXd q0 = MidRange(hand);
-  hand.SetJointPositions(q0);
+  hand.SetJointPositions(q0 + Eigen::VectorXd::Constant(hand.num_dofs(), start_offset));
   hand.SetJointVelocities(Eigen::VectorXd::Zero(hand.num_dofs()));
   hand.AddToWorld(sim.world());
-  JointController controller(hand, q0, hand.EffortLimits(), gains, compensated_gravity_W);
   double worst = 0.0;
-  const int steps = static_cast<int>(std::lround(seconds / wo.time_step_s));
-  for (int k = 0; k < steps; ++k) {
-    controller.ApplyTorques();
-    sim.Step();
-    worst = std::max(worst, (hand.GetJointPositions() - q0).cwiseAbs().maxCoeff());
+  {
+    // The controller's rows leave the world (with the controller) before the hand does.
+    JointController controller(hand, q0, hand.EffortLimits(), gains, compensated_gravity_W, law);
+    const int steps = static_cast<int>(std::lround(seconds / wo.time_step_s));
+    for (int k = 0; k < steps; ++k) {
+      controller.ApplyTorques();
+      sim.Step();
+      worst = std::max(worst, (hand.GetJointPositions() - q0).cwiseAbs().maxCoeff());
+    }
   }
   hand.RemoveFromWorld();
   return worst;
@@ -93,7 +99,8 @@ TEST(JointControllerTest, CommandIsTheControlLawClampedToTheLimits) {
   hand->SetJointVelocities(qdot);
   const JointGains gains{3.0, 0.02};
   const Eigen::Vector3d g(0, 0, -9.81);
-  JointController controller(*hand, q0, tau_max, gains, g);
+  // The explicit law: the whole command is added before the step (no world needed).
+  JointController controller(*hand, q0, tau_max, gains, g, ImpedanceLaw::kExplicit);
   controller.set_feedforward(tau_ff);
   const Eigen::VectorXd expected_raw =
       tau_ff + GravityTorques(*hand, g) + gains.kp * (q0 - q) - gains.kd * qdot;
@@ -126,8 +133,90 @@ TEST(JointControllerTest, RejectsBadArguments) {
                std::invalid_argument);
   EXPECT_THROW(JointController(*hand, q0, Eigen::VectorXd::Zero(n), {}, g), std::invalid_argument);
   EXPECT_THROW(JointController(*hand, q0, tau_max, {-1.0, 0.0}, g), std::invalid_argument);
-  JointController ok(*hand, q0, tau_max, {1.0, 0.01}, g);
+  // The implicit law puts rows into the body's world: a body in none is a logic error.
+  EXPECT_THROW(JointController(*hand, q0, tau_max, {1.0, 0.01}, g), std::logic_error);
+  JointController ok(*hand, q0, tau_max, {1.0, 0.01}, g, ImpedanceLaw::kExplicit);
   EXPECT_THROW(ok.set_feedforward(Eigen::VectorXd::Zero(n + 1)), std::invalid_argument);
+}
+
+TEST(JointControllerTest, ImplicitLawAddsOnlyFeedforwardAndGravityAndStaysWithinLimits) {
+  // The implicit law adds tau_ff + tau_gravity (clamped) with addJointTorque, and the solver
+  // adds the impedance; the step's whole command stays within +-tau_max (dof 3's 0.01 N m limit
+  // is below its gravity load, so it is held at the limit and counted).
+  auto hand = TiltedHand();
+  const int n = hand->num_dofs();
+  WorldOptions wo;
+  wo.time_step_s = 2e-3;
+  SimulationWorld sim(wo);
+  const Eigen::VectorXd q0 = MidRange(*hand);
+  Eigen::VectorXd q = q0, tau_ff(n), tau_max(n);
+  for (int k = 0; k < n; ++k) {
+    q[k] += 0.01 * (k % 3 - 1);
+    tau_ff[k] = 0.05 * std::cos(2.0 * k);
+    tau_max[k] = k == 3 ? 0.01 : 0.7;
+  }
+  hand->SetJointPositions(q);
+  hand->SetJointVelocities(Eigen::VectorXd::Zero(n));
+  hand->AddToWorld(sim.world());
+  const Eigen::Vector3d g(0, 0, -9.81);
+  auto controller_scope =
+      std::make_unique<JointController>(*hand, q0, tau_max, JointGains{3.0, 0.02}, g);
+  JointController& controller = *controller_scope;
+  controller.set_feedforward(tau_ff);
+  const Eigen::VectorXd explicit_part = tau_ff + GravityTorques(*hand, g);
+  controller.ApplyTorques();
+  for (const JointInfo& j : hand->joints()) {
+    if (j.dof_index < 0) continue;
+    const int k = j.dof_index;
+    EXPECT_DOUBLE_EQ(hand->multibody().getJointTorque(j.link_index),
+                     std::clamp(explicit_part[k], -tau_max[k], tau_max[k]))
+        << "dof " << k;
+  }
+  sim.Step();
+  const Eigen::VectorXd command = controller.last_command();
+  for (int k = 0; k < n; ++k) EXPECT_LE(std::abs(command[k]), tau_max[k] * (1 + 1e-12));
+  EXPECT_GE(controller.SaturatedJoints(), 1);
+  // The impedance part is the law at the END of the step, Kp (q0 - q') - Kd qdot' (backward
+  // Euler), wherever its row is not at a bound. The rows are coupled through the hand's mass
+  // matrix and solved by Bullet's 100 Gauss-Seidel iterations: converged far below 1e-9 N m
+  // (the commands are ~0.05 N m).
+  const Eigen::VectorXd impedance = command - controller.added_torques();
+  const Eigen::VectorXd q_end = hand->GetJointPositions();
+  const Eigen::VectorXd v_end = hand->GetJointVelocities();
+  for (int k = 0; k < n; ++k) {
+    if (k == 3) continue;  // held at its limit
+    EXPECT_NEAR(impedance[k], 3.0 * (q0[k] - q_end[k]) - 0.02 * v_end[k], 1e-9) << "dof " << k;
+  }
+  controller_scope.reset();  // the rows leave the world, then the hand, then the world goes
+  hand->RemoveFromWorld();
+}
+
+TEST(JointControllerTest, ImplicitLawHoldsALightHandAtStepsWhereTheExplicitLawDiverges) {
+  // The bundled hand at Kp 10 N m/rad, Kd 1e-3, gravity compensated, every joint started
+  // 0.01 rad off q0: the explicit law's stable step on the hand's lightest mode is about 1 ms
+  // (LargestStableStep), so at twice that step the explicit law shakes the hand beyond 0.1 rad,
+  // while the implicit law (backward Euler: the energy of the error only decays) stays within
+  // twice its start.
+  auto hand = TiltedHand();
+  hand->SetJointPositions(MidRange(*hand));
+  const JointGains gains{10.0, 1e-3};
+  const double limit = LargestStableStep(hand->multibody(), gains, ImpedanceLaw::kExplicit);
+  ASSERT_TRUE(std::isfinite(limit));
+  ASSERT_LT(limit, 5e-3);
+  const double h = 2.0 * limit;
+  const Eigen::Vector3d g(0, 0, -9.81);
+  const double explicit_err =
+      MaxPoseError(*hand, gains, g, 0.5, ImpedanceLaw::kExplicit, h, /*start_offset=*/0.01);
+  const double implicit_err =
+      MaxPoseError(*hand, gains, g, 0.5, ImpedanceLaw::kImplicit, h, /*start_offset=*/0.01);
+  std::printf("stable step %.3g ms; at %.3g ms: explicit %.3g rad, implicit %.3g rad\n",
+              1e3 * limit, 1e3 * h, explicit_err, implicit_err);
+  EXPECT_GT(explicit_err, 0.1);
+  EXPECT_LT(implicit_err, 0.02);
+  // Just below the limit the explicit law is stable too.
+  const double below =
+      MaxPoseError(*hand, gains, g, 0.5, ImpedanceLaw::kExplicit, 0.9 * limit, 0.01);
+  EXPECT_LT(below, 0.02);
 }
 
 }  // namespace

@@ -607,5 +607,140 @@ TEST(GraspControllerTest, AnErrorInsideTheCallbackFaultsInsteadOfThrowing) {
   attachment.Detach();
 }
 
+/// Holds the rugby ball in the test's user world for `seconds`, the world stepping at `step_s`
+/// in calls of `frame_s` (frame_s == step_s: one internal step per call, no substeps).
+HoldOutcome HoldRugbyAtStep(const ControllerOptions& options, double seconds, double step_s,
+                            double frame_s) {
+  RugbyInUserWorld scene;
+  HoldOutcome out;
+  {
+    GraspAttachment attachment(scene.w.world);
+    scene.Attach(&attachment);
+    GraspController controller(attachment, options);
+    out.enable = controller.Enable();
+    const int max_substeps = static_cast<int>(std::ceil(frame_s / step_s - 1e-9)) + 1;
+    const int frames = static_cast<int>(std::lround(seconds / frame_s));
+    for (int f = 0; out.enable.ok() && f < frames; ++f)
+      scene.w.world.stepSimulation(frame_s, max_substeps, step_s);
+    out.metrics = controller.metrics();
+  }
+  return out;
+}
+
+constexpr double kPybulletStep = 1.0 / 240.0;
+
+TEST(GraspControllerStepTest, HoldsAtPybulletsStepWithAndWithoutSubsteps) {
+  // The implicit joint impedance is stable at any step: at 1/240 s, one internal step per call
+  // and also 1/60 s frames of four 1/240 s substeps, the ball stays within 2 mm (the issue's
+  // bound, well inside the validator's 5 mm) with every contact kept, and no warning is given.
+  for (const double frame : {kPybulletStep, 1.0 / 60.0}) {
+    ControllerOptions options;
+    options.time_step_s = kPybulletStep;
+    const HoldOutcome r = HoldRugbyAtStep(options, 2.2, kPybulletStep, frame);
+    ASSERT_TRUE(r.enable.ok()) << r.enable.message;
+    EXPECT_TRUE(r.enable.warnings.empty()) << r.enable.warnings.front();
+    ExpectHeld(r.metrics);
+    EXPECT_LT(r.metrics.max_translation_mm, 2.0);
+    EXPECT_TRUE(r.metrics.step_warning.empty()) << r.metrics.step_warning;
+    EXPECT_TRUE(std::isinf(r.metrics.largest_stable_step_s));
+    std::printf("1/240 s steps in %.4g s frames: %.6f mm / %.6f deg max\n", frame,
+                r.metrics.max_translation_mm, r.metrics.max_rotation_deg);
+  }
+}
+
+TEST(GraspControllerStepTest, TheExplicitLawWarnsPastItsStableStepAndTheGraspDrops) {
+  // The explicit law's limit on the bundled hands at the default gains lies between 3 ms (it
+  // holds there) and 1/240 s (it drops there). Enable() names the limit, the first tick at
+  // 1/240 s records it, and the grasp is reported dropped.
+  ControllerOptions options;
+  options.impedance_law = physics::ImpedanceLaw::kExplicit;
+  options.time_step_s = kPybulletStep;
+  const HoldOutcome r = HoldRugbyAtStep(options, 1.0, kPybulletStep, kPybulletStep);
+  ASSERT_TRUE(r.enable.ok()) << r.enable.message;
+  const double limit = r.metrics.largest_stable_step_s;
+  EXPECT_GT(limit, 3e-3);
+  EXPECT_LT(limit, kPybulletStep);
+  ASSERT_EQ(r.enable.warnings.size(), 1u);
+  EXPECT_NE(r.enable.warnings[0].find("largest step"), std::string::npos) << r.enable.warnings[0];
+  char limit_text[32];
+  std::snprintf(limit_text, sizeof(limit_text), "%.4g s", limit);
+  EXPECT_NE(r.enable.warnings[0].find(limit_text), std::string::npos) << r.enable.warnings[0];
+  EXPECT_EQ(r.metrics.step_warning, r.enable.warnings[0]);
+  EXPECT_EQ(r.metrics.state, ControllerState::kDropped);
+  // Below the limit the same law says nothing.
+  ControllerOptions fine = options;
+  fine.time_step_s = 0.9 * limit;
+  const HoldOutcome held = HoldRugbyAtStep(fine, 0.3, 0.9 * limit, 0.9 * limit);
+  EXPECT_TRUE(held.enable.warnings.empty());
+  EXPECT_TRUE(held.metrics.step_warning.empty());
+  EXPECT_EQ(held.metrics.state, ControllerState::kRunning) << held.metrics.drop_reason;
+}
+
+// What the drop callback saw.
+struct DropLog {
+  int calls = 0;
+  ControllerState state = ControllerState::kDisabled;
+  double at_s = -1.0;
+  double time_s = -1.0;
+  std::string reason;
+};
+
+TEST(GraspControllerDropTest, ZeroTorquesDropTheBallAndTheStateAndCallbackSaySo) {
+  // pd_only with zero gains applies no torque but the hands' gravity compensation: the ball
+  // falls out of the hands. It is reported dropped once, in the step where its drift first
+  // passes 5 mm: free fall reaches 5 mm after sqrt(2 x 5 mm / g) = 32 ms, the fingers' friction
+  // can only delay it, and within the first 0.5 s it must happen.
+  ControllerOptions options;
+  options.mode = physics::ControlMode::kPdOnly;
+  options.gains = physics::JointGains{0.0, 0.0};
+  DropLog log;
+  options.on_drop = [&log](const GraspMetrics& m) {
+    ++log.calls;
+    log.state = m.state;
+    log.at_s = m.dropped_at_s;
+    log.time_s = m.time_s;
+    log.reason = m.drop_reason;
+  };
+  const HoldOutcome r = HoldRugbyAtStep(options, 1.0, 1e-3, 1e-3);
+  ASSERT_TRUE(r.enable.ok()) << r.enable.message;
+  EXPECT_EQ(log.calls, 1);
+  EXPECT_EQ(log.state, ControllerState::kDropped);
+  EXPECT_GT(log.at_s, 0.032 - 1e-9);
+  EXPECT_LT(log.at_s, 0.5);
+  EXPECT_DOUBLE_EQ(log.at_s, log.time_s);  // the time of the step it happened in
+  EXPECT_NE(log.reason.find("translation"), std::string::npos) << log.reason;
+  EXPECT_EQ(r.metrics.state, ControllerState::kDropped);
+  EXPECT_EQ(r.metrics.dropped_at_s, log.at_s);  // the first drop is kept
+  EXPECT_GT(r.metrics.max_translation_mm, 5.0);
+}
+
+TEST(GraspControllerDropTest, AHeldGraspIsNotReportedDroppedAndResetReturnsToRunning) {
+  // The negative control of the test above: the default controller holds, no callback.
+  ControllerOptions options;
+  int calls = 0;
+  options.on_drop = [&calls](const GraspMetrics&) { ++calls; };
+  RugbyInUserWorld scene;
+  GraspAttachment attachment(scene.w.world);
+  scene.Attach(&attachment);
+  GraspController controller(attachment, options);
+  ASSERT_TRUE(controller.Enable().ok());
+  scene.w.Step(500);
+  EXPECT_EQ(calls, 0);
+  EXPECT_EQ(controller.metrics().state, ControllerState::kRunning);
+  // A tighter threshold than the grasp's drift makes it drop; ResetMetrics starts over.
+  controller.Disable();
+  options.drop_thresholds.max_translation_mm = 1e-9;
+  GraspController strict(attachment, options);
+  ASSERT_TRUE(strict.Enable().ok());
+  scene.w.Step(50);
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(strict.metrics().state, ControllerState::kDropped);
+  strict.ResetMetrics();
+  EXPECT_EQ(strict.metrics().state, ControllerState::kRunning);
+  EXPECT_TRUE(strict.metrics().drop_reason.empty());
+  strict.Disable();
+  attachment.Detach();
+}
+
 }  // namespace
 }  // namespace bigrasp::plugin

@@ -87,6 +87,8 @@ bool ControllerOptions::IsValid(std::string* why) const {
 
   if (!planning.IsValid(&sub)) return Fail(why, "planning." + sub);
   if (!drop_thresholds.IsValid(&sub)) return Fail(why, "drop_thresholds." + sub);
+  if (time_step_s && !(std::isfinite(*time_step_s) && *time_step_s > 0.0))
+    return Fail(why, "time_step_s: must be finite and > 0 s");
   if (min_steps_between_solves < 1) return Fail(why, "min_steps_between_solves: must be >= 1");
   if (contact_lost_steps < 1) return Fail(why, "contact_lost_steps: must be >= 1");
   return true;
@@ -260,7 +262,8 @@ EnableResult GraspController::Enable() {
                  physics::LargestStableStep(attachment_->hand(h).body(), impl.gains,
                                             options_.impedance_law));
   }
-  const std::string step = StepWarning(world.getSolverInfo().m_timeStep);
+  const std::string step =
+      StepWarning(options_.time_step_s.value_or(world.getSolverInfo().m_timeStep));
   if (!step.empty()) r.warnings.push_back(step);
   const int solver_mode = world.getSolverInfo().m_solverMode;
   if ((solver_mode & SOLVER_USE_2_FRICTION_DIRECTIONS) == 0) {

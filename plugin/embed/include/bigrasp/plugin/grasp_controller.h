@@ -37,6 +37,10 @@ struct ControllerOptions {
   /// is stable at every step size; the explicit law is a torque from the state at the start of
   /// the step, stable only below physics::LargestStableStep (Enable() warns past it).
   physics::ImpedanceLaw impedance_law = physics::ImpedanceLaw::kImplicit;
+  /// The internal step the world will take (s), for Enable()'s check of the law's stable step;
+  /// unset: the world's solver info (the step it last took, Bullet's default 1/60 s before its
+  /// first). Every tick's real step is checked too (GraspMetrics::step_warning).
+  std::optional<double> time_step_s;
   /// Method, cost and tolerances of every solve (warm_start is managed by the controller).
   gfo::SolveOptions solve;
   /// Robust-planning constraints of every plan (the first and every re-solve), as the
@@ -133,9 +137,9 @@ struct EnableResult {
   /// (one friction direction per multibody contact without SOLVER_USE_2_FRICTION_DIRECTIONS;
   /// a pyramid with SOLVER_DISABLE_IMPLICIT_CONE_FRICTION). bigrasp does not change them.
   ///
-  /// Also, with the explicit impedance law, a world whose step (its solver info's m_timeStep:
-  /// the fixed step it last took, Bullet's default 1/60 s before its first step) is longer than
-  /// the largest stable step of a hand's joints (physics::LargestStableStep), which it names.
+  /// Also, with the explicit impedance law, a world whose step (ControllerOptions::time_step_s)
+  /// is longer than the largest stable step of a hand's joints (physics::LargestStableStep),
+  /// which it names.
   std::vector<std::string> warnings;
   bool ok() const { return status == Status::kOk; }
 };
