@@ -31,13 +31,6 @@ JointController::JointController(ArticulatedBody& body, const Eigen::Ref<const E
       gravity_W_(gravity_W),
       law_(law) {
   Init();
-  if (law_ == ImpedanceLaw::kImplicit) {
-    if (body.world() == nullptr) {
-      throw std::logic_error("JointController: the implicit law needs the body in a world");
-    }
-    implicit_ = std::make_unique<ImplicitJointImpedance>(*body.world(), *body_);
-    implicit_->SetTarget(q0_, gains_);
-  }
 }
 
 JointController::JointController(btMultiBodyDynamicsWorld& world, btMultiBody& body,
@@ -45,12 +38,14 @@ JointController::JointController(btMultiBodyDynamicsWorld& world, btMultiBody& b
                                  const Eigen::Ref<const Eigen::VectorXd>& tau_max,
                                  const JointGains& gains, const Eigen::Vector3d& gravity_W,
                                  ImpedanceLaw law)
-    : body_(&body), q0_(q0), tau_max_(tau_max), gains_(gains), gravity_W_(gravity_W), law_(law) {
+    : body_(&body),
+      world_(&world),
+      q0_(q0),
+      tau_max_(tau_max),
+      gains_(gains),
+      gravity_W_(gravity_W),
+      law_(law) {
   Init();
-  if (law_ == ImpedanceLaw::kImplicit) {
-    implicit_ = std::make_unique<ImplicitJointImpedance>(world, *body_);
-    implicit_->SetTarget(q0_, gains_);
-  }
 }
 
 JointController::~JointController() = default;
@@ -85,6 +80,19 @@ void JointController::Init() {
   tau_ff_ = Eigen::VectorXd::Zero(n);
   tau_raw_ = Eigen::VectorXd::Zero(n);
   tau_added_ = Eigen::VectorXd::Zero(n);
+  explicit_stable_step_s_ = LargestStableStep(*body_, gains_, ImpedanceLaw::kExplicit);
+}
+
+bool JointController::UseImplicit(double step_s) const {
+  switch (law_) {
+    case ImpedanceLaw::kImplicit:
+      return true;
+    case ImpedanceLaw::kExplicit:
+      return false;
+    case ImpedanceLaw::kAuto:
+      return step_s > kAutoExplicitFraction * explicit_stable_step_s_;
+  }
+  return false;
 }
 
 void JointController::set_feedforward(const Eigen::Ref<const Eigen::VectorXd>& tau_ff) {
@@ -93,7 +101,20 @@ void JointController::set_feedforward(const Eigen::Ref<const Eigen::VectorXd>& t
   tau_ff_ = tau_ff;
 }
 
-int JointController::ApplyTorques() {
+int JointController::ApplyTorques(double step_s) {
+  if (!(step_s > 0.0) || !std::isfinite(step_s)) {
+    throw std::invalid_argument("JointController::ApplyTorques: step_s must be finite and > 0");
+  }
+  implicit_step_ = UseImplicit(step_s);
+  if (implicit_step_ && !implicit_) {
+    btMultiBodyDynamicsWorld* world = articulated_ ? articulated_->world() : world_;
+    if (world == nullptr) {
+      throw std::logic_error("JointController: the implicit law needs the body in a world");
+    }
+    implicit_ = std::make_unique<ImplicitJointImpedance>(*world, *body_);
+    implicit_->SetTarget(q0_, gains_);
+  }
+  if (implicit_) implicit_->SetActive(implicit_step_);
   const int n = body_->getNumDofs();
   Eigen::VectorXd q(n), qdot(n);
   for (int k = 0; k < n; ++k) {
@@ -103,7 +124,7 @@ int JointController::ApplyTorques() {
   const Eigen::VectorXd tau_g =
       articulated_ ? GravityTorques(*articulated_, gravity_W_) : GravityTorques(*body_, gravity_W_);
   tau_raw_ = tau_ff_ + tau_g + gains_.kp * (q0_ - q) - gains_.kd * qdot;
-  tau_added_ = law_ == ImpedanceLaw::kExplicit ? tau_raw_ : Eigen::VectorXd(tau_ff_ + tau_g);
+  tau_added_ = implicit_step_ ? Eigen::VectorXd(tau_ff_ + tau_g) : tau_raw_;
   explicit_clamped_ = 0;
   for (int k = 0; k < n; ++k) {
     const double limit = tau_max_[k];
@@ -117,17 +138,17 @@ int JointController::ApplyTorques() {
     }
     body_->addJointTorque(dof_link_[k], tau);
   }
-  if (implicit_) implicit_->SetTorqueBounds(-tau_max_ - tau_added_, tau_max_ - tau_added_);
+  if (implicit_step_) implicit_->SetTorqueBounds(-tau_max_ - tau_added_, tau_max_ - tau_added_);
   return explicit_clamped_;
 }
 
 Eigen::VectorXd JointController::last_command() const {
-  if (!implicit_) return tau_added_;
+  if (!implicit_step_) return tau_added_;
   return tau_added_ + implicit_->LastTorques();
 }
 
 int JointController::SaturatedJoints() const {
-  if (!implicit_) return explicit_clamped_;
+  if (!implicit_step_) return explicit_clamped_;
   // A joint whose explicit part is clamped leaves its row a bound of 0: it counts once.
   int n = 0;
   for (Eigen::Index k = 0; k < tau_added_.size(); ++k) {

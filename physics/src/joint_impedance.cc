@@ -11,11 +11,21 @@
 namespace bigrasp::physics {
 
 const char* ToString(ImpedanceLaw law) {
-  return law == ImpedanceLaw::kImplicit ? "implicit" : "explicit";
+  switch (law) {
+    case ImpedanceLaw::kAuto:
+      return "auto";
+    case ImpedanceLaw::kImplicit:
+      return "implicit";
+    case ImpedanceLaw::kExplicit:
+      return "explicit";
+  }
+  return "?";
 }
 
 bool ParseImpedanceLaw(const std::string& s, ImpedanceLaw* law) {
-  if (s == "implicit") {
+  if (s == "auto") {
+    *law = ImpedanceLaw::kAuto;
+  } else if (s == "implicit") {
     *law = ImpedanceLaw::kImplicit;
   } else if (s == "explicit") {
     *law = ImpedanceLaw::kExplicit;
@@ -70,7 +80,7 @@ Eigen::MatrixXd JointSpaceMassMatrix(const btMultiBody& body) {
 }
 
 double LargestStableStep(const btMultiBody& body, const JointGains& gains, ImpedanceLaw law) {
-  if (law == ImpedanceLaw::kImplicit || body.getNumDofs() == 0)
+  if (law != ImpedanceLaw::kExplicit || body.getNumDofs() == 0)
     return std::numeric_limits<double>::infinity();
   const Eigen::MatrixXd M = JointSpaceMassMatrix(body);
   const double smallest = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M, Eigen::EigenvaluesOnly)
@@ -98,6 +108,7 @@ class ImpedanceRow final : public btMultiBodyConstraint {
     q0_ = q0;
     gains_ = gains;
   }
+  void set_active(bool active) { active_ = active; }
   void SetBounds(double lower, double upper) {
     lower_ = lower;
     upper_ = upper;
@@ -125,7 +136,7 @@ class ImpedanceRow final : public btMultiBodyConstraint {
     last_h_ = 0.0;
     const double h = info.m_timeStep;
     const double compliance = h * (h * gains_.kp + gains_.kd);  // 1 / gamma
-    if (!(compliance > 0.0) || !(h > 0.0)) return;
+    if (!active_ || !(compliance > 0.0) || !(h > 0.0)) return;
     btMultiBodySolverConstraint& row = rows.expandNonInitializing();
     const btVector3 zero(0, 0, 0);
     const double v_free =
@@ -162,6 +173,7 @@ class ImpedanceRow final : public btMultiBodyConstraint {
     return tag(body->getBaseCollider());
   }
 
+  bool active_ = true;
   double q0_ = 0.0;
   JointGains gains_;
   double lower_ = -std::numeric_limits<double>::infinity();
@@ -197,6 +209,10 @@ void ImplicitJointImpedance::SetTarget(const Eigen::Ref<const Eigen::VectorXd>& 
     throw std::invalid_argument("ImplicitJointImpedance: q0 has the wrong size");
   }
   for (size_t k = 0; k < rows_.size(); ++k) rows_[k]->Set(q0[k], gains);
+}
+
+void ImplicitJointImpedance::SetActive(bool active) {
+  for (auto& row : rows_) row->set_active(active);
 }
 
 void ImplicitJointImpedance::SetTorqueBounds(const Eigen::Ref<const Eigen::VectorXd>& lower,

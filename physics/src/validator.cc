@@ -503,6 +503,10 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
     controllers.push_back(std::make_unique<JointController>(
         body, hand.q0, hand.tau_max, r.gains, scene.gravity_W, options.impedance_law));
   }
+  for (const auto& controller : controllers) {
+    if (!(controller->explicit_stable_step_s() >= r.explicit_stable_step_s))
+      r.explicit_stable_step_s = controller->explicit_stable_step_s();
+  }
   for (const HoldContact& c : scene.contacts)
     tracked_links.emplace_back(&scene.hands[c.hand].body->multibody(), c.link);
   if (use_feedforward) {
@@ -564,7 +568,9 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
   for (int step = 0; step < total_steps; ++step) {
     const int substeps = step < start_steps ? start_substeps : 1;
     int clamped = 0;
-    for (auto& controller : controllers) controller->ApplyTorques();
+    const double step_s = dt / substeps;
+    for (auto& controller : controllers) controller->ApplyTorques(step_s);
+    if (!controllers.empty() && controllers.front()->implicit_step()) ++r.implicit_impedance_steps;
     if (apply_extra) {
       object->applyCentralForce(extra_force);
       object->applyTorque(extra_moment);
@@ -580,7 +586,7 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
         if (substep++ == 0) return;
         for (auto& controller : controllers) {
           clamped += controller->SaturatedJoints();
-          controller->ApplyTorques();
+          controller->ApplyTorques(step_s);
         }
         if (apply_extra) {
           object->applyCentralForce(extra_force);
@@ -1029,6 +1035,8 @@ bool SameHold(const HoldReport& a, const HoldReport& b) {
       a.friction.violation_steps != b.friction.violation_steps ||
       a.friction.boundary_steps != b.friction.boundary_steps ||
       a.contacts_lost != b.contacts_lost || a.saturation_steps != b.saturation_steps ||
+      a.implicit_impedance_steps != b.implicit_impedance_steps ||
+      !SameDouble(a.explicit_stable_step_s, b.explicit_stable_step_s) ||
       !SameDouble(a.max_slip_mm, b.max_slip_mm) ||
       !SameDouble(a.force_error.max_rel, b.force_error.max_rel) ||
       !SameDouble(a.force_error.max_mean_rel, b.force_error.max_mean_rel) ||
@@ -1069,6 +1077,13 @@ void SummariseHold(const HoldReport& h, std::ostringstream& out) {
                 h.friction.boundary_steps, h.contacts_lost, h.max_slip_mm, h.force_error.max_rel,
                 h.force_error.max_mean_rel, h.saturation_steps, h.gains.kp);
   out << line;
+  if (h.implicit_impedance_steps > 0) {
+    std::snprintf(line, sizeof(line),
+                  "      joint impedance implicit in %d of %d steps (the explicit law's stable "
+                  "step: %.3g ms)\n",
+                  h.implicit_impedance_steps, h.steps, 1e3 * h.explicit_stable_step_s);
+    out << line;
+  }
   for (const std::string& why : h.reasons) out << "      - " << why << "\n";
 }
 

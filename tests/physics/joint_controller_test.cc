@@ -48,7 +48,7 @@ double MaxPoseError(ArticulatedBody& hand, const JointGains& gains,
     JointController controller(hand, q0, hand.EffortLimits(), gains, compensated_gravity_W, law);
     const int steps = static_cast<int>(std::lround(seconds / wo.time_step_s));
     for (int k = 0; k < steps; ++k) {
-      controller.ApplyTorques();
+      controller.ApplyTorques(h);
       sim.Step();
       worst = std::max(worst, (hand.GetJointPositions() - q0).cwiseAbs().maxCoeff());
     }
@@ -104,7 +104,7 @@ TEST(JointControllerTest, CommandIsTheControlLawClampedToTheLimits) {
   controller.set_feedforward(tau_ff);
   const Eigen::VectorXd expected_raw =
       tau_ff + GravityTorques(*hand, g) + gains.kp * (q0 - q) - gains.kd * qdot;
-  const int clamped = controller.ApplyTorques();
+  const int clamped = controller.ApplyTorques(1e-3);
   // Same arithmetic in a different order: equal to a few ulps of the 0.7 N m scale.
   EXPECT_TRUE(controller.last_unclamped_command().isApprox(expected_raw, 1e-12));
   int expected_clamped = 0;
@@ -134,7 +134,9 @@ TEST(JointControllerTest, RejectsBadArguments) {
   EXPECT_THROW(JointController(*hand, q0, Eigen::VectorXd::Zero(n), {}, g), std::invalid_argument);
   EXPECT_THROW(JointController(*hand, q0, tau_max, {-1.0, 0.0}, g), std::invalid_argument);
   // The implicit law puts rows into the body's world: a body in none is a logic error.
-  EXPECT_THROW(JointController(*hand, q0, tau_max, {1.0, 0.01}, g), std::logic_error);
+  JointController implicit(*hand, q0, tau_max, {1.0, 0.01}, g, ImpedanceLaw::kImplicit);
+  EXPECT_THROW(implicit.ApplyTorques(1e-3), std::logic_error);
+  EXPECT_THROW(implicit.ApplyTorques(0.0), std::invalid_argument);
   JointController ok(*hand, q0, tau_max, {1.0, 0.01}, g, ImpedanceLaw::kExplicit);
   EXPECT_THROW(ok.set_feedforward(Eigen::VectorXd::Zero(n + 1)), std::invalid_argument);
 }
@@ -159,12 +161,12 @@ TEST(JointControllerTest, ImplicitLawAddsOnlyFeedforwardAndGravityAndStaysWithin
   hand->SetJointVelocities(Eigen::VectorXd::Zero(n));
   hand->AddToWorld(sim.world());
   const Eigen::Vector3d g(0, 0, -9.81);
-  auto controller_scope =
-      std::make_unique<JointController>(*hand, q0, tau_max, JointGains{3.0, 0.02}, g);
+  auto controller_scope = std::make_unique<JointController>(
+      *hand, q0, tau_max, JointGains{3.0, 0.02}, g, ImpedanceLaw::kImplicit);
   JointController& controller = *controller_scope;
   controller.set_feedforward(tau_ff);
   const Eigen::VectorXd explicit_part = tau_ff + GravityTorques(*hand, g);
-  controller.ApplyTorques();
+  controller.ApplyTorques(2e-3);
   for (const JointInfo& j : hand->joints()) {
     if (j.dof_index < 0) continue;
     const int k = j.dof_index;
@@ -217,6 +219,31 @@ TEST(JointControllerTest, ImplicitLawHoldsALightHandAtStepsWhereTheExplicitLawDi
   const double below =
       MaxPoseError(*hand, gains, g, 0.5, ImpedanceLaw::kExplicit, 0.9 * limit, 0.01);
   EXPECT_LT(below, 0.02);
+}
+
+TEST(JointControllerTest, AutoLawIsExplicitWellInsideTheStableStepAndImplicitBeyond) {
+  // The auto law's switch point is kAutoExplicitFraction of the explicit law's stable step on
+  // the hand. Below it a hold is the explicit law's bit for bit (the same torques, no rows in
+  // the solve); above it the rows act.
+  auto hand = TiltedHand();
+  hand->SetJointPositions(MidRange(*hand));
+  const JointGains gains{1.0, 1e-3};
+  const double limit = LargestStableStep(hand->multibody(), gains, ImpedanceLaw::kExplicit);
+  const Eigen::Vector3d g(0, 0, -9.81);
+  const double below = 0.95 * kAutoExplicitFraction * limit;
+  EXPECT_EQ(MaxPoseError(*hand, gains, g, 0.3, ImpedanceLaw::kAuto, below, 0.01),
+            MaxPoseError(*hand, gains, g, 0.3, ImpedanceLaw::kExplicit, below, 0.01));
+  const double above = 1.05 * kAutoExplicitFraction * limit;
+  EXPECT_EQ(MaxPoseError(*hand, gains, g, 0.3, ImpedanceLaw::kAuto, above, 0.01),
+            MaxPoseError(*hand, gains, g, 0.3, ImpedanceLaw::kImplicit, above, 0.01));
+  EXPECT_NE(MaxPoseError(*hand, gains, g, 0.3, ImpedanceLaw::kExplicit, above, 0.01),
+            MaxPoseError(*hand, gains, g, 0.3, ImpedanceLaw::kImplicit, above, 0.01));
+  // The bundled hand at the default gains: 2 ms is explicit, 1/240 s implicit.
+  EXPECT_LT(2e-3, kAutoExplicitFraction * limit);
+  EXPECT_GT(1.0 / 240.0, kAutoExplicitFraction * limit);
+  hand->SetJointPositions(MidRange(*hand));  // the holds above moved it
+  JointController controller(*hand, MidRange(*hand), hand->EffortLimits(), gains, g);
+  EXPECT_EQ(controller.explicit_stable_step_s(), limit);
 }
 
 }  // namespace

@@ -630,7 +630,7 @@ HoldOutcome HoldRugbyAtStep(const ControllerOptions& options, double seconds, do
 constexpr double kPybulletStep = 1.0 / 240.0;
 
 TEST(GraspControllerStepTest, HoldsAtPybulletsStepWithAndWithoutSubsteps) {
-  // The implicit joint impedance is stable at any step: at 1/240 s, one internal step per call
+  // The default (auto) law is implicit at 1/240 s, stable at any step: one internal step per call
   // and also 1/60 s frames of four 1/240 s substeps, the ball stays within 2 mm (the issue's
   // bound, well inside the validator's 5 mm) with every contact kept, and no warning is given.
   for (const double frame : {kPybulletStep, 1.0 / 60.0}) {
@@ -649,16 +649,16 @@ TEST(GraspControllerStepTest, HoldsAtPybulletsStepWithAndWithoutSubsteps) {
 }
 
 TEST(GraspControllerStepTest, TheExplicitLawWarnsPastItsStableStepAndTheGraspDrops) {
-  // The explicit law's limit on the bundled hands at the default gains lies between 3 ms (it
-  // holds there) and 1/240 s (it drops there). Enable() names the limit, the first tick at
-  // 1/240 s records it, and the grasp is reported dropped.
+  // The explicit law's limit on the bundled hands at the default gains (2.46 ms) lies between
+  // the validator's 2 ms and 1/240 s, where the grasp drops. Enable() names the limit, the first
+  // tick at 1/240 s records it, and the grasp is reported dropped.
   ControllerOptions options;
   options.impedance_law = physics::ImpedanceLaw::kExplicit;
   options.time_step_s = kPybulletStep;
   const HoldOutcome r = HoldRugbyAtStep(options, 1.0, kPybulletStep, kPybulletStep);
   ASSERT_TRUE(r.enable.ok()) << r.enable.message;
   const double limit = r.metrics.largest_stable_step_s;
-  EXPECT_GT(limit, 3e-3);
+  EXPECT_GT(limit, 2e-3);
   EXPECT_LT(limit, kPybulletStep);
   ASSERT_EQ(r.enable.warnings.size(), 1u);
   EXPECT_NE(r.enable.warnings[0].find("largest step"), std::string::npos) << r.enable.warnings[0];

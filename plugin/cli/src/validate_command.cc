@@ -142,7 +142,7 @@ std::unique_ptr<PreparedRun> Prepare(const std::string& path, const ValidateArgs
   ApplyDurationFlag(args.duration_s, &options);
   if (!args.impedance_law.empty() &&
       !physics::ParseImpedanceLaw(args.impedance_law, &options.impedance_law)) {
-    throw std::invalid_argument("--impedance-law: expected implicit or explicit, got '" +
+    throw std::invalid_argument("--impedance-law: expected auto, implicit or explicit, got '" +
                                 args.impedance_law + "'");
   }
   if (args.time_step_option != nullptr && args.time_step_option->count() > 0) {
@@ -399,7 +399,8 @@ void RegisterValidate(CLI::App& app, Registry& registry) {
       "Bullet's fixed step (s, at most 0.01); overrides validate.time_step_s (default 0.002; "
       "pybullet's is 1/240 = 0.0041667)");
   sub->add_option("--impedance-law", args->impedance_law,
-                  "how the joint impedance enters each step: implicit (default; a soft "
+                  "how the joint impedance enters each step: auto (default: explicit up to 0.9 "
+                  "of the explicit law's stable step, implicit beyond), implicit (a soft "
                   "constraint in Bullet's solver, stable at any step) or explicit (a torque from "
                   "the state at the step's start); overrides validate.impedance_law");
   sub->add_option("--json", args->json_file, "write the report(s) as JSON to this file");

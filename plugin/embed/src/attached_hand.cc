@@ -119,8 +119,8 @@ void AttachedHand::SetFeedforward(const Eigen::VectorXd& tau_ff) {
   Controller().set_feedforward(tau_ff);
 }
 
-int AttachedHand::ApplyTorques() {
-  const int clamped = Controller().ApplyTorques();
+int AttachedHand::ApplyTorques(double step_s) {
+  const int clamped = Controller().ApplyTorques(step_s);
   const Eigen::VectorXd& tau = controller_->added_torques();
   if (have_applied_) {
     applied_ += tau;
@@ -132,6 +132,8 @@ int AttachedHand::ApplyTorques() {
 }
 
 int AttachedHand::SaturatedJoints() const { return Controller().SaturatedJoints(); }
+
+double AttachedHand::ExplicitStableStep() const { return Controller().explicit_stable_step_s(); }
 
 void AttachedHand::RemoveAppliedTorques() {
   if (!have_applied_) return;

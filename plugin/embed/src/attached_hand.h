@@ -41,9 +41,11 @@ class AttachedHand {
                     const physics::JointGains& gains, const Eigen::Vector3d& g_W,
                     physics::ImpedanceLaw law);
   void SetFeedforward(const Eigen::VectorXd& tau_ff);
-  /// Adds this step's explicit command with addJointTorque and records it; returns the number
-  /// of joints whose explicit part was clamped.
-  int ApplyTorques();
+  /// Adds the explicit command of the coming step (step_s long) with addJointTorque and records
+  /// it; returns the number of joints whose explicit part was clamped.
+  int ApplyTorques(double step_s);
+  /// The explicit law's stable step on this hand (JointController::explicit_stable_step_s).
+  double ExplicitStableStep() const;
   /// After a step: the joints whose command was held at +-tau_max in it.
   int SaturatedJoints() const;
   /// Takes the controller (and its implicit rows) out of the world.

@@ -426,7 +426,7 @@ std::string GraspController::ResolveReason(const WorldProblem& now) const {
   return "";
 }
 
-void GraspController::Control() {
+void GraspController::Control(double dt) {
   if (!applying()) return;
   Impl& impl = *impl_;
   ++impl.steps_since_solve;
@@ -451,7 +451,7 @@ void GraspController::Control() {
       metrics_.message = "no fingertip touches the object; the last plan is kept";
     }
   }
-  for (int h = 0; h < attachment_->num_hands(); ++h) attachment_->hand(h).ApplyTorques();
+  for (int h = 0; h < attachment_->num_hands(); ++h) attachment_->hand(h).ApplyTorques(dt);
 }
 
 void GraspController::Measure(double dt) {
@@ -548,7 +548,7 @@ void GraspController::PreTick(btDynamicsWorld* world, btScalar dt) noexcept {
     stage = "the chained user pre-tick callback";
     if (reg.previous_pre != nullptr) reg.previous_pre(world, dt);
     stage = "pre-tick";
-    controller->Control();
+    controller->Control(dt);
   } catch (const std::exception& e) {
     if (controller != nullptr) controller->Fault(stage, e.what());
   } catch (...) {

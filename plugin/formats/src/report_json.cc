@@ -58,6 +58,11 @@ json HoldJson(const physics::HoldReport& h) {
         {"boundary_steps", h.friction.boundary_steps}}},
       {"contacts_lost", h.contacts_lost},
       {"saturation_steps", h.saturation_steps},
+      {"impedance",
+       {{"implicit_steps", h.implicit_impedance_steps},
+        {"explicit_stable_step_s", std::isfinite(h.explicit_stable_step_s)
+                                       ? json(h.explicit_stable_step_s)
+                                       : json(nullptr)}}},
       {"slip_mm", {{"max", h.max_slip_mm}}},
       {"force_error",
        {{"max_rel", h.force_error.max_rel}, {"max_mean_rel", h.force_error.max_mean_rel}}},

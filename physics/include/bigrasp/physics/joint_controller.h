@@ -33,31 +33,31 @@ std::vector<Eigen::VectorXd> ContactFeedforward(const std::vector<int>& num_dofs
 ///   tau_cmd = tau_ff + tau_gravity(q) + Kp (q0 - q) - Kd qdot,   clamped to [-tau_max, tau_max].
 /// tau_ff + tau_gravity(q) is added through btMultiBody::addJointTorque before each step (Bullet
 /// ignores the link fields m_jointDamping, m_jointMaxForce, ..., so damping and limits are done
-/// here). The impedance Kp (q0 - q) - Kd qdot follows `law` (joint_impedance.h): with the
-/// implicit law (the default) it is a soft constraint row per joint in the world's solver,
-/// bounded so that the whole command stays within tau_max; with the explicit law it is added
-/// with the rest, from the state at the start of the step.
+/// here). The impedance Kp (q0 - q) - Kd qdot follows `law` (joint_impedance.h): explicitly, added
+/// with the rest from the state at the start of the step, or implicitly, as a soft constraint
+/// row per joint in the world's solver, bounded so that the whole command stays within tau_max.
+/// The auto law (the default) chooses per step from the step's length.
 ///
 /// tau_ff is the optimiser's torque (zero in pd_only mode); tau_gravity(q) = GravityTorques(body,
 /// g_W) exactly balances the links' own weight at the CURRENT configuration, so with tau_ff = 0
 /// and the hand at rest in q0 the command produces no joint acceleration. All vectors are in the
-/// body's dof order. The body (and the world) are borrowed; with the implicit law the controller
-/// adds its constraint rows to the world and removes them when it is destroyed.
+/// body's dof order. The body (and the world) are borrowed; the controller adds its constraint
+/// rows to the world the first time a step needs them, and removes them when it is destroyed.
 class JointController {
  public:
-  /// A hand loaded by bigrasp. With the implicit law the body must be in a world (its own).
-  /// q0 and tau_max have body.num_dofs() entries; tau_max entries are > 0 (N m or N) or +inf
-  /// (no clamp). tau_ff starts at zero. Throws std::invalid_argument on a size mismatch, a
-  /// non-positive or NaN limit, negative or non-finite gains, or a non-finite gravity, and
-  /// std::logic_error for the implicit law on a body that is in no world.
+  /// A hand loaded by bigrasp; its implicit rows go into the body's world (the body must be in
+  /// one by then). q0 and tau_max have body.num_dofs() entries; tau_max entries are > 0 (N m or
+  /// N) or +inf (no clamp). tau_ff starts at zero. The auto law's stable step is evaluated at
+  /// the body's configuration now. Throws std::invalid_argument on a size mismatch, a
+  /// non-positive or NaN limit, negative or non-finite gains, or a non-finite gravity.
   JointController(ArticulatedBody& body, const Eigen::Ref<const Eigen::VectorXd>& q0,
                   const Eigen::Ref<const Eigen::VectorXd>& tau_max, const JointGains& gains,
-                  const Eigen::Vector3d& gravity_W, ImpedanceLaw law = ImpedanceLaw::kImplicit);
+                  const Eigen::Vector3d& gravity_W, ImpedanceLaw law = ImpedanceLaw::kAuto);
   /// A bare multibody in `world` (its joints revolute or prismatic, one dof each).
   JointController(btMultiBodyDynamicsWorld& world, btMultiBody& body,
                   const Eigen::Ref<const Eigen::VectorXd>& q0,
                   const Eigen::Ref<const Eigen::VectorXd>& tau_max, const JointGains& gains,
-                  const Eigen::Vector3d& gravity_W, ImpedanceLaw law = ImpedanceLaw::kImplicit);
+                  const Eigen::Vector3d& gravity_W, ImpedanceLaw law = ImpedanceLaw::kAuto);
   ~JointController();
   JointController(const JointController&) = delete;
   JointController& operator=(const JointController&) = delete;
@@ -70,16 +70,23 @@ class JointController {
   const JointGains& gains() const { return gains_; }
   ImpedanceLaw law() const { return law_; }
 
-  /// Computes the explicit part of the command from the body's current joint positions and
-  /// velocities, adds it to the multibody with addJointTorque, and bounds the implicit rows of
-  /// the coming step. Call once before every world step (Bullet clears the added torques after
-  /// each step). Returns the number of joints whose explicit part was clamped.
-  int ApplyTorques();
+  /// Prepares the coming step of length step_s (s): computes the explicit part of the command
+  /// from the body's current joint positions and velocities and adds it with addJointTorque;
+  /// with the implicit law for this step, bounds the rows (creating them in the world the first
+  /// time). Call once before every world step (Bullet clears the added torques after each step).
+  /// Returns the number of joints whose explicit part was clamped. Throws std::logic_error when
+  /// a step needs the implicit rows and the body is in no world.
+  int ApplyTorques(double step_s);
+  /// Whether the last ApplyTorques() chose the implicit law for its step.
+  bool implicit_step() const { return implicit_step_; }
+  /// The explicit law's stable step on the body (LargestStableStep at the configuration the
+  /// controller started in; s); the auto law goes implicit past kAutoExplicitFraction of it.
+  double explicit_stable_step_s() const { return explicit_stable_step_s_; }
 
   /// The torques the last ApplyTorques() added with addJointTorque (after clamping, N m).
   const Eigen::VectorXd& added_torques() const { return tau_added_; }
-  /// The whole command of the last step (N m): added_torques() plus, with the implicit law, the
-  /// impedance torque the solver applied in that step (read after the step).
+  /// The whole command of the last step (N m): added_torques() plus, in an implicit step, the
+  /// impedance torque the solver applied in it (read after the step).
   Eigen::VectorXd last_command() const;
   /// The command before clamping, with the impedance evaluated at the start of the step (N m).
   const Eigen::VectorXd& last_unclamped_command() const { return tau_raw_; }
@@ -88,9 +95,11 @@ class JointController {
 
  private:
   void Init();  // checks the arguments and sizes the state
+  bool UseImplicit(double step_s) const;
 
   btMultiBody* body_;
-  const ArticulatedBody* articulated_ = nullptr;  // for its gravity torques, when given
+  const ArticulatedBody* articulated_ = nullptr;  // for its gravity torques and world, when given
+  btMultiBodyDynamicsWorld* world_ = nullptr;     // of a bare multibody
   Eigen::VectorXd q0_;
   Eigen::VectorXd tau_max_;
   JointGains gains_;
@@ -100,6 +109,8 @@ class JointController {
   Eigen::VectorXd tau_raw_;
   Eigen::VectorXd tau_added_;
   int explicit_clamped_ = 0;
+  bool implicit_step_ = false;
+  double explicit_stable_step_s_ = 0.0;
   std::vector<int> dof_link_;  // dof -> Bullet link index
   std::unique_ptr<ImplicitJointImpedance> implicit_;
 };

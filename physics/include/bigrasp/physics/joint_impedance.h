@@ -20,17 +20,29 @@ struct JointGains {
 
 /// How the joint impedance enters a Bullet step of length h.
 enum class ImpedanceLaw {
+  /// Per step: explicit while h <= kAutoExplicitFraction x the explicit law's stable step on the
+  /// body (LargestStableStep, evaluated when the controller starts), implicit beyond. The
+  /// explicit law is the more accurate of the two where it is stable (semi-implicit Euler keeps
+  /// a spring's energy; backward Euler damps the fingers' fast modes and couples the joints to
+  /// the contacts within the step), so a hold at a small step is the explicit law's bit for bit.
+  kAuto,
   /// Backward Euler in the constraint solver (ImplicitJointImpedance): the torque of the step is
   /// Kp (q0 - q_next) - Kd qdot_next, at the END of the step, solved together with the contacts.
   /// Stable at any step and any gain.
   kImplicit,
   /// The torque Kp (q0 - q) - Kd qdot at the START of the step, added with addJointTorque. Stable
-  /// only while h < ExplicitStableStep() of every joint: on a light fingertip link that is a
-  /// few milliseconds.
+  /// only while h < LargestStableStep(): 2.46 ms on the bundled hands at the default gains.
   kExplicit,
 };
-const char* ToString(ImpedanceLaw law);  ///< "implicit" | "explicit"
+const char* ToString(ImpedanceLaw law);  ///< "auto" | "implicit" | "explicit"
 bool ParseImpedanceLaw(const std::string& s, ImpedanceLaw* law);
+
+/// kAuto takes the explicit law up to this fraction of its stable step. The step is evaluated
+/// at the configuration the controller starts in, and the hand's mass matrix changes a little
+/// as the fingers move: 10 % is the margin for that. The bundled hands at the default gains
+/// (Kp 1 N m/rad, Kd 1e-3 N m s/rad) have a stable step of 2.46 ms, so 2 ms steps are taken
+/// explicitly and 3 ms and 1/240 s steps implicitly.
+constexpr double kAutoExplicitFraction = 0.9;
 
 /// The largest step (s) at which the explicit law keeps a joint of inertia `inertia` (kg m^2,
 /// or kg) stable under semi-implicit Euler, Bullet's integrator: the step's map of (q, qdot) has
@@ -47,7 +59,7 @@ Eigen::MatrixXd JointSpaceMassMatrix(const btMultiBody& body);
 /// The largest step at which `law` with the same `gains` on every joint is stable on `body` at
 /// its current configuration (s): with K = Kp I and D = Kd I, the modes of M(q) decouple, and
 /// the binding one has the smallest eigenvalue of M(q) as its inertia (ExplicitStableStep).
-/// +inf for the implicit law, and for a body without joints.
+/// +inf for the implicit and the auto law, and for a body without joints.
 double LargestStableStep(const btMultiBody& body, const JointGains& gains, ImpedanceLaw law);
 
 namespace internal {
@@ -81,6 +93,8 @@ class ImplicitJointImpedance {
   void SetTorqueBounds(const Eigen::Ref<const Eigen::VectorXd>& lower,
                        const Eigen::Ref<const Eigen::VectorXd>& upper);
 
+  /// While inactive, the rows take no part in the solve (the impulse of such a step is 0).
+  void SetActive(bool active);
   /// The spring-damper torque of the last solved step (N m, dof order): impulse / h.
   Eigen::VectorXd LastTorques() const;
   /// Whether row k's impulse ended at one of its bounds in the last solved step.

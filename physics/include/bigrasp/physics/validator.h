@@ -106,10 +106,10 @@ struct ValidatorOptions {
   /// unplanned-load deflection terms). false holds
   /// every plan at impedance_gains.kp (a scenario's validate.kp, or the --kp flag, sets that).
   bool stiffness_from_plan = true;
-  /// How the joint impedance enters each step (joint_impedance.h). The implicit law is stable at
-  /// every step size; the explicit one only below a few milliseconds on the bundled hands'
-  /// fingertip links (docs/step_size.md).
-  ImpedanceLaw impedance_law = ImpedanceLaw::kImplicit;
+  /// How the joint impedance enters each step (joint_impedance.h): auto is explicit at the
+  /// default 2 ms on the bundled hands and implicit at steps past 0.9 of the explicit law's
+  /// stable step, where the explicit law alone would shake the fingers apart.
+  ImpedanceLaw impedance_law = ImpedanceLaw::kAuto;
   StiffnessRule stiffness_rule;  ///< its nominal_kp is impedance_gains.kp
 
   // Simulation (WorldOptions of simulation_world.h). 2 ms steps with 30 iterations every step:
@@ -315,6 +315,11 @@ struct HoldReport {
   } friction;
   int contacts_lost = 0;     ///< planned contacts lost after settling
   int saturation_steps = 0;  ///< steps in which at least one joint command was clamped
+  /// Steps (substeps of the start counted once each) whose joint impedance was implicit
+  /// (ValidatorOptions::impedance_law; with auto: the steps past its switch point).
+  int implicit_impedance_steps = 0;
+  /// The explicit law's stable step on the hands (the smallest over them; s), NaN when not run.
+  double explicit_stable_step_s = std::numeric_limits<double>::quiet_NaN();
   double max_slip_mm = 0.0;  ///< max over contacts of slip_mm
   struct ForceError {
     double max_rel = 0.0;       ///< max over contacts of force_error_max_rel

@@ -32,11 +32,12 @@ struct ControllerOptions {
   physics::ControlMode mode = physics::ControlMode::kImpedance;
   /// Joint gains; unset: the validator's defaults for `mode` (ValidatorOptions::gains()).
   std::optional<physics::JointGains> gains;
-  /// How the joint impedance enters each internal step (physics/joint_impedance.h). The
-  /// implicit law (the default) adds one soft constraint row per joint to the world's solver and
-  /// is stable at every step size; the explicit law is a torque from the state at the start of
-  /// the step, stable only below physics::LargestStableStep (Enable() warns past it).
-  physics::ImpedanceLaw impedance_law = physics::ImpedanceLaw::kImplicit;
+  /// How the joint impedance enters each internal step (physics/joint_impedance.h). The auto
+  /// law (the default) is explicit at steps well inside the explicit law's stable step (the
+  /// validator's 2 ms default on the bundled hands) and implicit beyond (pybullet's 1/240 s):
+  /// one soft constraint row per joint in the world's solver, stable at every step size. The
+  /// explicit law alone is stable only below physics::LargestStableStep (Enable() warns past it).
+  physics::ImpedanceLaw impedance_law = physics::ImpedanceLaw::kAuto;
   /// The internal step the world will take (s), for Enable()'s check of the law's stable step;
   /// unset: the world's solver info (the step it last took, Bullet's default 1/60 s before its
   /// first). Every tick's real step is checked too (GraspMetrics::step_warning).
@@ -197,7 +198,7 @@ struct GraspMetrics {
   double dropped_at_s = 0.0;
   std::string drop_reason;
   /// The largest internal step at which the impedance law is stable on every hand (s): +inf
-  /// for the implicit law. A step longer than this (seen in any tick) is recorded in
+  /// for the implicit and auto laws. A step longer than this (seen in any tick) is recorded in
   /// step_warning, once.
   double largest_stable_step_s = 0.0;
   std::string step_warning;
@@ -254,7 +255,7 @@ class GraspController {
   struct Impl;
   static void PreTick(btDynamicsWorld* world, btScalar dt) noexcept;
   static void PostTick(btDynamicsWorld* world, btScalar dt) noexcept;
-  void Control();
+  void Control(double dt);
   void Measure(double dt);
   bool Replan(const WorldProblem& now, const std::string& reason);
   std::string ResolveReason(const WorldProblem& now) const;

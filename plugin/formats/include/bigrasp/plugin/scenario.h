@@ -54,7 +54,7 @@ struct ScenarioValidate {
   std::optional<std::string> mode;            ///< "torque" | "impedance" | "pd_only"
   std::optional<double> kp;                   ///< stiffness of `mode`'s gains (N m/rad)
   std::optional<double> kd;                   ///< damping of `mode`'s gains (N m s/rad)
-  std::optional<std::string> impedance_law;   ///< "implicit" | "explicit"
+  std::optional<std::string> impedance_law;   ///< "auto" | "implicit" | "explicit"
   std::optional<double> time_step_s;          ///< Bullet step (s)
   std::optional<int> solver_iterations;       ///< Bullet solver iterations per step
   std::optional<double> settle_s;             ///< settle phase (s)
