@@ -9,7 +9,11 @@
 //   --frame S         the period of the user's stepSimulation calls (s; default 1/60: several
 //                     internal steps per call; equal to --step: one per call)
 //   --plain-world     Bullet's defaults: its own GJK fingertip contacts and 10 solver iterations
+//   --gjk-tips, --iterations N, --one-friction-direction   one world setting at a time: Bullet's
+//                     GJK for the fingertips, N solver iterations (default 100), one friction
+//                     row per contact (SOLVER_USE_2_FRICTION_DIRECTIONS left unset)
 //   --max-translation-mm X   the drift that counts as held (default 5, the validator's)
+//   --impedance-law L  auto (default), implicit or explicit (bigrasp/physics/joint_impedance.h)
 // Exit 0 if the ball is held (5 mm, 3 deg, no contact lost, no step outside the cone).
 
 #include <btBulletDynamicsCommon.h>
@@ -35,7 +39,11 @@ int main(int argc, char** argv) {
   double step_s = 1e-3;
   double frame_s = 1.0 / 60.0;
   bool plain_world = false;
+  bool gjk_tips = false;
+  bool one_friction_direction = false;
+  int iterations = 100;
   bp::HoldThresholds limits;  // the validator's: 5 mm, 3 deg, no contact lost
+  bp::ImpedanceLaw law = bp::ImpedanceLaw::kAuto;
   for (int i = 1; i < argc; ++i) {
     const bool has_value = i + 1 < argc;
     if (std::strcmp(argv[i], "--step") == 0 && has_value) {
@@ -44,8 +52,19 @@ int main(int argc, char** argv) {
       frame_s = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--max-translation-mm") == 0 && has_value) {
       limits.max_translation_mm = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--impedance-law") == 0 && has_value) {
+      if (!bp::ParseImpedanceLaw(argv[++i], &law)) {
+        std::fprintf(stderr, "embed_in_bullet: --impedance-law: auto, implicit or explicit\n");
+        return 2;
+      }
     } else if (std::strcmp(argv[i], "--plain-world") == 0) {
       plain_world = true;
+    } else if (std::strcmp(argv[i], "--gjk-tips") == 0) {
+      gjk_tips = true;
+    } else if (std::strcmp(argv[i], "--one-friction-direction") == 0) {
+      one_friction_direction = true;
+    } else if (std::strcmp(argv[i], "--iterations") == 0 && has_value) {
+      iterations = std::atoi(argv[++i]);
     } else if (argv[i][0] != '-') {
       hands_dir = argv[i];
     } else {
@@ -53,8 +72,14 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (!(step_s > 0.0 && step_s <= 0.1 && frame_s >= step_s && frame_s <= 1.0)) {
-    std::fprintf(stderr, "embed_in_bullet: --step must be in (0, 0.1] s, --frame in [step, 1] s\n");
+  if (plain_world) {
+    gjk_tips = true;
+    iterations = 10;  // btContactSolverInfo's default
+  }
+  if (!(step_s > 0.0 && step_s <= 0.1 && frame_s >= step_s && frame_s <= 1.0) || iterations < 1) {
+    std::fprintf(stderr,
+                 "embed_in_bullet: --step must be in (0, 0.1] s, --frame in [step, 1] s, "
+                 "--iterations >= 1\n");
     return 2;
   }
 
@@ -66,7 +91,7 @@ int main(int argc, char** argv) {
   bp::SphereEllipsoidCreateFunc exact_tips(configuration.getCollisionAlgorithmCreateFunc(
       SPHERE_SHAPE_PROXYTYPE, CUSTOM_CONVEX_SHAPE_TYPE));
   btCollisionDispatcher dispatcher(&configuration);
-  if (!plain_world) {
+  if (!gjk_tips) {
     dispatcher.registerCollisionCreateFunc(SPHERE_SHAPE_PROXYTYPE, CUSTOM_CONVEX_SHAPE_TYPE,
                                            &exact_tips);
     dispatcher.registerCollisionCreateFunc(CUSTOM_CONVEX_SHAPE_TYPE, SPHERE_SHAPE_PROXYTYPE,
@@ -76,8 +101,12 @@ int main(int argc, char** argv) {
   btMultiBodyConstraintSolver solver;
   btMultiBodyDynamicsWorld world(&dispatcher, &broadphase, &solver, &configuration);
   world.setGravity(btVector3(0, 0, -9.81));
-  if (!plain_world) world.getSolverInfo().m_numIterations = 100;
-  world.getSolverInfo().m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+  world.getSolverInfo().m_numIterations = iterations;
+  if (one_friction_direction) {
+    world.getSolverInfo().m_solverMode &= ~SOLVER_USE_2_FRICTION_DIRECTIONS;
+  } else {
+    world.getSolverInfo().m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+  }
 
   // 2. The user's object: a 218 g rugby ball (semi-axes 140, 90, 90 mm) at the origin. Its
   //    friction 0.4 times the hand links' 1.0 is the fingertip friction mu = 0.4.
@@ -122,6 +151,8 @@ int main(int argc, char** argv) {
   bg::ControllerOptions control;
   control.solve.method = bigrasp::gfo::Method::kExact;
   control.solve.cost = bigrasp::gfo::Cost::kLinf;
+  control.impedance_law = law;
+  control.time_step_s = step_s;  // Enable() checks the law's stable step against it
   bg::GraspController controller(attachment, control);
   const bg::EnableResult enabled = controller.Enable();
   for (const std::string& w : enabled.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -145,7 +176,7 @@ int main(int argc, char** argv) {
   if (m.state == bg::ControllerState::kDropped)
     std::printf("  dropped at %.3f s: %s\n", m.dropped_at_s, m.drop_reason.c_str());
   if (!m.step_warning.empty()) std::printf("  warning: %s\n", m.step_warning.c_str());
-  std::printf("  drift: %.3f mm (max %.3f), %.3f deg (max %.3f)\n", m.translation_mm,
+  std::printf("  drift: %.4g mm (max %.4g), %.4g deg (max %.4g)\n", m.translation_mm,
               m.max_translation_mm, m.rotation_deg, m.max_rotation_deg);
   std::printf("  friction use: max %.3f, %d violation steps; contacts lost %d of %d\n",
               m.max_friction_utilization, m.friction_violation_steps, m.contacts_lost,
