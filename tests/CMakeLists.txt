@@ -76,6 +76,13 @@ add_test(NAME plugin.validate_jobs
                  ${CMAKE_CURRENT_BINARY_DIR}/validate_jobs)
 set_tests_properties(plugin.validate_jobs PROPERTIES LABELS "cli;plugin" TIMEOUT 600)
 
+# pybullet's step, 1/240 s, in `bigrasp validate` (the auto joint impedance law is implicit
+# there): the rugby and the first bottle grasp hold through the gravity hold (exit 0).
+add_test(NAME plugin.validate_240hz
+         COMMAND $<TARGET_FILE:bigrasp_cli> validate ${PROJECT_SOURCE_DIR}/configs/rugby_symmetric.yaml
+                 ${PROJECT_SOURCE_DIR}/configs/detergent_a.yaml --time-step-s 0.004166666666666667)
+set_tests_properties(plugin.validate_240hz PROPERTIES LABELS "cli;plugin" TIMEOUT 300)
+
 # `bigrasp hand-info` on the shipped hands (against their generator's stated values) and on the
 # public-description-style fixture (missing inertials and efforts named, then supplied).
 add_test(NAME plugin.hand_info_cli
