@@ -74,8 +74,14 @@ class ScenarioWorld {
   /// `world_friction_scale` scales the object's Bullet friction, so that the world's mu is that
   /// fraction of the scenario's; the controller is told the scenario's mu (AttachmentOptions::mu)
   /// and plans with it, as a user whose model of the friction is off would.
-  explicit ScenarioWorld(const std::string& scenario_file, double world_friction_scale = 1.0)
-      : scenario_(LoadScenario(kSource + "/configs/" + scenario_file)),
+  /// `scenario_file` is under configs/ unless it names a directory (tests/scenario/x.yaml);
+  /// the world steps at `time_step_s` (1 ms: the validator's reference step).
+  explicit ScenarioWorld(const std::string& scenario_file, double world_friction_scale = 1.0,
+                         double time_step_s = 1e-3)
+      : scenario_(LoadScenario(kSource + (scenario_file.find('/') == std::string::npos
+                                              ? "/configs/" + scenario_file
+                                              : "/" + scenario_file))),
+        world_(WorldAt(time_step_s)),
         model_(MakeModel(scenario_.scene.object)),
         body_(model_.MakeRigidBody(scenario_.scene.object.X_WO,
                                    scenario_.scene.mu * world_friction_scale)) {
@@ -104,7 +110,7 @@ class ScenarioWorld {
   const Scenario& scenario() const { return scenario_; }
   GraspAttachment& attachment() { return *attachment_; }
   btRigidBody& body() { return *body_; }
-  /// One internal step of the world (1 ms); `push_W` (N, world frame) acts on the object's
+  /// One internal step of the world; `push_W` (N, world frame) acts on the object's
   /// centre of mass during it (Bullet clears applied forces after every step).
   void Step(const Eigen::Vector3d& push_W = Eigen::Vector3d::Zero()) {
     if (!push_W.isZero()) body_->applyCentralForce(btVector3(push_W.x(), push_W.y(), push_W.z()));
@@ -115,7 +121,13 @@ class ScenarioWorld {
   static physics::ObjectModel MakeModel(const physics::ObjectSpec& spec) {
     return spec.shape == physics::ObjectShape::kEllipsoid
                ? physics::ObjectModel::Ellipsoid(spec.semi_axes_m, spec.mass_kg)
-               : physics::ObjectModel::FromMeshFile(spec.mesh_file, spec.mass_kg);
+               : physics::ObjectModel::FromMeshFile(spec.mesh_file, spec.mass_kg,
+                                                    spec.mesh_collision);
+  }
+  static physics::WorldOptions WorldAt(double time_step_s) {
+    physics::WorldOptions options;
+    options.time_step_s = time_step_s;
+    return options;
   }
 
   Scenario scenario_;
@@ -606,6 +618,37 @@ TEST(GraspControllerTest, AnErrorInsideTheCallbackFaultsInsteadOfThrowing) {
   controller.Disable();
   attachment.Detach();
 }
+
+class PaperAndMugGraspsAtPybulletsStep : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(PaperAndMugGraspsAtPybulletsStep, HoldEmbeddedAtTheDefaultGains) {
+  // Each paper grasp and both mug grasps in a user's world stepping at 1/240 s, one internal
+  // step per call, the controller configured from the file: the validator's thresholds hold,
+  // every planned contact is kept, and the grasp is not reported dropped.
+  ScenarioWorld w(GetParam(), 1.0, 1.0 / 240.0);
+  ControllerOptions options;
+  ApplyTo(w.scenario(), &options);
+  GraspController controller(w.attachment(), options);
+  const EnableResult enabled = controller.Enable();
+  ASSERT_TRUE(enabled.ok()) << enabled.message;
+  for (int k = 0; k < 528; ++k) w.Step();  // 2.2 s
+  const GraspMetrics& m = controller.metrics();
+  ExpectHeld(m);
+  std::printf("%s at 1/240 s: %.6f mm / %.6f deg max, %d solves\n", GetParam(),
+              m.max_translation_mm, m.max_rotation_deg, m.solves);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, PaperAndMugGraspsAtPybulletsStep,
+                         ::testing::Values("rugby_symmetric.yaml", "rugby_semisymmetric.yaml",
+                                           "rugby_irregular.yaml", "detergent_a.yaml",
+                                           "detergent_b.yaml", "detergent_c.yaml",
+                                           "tests/scenario/mug_cavity_spread.yaml",
+                                           "tests/scenario/mug_handle_cavity.yaml"),
+                         [](const ::testing::TestParamInfo<const char*>& info) {
+                           std::string name = info.param;
+                           name = name.substr(name.rfind('/') + 1);
+                           return name.substr(0, name.find('.'));
+                         });
 
 /// Holds the rugby ball in the test's user world for `seconds`, the world stepping at `step_s`
 /// in calls of `frame_s` (frame_s == step_s: one internal step per call, no substeps).
