@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "bigrasp/gfo/internal/fail.h"
+#include "bigrasp/physics/object_urdf.h"
 #include "bigrasp/physics/urdf_loader.h"
 
 namespace bigrasp::physics {
@@ -109,8 +110,22 @@ bool ObjectSpec::IsValid(std::string* why) const {
     if (!(semi_axes_m.allFinite() && semi_axes_m.minCoeff() > 0)) {
       return Fail(why, "semi_axes: must be finite and > 0 (m)");
     }
-  } else if (mesh_file.empty()) {
-    return Fail(why, "mesh_file: empty path");
+  } else if (mesh_file.empty() == urdf.empty()) {
+    return Fail(why, urdf.empty() ? "mesh_file: empty path" : "urdf: give urdf or mesh_file");
+  }
+  if (!urdf.empty() && !collision_mesh_file.empty()) {
+    return Fail(why, "collision_mesh_file: the URDF's <collision> gives the Bullet shape");
+  }
+  if (shape == ObjectShape::kEllipsoid &&
+      (center_of_mass_m || inertia_kg_m2 || !collision_mesh_file.empty())) {
+    return Fail(why, "center_of_mass, inertia, collision_mesh_file: only for shape mesh");
+  }
+  if (center_of_mass_m && !center_of_mass_m->allFinite()) {
+    return Fail(why, "center_of_mass: not finite");
+  }
+  if (inertia_kg_m2) {
+    const std::string problem = CheckInertia(*inertia_kg_m2);
+    if (!problem.empty()) return Fail(why, "inertia: " + problem);
   }
   if (!(std::isfinite(mass_kg) && mass_kg > 0)) return Fail(why, "mass_kg: must be finite and > 0");
   if (!IsRigidTransform(X_WO)) return Fail(why, "pose: not a finite rigid transform");
@@ -228,13 +243,9 @@ std::unique_ptr<GraspScene> BuildGraspScene(const SceneSpec& spec,
   std::unique_ptr<GraspScene> scene(new GraspScene(spec, options));
 
   try {
-    scene->object_ = std::make_unique<ObjectModel>(
-        spec.object.shape == ObjectShape::kEllipsoid
-            ? ObjectModel::Ellipsoid(spec.object.semi_axes_m, spec.object.mass_kg)
-            : ObjectModel::FromMeshFile(spec.object.mesh_file, spec.object.mass_kg,
-                                        spec.object.mesh_collision));
+    scene->object_ = std::make_unique<ObjectModel>(MakeObjectModel(spec.object));
   } catch (const std::exception& e) {
-    throw GraspSceneError(Prefix(spec) + "object: " + e.what());
+    throw GraspSceneError(Prefix(spec) + e.what());
   }
   scene->contact_query_ = std::make_unique<ContactQuery>(*scene->object_);
   // Bullet multiplies the two bodies' friction coefficients: the hands carry
@@ -311,7 +322,11 @@ std::string SceneJson(const GraspScene& scene) {
   if (spec.object.shape == ObjectShape::kEllipsoid) {
     out << "\"semi_axes\": " << JsonArray(spec.object.semi_axes_m);
   } else {
-    out << "\"mesh_file\": " << JsonString(spec.object.mesh_file);
+    if (!spec.object.urdf.empty()) out << "\"urdf\": " << JsonString(spec.object.urdf) << ", ";
+    out << "\"mesh_file\": " << JsonString(scene.object().source());
+    if (!spec.object.collision_mesh_file.empty()) {
+      out << ", \"collision_mesh_file\": " << JsonString(spec.object.collision_mesh_file);
+    }
   }
   out << ", \"pose\": " << JsonPose(spec.object.X_WO)
       << ", \"mass_kg\": " << JsonNumber(spec.object.mass_kg) << "}}";

@@ -19,7 +19,6 @@
 #include <utility>
 
 #include "bigrasp/physics/contact_query.h"
-#include "bigrasp/physics/convex_decomposition.h"
 #include "bigrasp/physics/internal/bullet_eigen_conversions.h"
 #include "bigrasp/physics/internal/forwarding_algorithm.h"
 
@@ -565,106 +564,6 @@ ObjectModel ObjectModel::Ellipsoid(const Eigen::Vector3d& semi_axes_m, double ma
   model.I_Com_O_ = SolidEllipsoidInertia(semi_axes_m, mass_kg);
   model.principal_moments_ = model.I_Com_O_.diagonal();
   model.bullet_shape_ = std::make_unique<EllipsoidShape>(semi_axes_m, kBulletMarginM);
-  return model;
-}
-
-ObjectModel ObjectModel::FromMeshFile(const std::string& path, double mass_kg,
-                                      const MeshLoadOptions& options) {
-  if (!options.require_closed) {
-    throw std::invalid_argument(path + ": an object mesh must be closed (require_closed = true)");
-  }
-  CheckMass(mass_kg, path);
-  return FromMesh(LoadTriangleMesh(path, options), mass_kg, path);
-}
-
-ObjectModel ObjectModel::FromMeshFile(const std::string& path, double mass_kg,
-                                      MeshCollision collision) {
-  CheckMass(mass_kg, path);
-  return FromMesh(LoadTriangleMesh(path, MeshLoadOptions()), mass_kg, path, collision);
-}
-
-ObjectModel ObjectModel::FromMesh(TriangleMesh mesh, double mass_kg, const std::string& source,
-                                  MeshCollision collision) {
-  ObjectModel model = FromMesh(std::move(mesh), mass_kg, source);
-  if (collision == MeshCollision::kConvexHull) return model;
-  try {
-    model.pieces_ = DecomposeConvex(*model.mesh_).pieces;
-  } catch (const MeshError& e) {
-    throw MeshError(source, e.what());
-  }
-  model.mesh_collision_ = MeshCollision::kConvexDecomposition;
-  // The compound, in B: the hull (spheres only, with the exact mesh query) and the pieces,
-  // each shrunk by the margin like the hull so that Bullet's rounded surface lies on its faces.
-  auto compound = std::make_unique<btCompoundShape>(/*enableDynamicAabbTree=*/true,
-                                                    static_cast<int>(model.pieces_.size()) + 1);
-  auto* hull = static_cast<MeshHullShape*>(model.bullet_shape_.get());
-  hull->set_spheres_only(true);
-  compound->addChildShape(btTransform::getIdentity(), hull);
-  model.bullet_children_.push_back(std::move(model.bullet_shape_));
-  const Eigen::Isometry3d X_BO = model.X_OB_.inverse();
-  for (const TriangleMesh& piece : model.pieces_) {
-    auto shape = std::make_unique<MeshPieceShape>();
-    const TriangleMesh core = ConvexHull(piece, kBulletMarginM);
-    for (const Eigen::Vector3d& p_O : core.vertices) shape->addPoint(ToBullet(X_BO * p_O), false);
-    shape->recalcLocalAabb();
-    shape->setMargin(kBulletMarginM);
-    shape->initializePolyhedralFeatures();
-    compound->addChildShape(btTransform::getIdentity(), shape.get());
-    model.bullet_children_.push_back(std::move(shape));
-  }
-  model.bullet_shape_ = std::move(compound);
-  return model;
-}
-
-ObjectModel ObjectModel::FromMesh(TriangleMesh mesh, double mass_kg, const std::string& source) {
-  CheckMass(mass_kg, source);
-  CheckClosedManifold(mesh, source);
-  MassProperties props;
-  try {
-    props = ComputeMassProperties(mesh);
-  } catch (const MeshError& e) {
-    throw MeshError(source, e.what());
-  }
-  ObjectModel model;
-  model.shape_ = Shape::kMesh;
-  model.source_ = source;
-  model.mass_kg_ = mass_kg;
-  model.volume_m3_ = props.volume_m3;
-  model.p_OCom_ = props.p_OCom;
-  model.I_Com_O_ = props.InertiaAboutCom(mass_kg);
-
-  // Bullet needs a diagonal inertia: B's axes are the principal axes.
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(model.I_Com_O_);
-  Eigen::Matrix3d R_OB = eig.eigenvectors();
-  if (R_OB.determinant() < 0.0) R_OB.col(2) = -R_OB.col(2);
-  model.principal_moments_ = eig.eigenvalues();
-  model.X_OB_.linear() = R_OB;
-  model.X_OB_.translation() = model.p_OCom_;
-
-  model.mesh_ = std::make_unique<TriangleMesh>(std::move(mesh));
-  try {
-    model.hull_ = std::make_unique<TriangleMesh>(ConvexHull(*model.mesh_));
-    // Bullet's face shrinking and polyhedral feature extraction grow
-    // super-linearly with the hull (measured: 20 s and 2.5 min for a
-    // 29k-vertex hull); above kMaxShrunkHullVertices the exact hull is the core
-    // and Bullet's surface lies kBulletMarginM outside it.
-    const bool shrink = model.hull_->num_vertices() <= kMaxShrunkHullVertices;
-    const TriangleMesh core = shrink ? ConvexHull(*model.mesh_, kBulletMarginM) : *model.hull_;
-    model.bullet_surface_offset_m_ = shrink ? 0.0 : kBulletMarginM;
-    // The query reads the shape, the centre of mass and the mesh, all set by now.
-    auto shape =
-        std::make_unique<MeshHullShape>(std::make_shared<const ContactQuery>(model), model.X_OB_);
-    const Eigen::Isometry3d X_BO = model.X_OB_.inverse();
-    for (const Eigen::Vector3d& p_O : core.vertices) shape->addPoint(ToBullet(X_BO * p_O), false);
-    shape->recalcLocalAabb();
-    shape->setMargin(kBulletMarginM);
-    if (shrink) shape->initializePolyhedralFeatures();
-    shape->UpdateSupportPlanes(model.mesh_->vertices);
-    shape->SetHullTriangles(core.triangles);
-    model.bullet_shape_ = std::move(shape);
-  } catch (const MeshError& e) {
-    throw MeshError(source, e.what());
-  }
   return model;
 }
 

@@ -50,19 +50,43 @@ struct HandSpec {
 enum class ObjectShape { kEllipsoid, kMesh };
 const char* ToString(ObjectShape shape);  ///< "ellipsoid" | "mesh"
 
-/// The grasped object. Its inertia follows from the shape (uniform density); its
-/// centre of mass is the GFO reference point.
+/// The grasped object. Its mass properties are the shape's at uniform density unless given (by
+/// a URDF or here); its centre of mass is the GFO reference point. A mesh object is either
+/// `mesh_file` (with an optional `collision_mesh_file`) or `urdf`.
 struct ObjectSpec {
   ObjectShape shape = ObjectShape::kEllipsoid;
   Eigen::Vector3d semi_axes_m = Eigen::Vector3d(0.14, 0.09, 0.09);  ///< ellipsoid (m)
-  std::string mesh_file;  ///< mesh: OBJ or STL, in metres, object frame O
-  /// mesh: Bullet's shape of it (ObjectModel::MeshCollision); FCL always has the exact mesh.
+  std::string mesh_file;  ///< mesh: the exact surface, OBJ or STL, in metres, object frame O
+  /// mesh: a one-link URDF (ParseObjectUrdf) instead of mesh_file: its visual mesh is the exact
+  /// surface, its collision elements the Bullet shape, its <inertial> the mass properties; O is
+  /// its link frame.
+  std::string urdf;
+  std::map<std::string, std::string> package_paths;  ///< urdf: package name -> directory
+  /// mesh_file: a multi-piece mesh for Bullet (LoadConvexPieces), in O; FCL keeps mesh_file.
+  std::string collision_mesh_file;
+  /// mesh: Bullet's shape of it (ObjectModel::MeshCollision) when no pieces are given (no
+  /// collision_mesh_file, no URDF <collision>); FCL always has the exact mesh.
   ObjectModel::MeshCollision mesh_collision = ObjectModel::MeshCollision::kConvexHull;
+  /// The mass used (kg). A URDF's <inertial> inertia is scaled by mass_kg / its mass.
   double mass_kg = 0.218;
+  /// mass_kg was read from the URDF's <inertial> (the scenario gives no mass); for reports.
+  bool mass_from_urdf = false;
+  /// mesh: the centre of mass in O (m), over the URDF's and the surface's.
+  std::optional<Eigen::Vector3d> center_of_mass_m;
+  /// mesh: the inertia about the centre of mass, axes of O (kg m^2), over the URDF's (unscaled)
+  /// and the surface's.
+  std::optional<Eigen::Matrix3d> inertia_kg_m2;
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< pose of the object frame O in W
 
   bool IsValid(std::string* why) const;
 };
+
+/// The ObjectModel of `spec` (ObjectModel::Ellipsoid, or a mesh object from mesh_file or urdf
+/// with its pieces and mass properties). A mesh_file or URDF visual that is a set of
+/// overlapping pieces (FindOverlappingPieces), or several pieces not closed, is refused with the
+/// advice to give it as the collision mesh. Throws std::runtime_error whose message starts with
+/// the field ("object.mesh_file: PATH: ...").
+ObjectModel MakeObjectModel(const ObjectSpec& spec);
 
 /// Everything needed to build a scene.
 struct SceneSpec {

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -193,6 +194,11 @@ using SphereMeshCreateFunc = SphereSurfaceCreateFunc<MeshHullShape>;
 extern template class SphereSurfaceCreateFunc<EllipsoidShape>;
 extern template class SphereSurfaceCreateFunc<MeshHullShape>;
 
+/// Where a mass property of the object came from: the object's URDF (its <inertial>), the
+/// scenario's keys, or the exact surface at uniform density (the ellipsoid's formula for it).
+enum class PropertySource { kSurface, kUrdf, kScenario };
+const char* ToString(PropertySource source);  ///< "surface" | "urdf" | "scenario"
+
 /// The grasped object: its shape (an ellipsoid or a closed triangle mesh), mass
 /// and inertia, and its Bullet collision shape.
 ///
@@ -209,6 +215,33 @@ class ObjectModel {
   /// the convex pieces of DecomposeConvex (other colliders) and the spheres-only hull (fingertip
   /// spheres, on the exact mesh). FCL queries (ContactQuery) always use the exact mesh.
   enum class MeshCollision { kConvexHull, kConvexDecomposition };
+
+  /// A mesh object's mass properties and Bullet shape, where the uniform density of its exact
+  /// surface is not what the object is (FromMesh(mesh, source, options)).
+  struct MeshOptions {
+    double mass_kg = 0.0;  ///< > 0 (kg)
+    PropertySource mass_source = PropertySource::kScenario;
+    /// The centre of mass in O (m); unset: the surface's centroid at uniform density.
+    std::optional<Eigen::Vector3d> p_OCom;
+    PropertySource com_source = PropertySource::kScenario;  ///< of a set p_OCom
+    /// The inertia about the centre of mass, axes of O (kg m^2), for mass_kg; unset: the
+    /// surface's at uniform density (about its centroid, moved with the centre of mass).
+    std::optional<Eigen::Matrix3d> I_Com_O;
+    PropertySource inertia_source = PropertySource::kScenario;  ///< of a set I_Com_O
+    /// Bullet's shape when no pieces are given.
+    MeshCollision collision = MeshCollision::kConvexHull;
+    /// Convex pieces in O for Bullet (each is replaced by its convex hull): when non-empty, the
+    /// compound of them and the spheres-only hull, as for kConvexDecomposition, and `collision`
+    /// is not used. A piece of fewer than 4 points or a flat one is a MeshError.
+    std::vector<TriangleMesh> collision_pieces;
+    /// Where the pieces came from (a file), for reports.
+    std::string collision_source;
+    /// The friction coefficient the object's description gives (a URDF's lateral_friction);
+    /// reported, not used by the plan or by Bullet.
+    std::optional<double> lateral_friction;
+
+    bool IsValid(std::string* why) const;
+  };
 
   /// Bullet collision margin used by every object shape (m). Small and known,
   /// and folded into the core so Bullet's rounded surface matches the object:
@@ -241,6 +274,14 @@ class ObjectModel {
                               MeshCollision collision);
   static ObjectModel FromMeshFile(const std::string& path, double mass_kg, MeshCollision collision);
 
+  /// A closed triangle mesh in O with the mass properties and Bullet shape of `options`
+  /// (MeshOptions). The Bullet body frame B has its origin at the centre of mass and the
+  /// principal axes of the inertia, whichever gave them. Throws MeshError (a mesh that is not
+  /// closed, a bad piece) and std::invalid_argument (options that are not valid, naming the
+  /// field).
+  static ObjectModel FromMesh(TriangleMesh mesh, const std::string& source,
+                              const MeshOptions& options);
+
   /// The Bullet shape kind of a mesh object (kConvexHull for an ellipsoid).
   MeshCollision mesh_collision() const { return mesh_collision_; }
   /// The convex pieces (in O) of a decomposed mesh object; empty otherwise.
@@ -259,6 +300,15 @@ class ObjectModel {
   const TriangleMesh& mesh() const;
   /// Convex hull of the mesh in O; only for Shape::kMesh.
   const TriangleMesh& hull() const;
+
+  /// Where mass_kg(), p_OCom() and I_Com_O() came from.
+  PropertySource mass_source() const { return mass_source_; }
+  PropertySource com_source() const { return com_source_; }
+  PropertySource inertia_source() const { return inertia_source_; }
+  /// The file the Bullet pieces came from; empty when they were computed (or for a hull).
+  const std::string& collision_source() const { return collision_source_; }
+  /// The friction coefficient the object's description gives (MeshOptions::lateral_friction).
+  const std::optional<double>& lateral_friction() const { return lateral_friction_; }
 
   double mass_kg() const { return mass_kg_; }
   double volume_m3() const { return volume_m3_; }
@@ -301,6 +351,8 @@ class ObjectModel {
 
  private:
   ObjectModel();
+  // Makes the Bullet shape the compound of the spheres-only hull and `pieces` (in O, convex).
+  void UsePieces(std::vector<TriangleMesh> pieces);
 
   Shape shape_ = Shape::kEllipsoid;
   std::string source_;
@@ -319,6 +371,11 @@ class ObjectModel {
   MeshCollision mesh_collision_ = MeshCollision::kConvexHull;
   std::vector<TriangleMesh> pieces_;
   double bullet_surface_offset_m_ = 0.0;
+  PropertySource mass_source_ = PropertySource::kScenario;
+  PropertySource com_source_ = PropertySource::kSurface;
+  PropertySource inertia_source_ = PropertySource::kSurface;
+  std::string collision_source_;
+  std::optional<double> lateral_friction_;
 };
 
 /// Inertia about the centre of a solid ellipsoid with semi-axes (a, b, c) m and
