@@ -79,6 +79,16 @@ std::vector<ObjGroup> ObjGroups(const std::string& text) {
   return groups;
 }
 
+std::vector<ObjGroup> ObjGroupsOfFile(const std::string& path) {
+  const std::string lower = Lower(path);
+  if (lower.size() < 4 || lower.compare(lower.size() - 4, 4, ".obj") != 0) return {};
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw MeshError(path, "cannot open file (missing or unreadable)");
+  std::ostringstream text;
+  text << file.rdbuf();
+  return ObjGroups(text.str());
+}
+
 TriangleMesh HullOfPiece(const TriangleMesh& piece, const std::string& path,
                          const std::string& what) {
   try {
@@ -155,13 +165,7 @@ std::vector<TriangleMesh> LoadConvexPieces(const std::string& path,
   MeshLoadOptions open = options;
   open.require_closed = false;
   const TriangleMesh mesh = LoadTriangleMesh(path, open);
-  std::vector<ObjGroup> groups;
-  if (Lower(path).size() >= 4 && Lower(path).compare(path.size() - 4, 4, ".obj") == 0) {
-    std::ifstream file(path, std::ios::binary);
-    std::ostringstream text;
-    text << file.rdbuf();
-    groups = ObjGroups(text.str());
-  }
+  const std::vector<ObjGroup> groups = ObjGroupsOfFile(path);
   std::vector<TriangleMesh> pieces;
   if (groups.empty()) {
     const std::vector<TriangleMesh> components = ConnectedComponents(mesh);
@@ -181,6 +185,8 @@ std::vector<TriangleMesh> LoadConvexPieces(const std::string& path,
   }
   return pieces;
 }
+
+int NumObjGroups(const std::string& path) { return static_cast<int>(ObjGroupsOfFile(path).size()); }
 
 int NumConnectedComponents(const TriangleMesh& mesh) {
   return static_cast<int>(ConnectedComponents(mesh).size());

@@ -1,6 +1,7 @@
 // The object of a scene from its ObjectSpec: the exact surface, the Bullet pieces and the mass
 // properties, from a mesh file or a one-link URDF and the scenario's keys.
 
+#include <algorithm>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -39,7 +40,8 @@ TriangleMesh LoadExactSurface(const std::string& field, const std::string& file,
     open.require_closed = false;
     int pieces = 0;
     try {
-      pieces = NumConnectedComponents(load(open));
+      // Pieces that share vertex positions weld into one component: count the groups too.
+      pieces = std::max(NumConnectedComponents(load(open)), NumObjGroups(file));
     } catch (const MeshError&) {
       Throw(field, closed_error.what());
     }

@@ -25,6 +25,7 @@
 #include "bigrasp/plugin/grasp_view.h"
 #include "bigrasp/plugin/internal/hold_scene_pool.h"
 #include "bigrasp/plugin/internal/parallel_for.h"
+#include "bigrasp/plugin/object_info.h"
 #include "bigrasp/plugin/report_json.h"
 #include "bigrasp/plugin/scenario.h"
 #include "commands.h"
@@ -299,7 +300,9 @@ int RunValidate(const ValidateArgs& args) {
   nlohmann::json reports = nlohmann::json::array();
   bool all_pass = true;
   for (const auto& run : runs) {
-    std::cout << run->scenario.name << " (" << run->path << ")\n" << physics::Summary(run->report);
+    std::cout << run->scenario.name << " (" << run->path << ")\n"
+              << physics::Summary(run->report)
+              << plugin::ObjectInfoSummary(*run->hold->object, run->hold->mu);
     all_pass = all_pass && run->report.verdict == physics::Verdict::kPass;
     nlohmann::json j = nlohmann::json::parse(plugin::WriteReportJson(*run->hold, run->report));
     j["scenario"] = run->scenario.name;

@@ -6,6 +6,7 @@
 
 #include "bigrasp/gfo/grasp_quality.h"
 #include "bigrasp/plugin/hand_info.h"
+#include "bigrasp/plugin/object_info.h"
 #include "bigrasp/plugin/problem_json.h"
 #include "bigrasp/plugin/quality_json.h"
 
@@ -148,6 +149,8 @@ std::string WriteReportJson(const physics::HoldScene& scene,
       {"deterministic", report.determinism_checked ? json(report.deterministic) : json(nullptr)},
       {"wall_time_s", report.wall_time_s},
       {"hands", hands}};
+  // The object's mass, centre of mass, inertia and friction as used, and where each came from.
+  if (scene.object != nullptr) out["object"] = json::parse(ObjectInfoJson(*scene.object, scene.mu));
   out["quality"] = std::move(quality);
   return out.dump(2);
 }

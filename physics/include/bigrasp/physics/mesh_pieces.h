@@ -29,6 +29,10 @@ std::vector<TriangleMesh> LoadConvexPieces(const std::string& path,
 /// boxes overlap.
 std::string FindOverlappingPieces(const TriangleMesh& mesh);
 
+/// The number of `o` / `g` groups with faces in an OBJ file (as LoadConvexPieces counts them); 0
+/// for a file without groups or that is not an OBJ. Throws MeshError for a file it cannot read.
+int NumObjGroups(const std::string& path);
+
 /// The number of connected components (triangles sharing vertex indices) of `mesh`.
 int NumConnectedComponents(const TriangleMesh& mesh);
 

@@ -22,7 +22,9 @@ namespace bigrasp::plugin {
 ///   deterministic (true | false, null when not checked), wall_time_s, quality (the
 ///   analytic metrics of the planned contacts, quality_json.h, 8 edges),
 ///   hands [HandInfoJson of each hand (hand_info.h): mass source and density, link masses,
-///   effort limits used and their source, fingertips].
+///   effort limits used and their source, fingertips],
+///   object (ObjectInfoJson, object_info.h: mass, centre of mass, inertia, friction and Bullet
+///   shape as used, and where each came from).
 /// `scene` supplies the GFO problem of each load case (its w_e is the case's load), so the
 /// answers carry capacity_kg and joint names. NaN and infinity are written as null.
 std::string WriteReportJson(const physics::HoldScene& scene,
