@@ -105,7 +105,7 @@ std::optional<double> ReadLateralFriction(const std::string& path, const std::st
   double value = 0.0;
   std::istringstream in(text ? text : "");
   if (!(in >> value) || !(in >> std::ws).eof() || !std::isfinite(value) || value < 0.0) {
-    throw UrdfError(where + ": <contact><lateral_friction value>: expected a number >= 0, got '" +
+    throw UrdfError(where + ": <lateral_friction value>: expected a number >= 0, got '" +
                     std::string(text ? text : "") + "'");
   }
   return value;

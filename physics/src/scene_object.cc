@@ -47,7 +47,8 @@ TriangleMesh LoadExactSurface(const std::string& field, const std::string& file,
     }
     if (pieces > 1) {
       Throw(field, file + ": not one closed 2-manifold but " + std::to_string(pieces) +
-                       " separate pieces (" + closed_error.what() + "); " + Advice(from_urdf));
+                       " separate pieces (" + std::string(closed_error.what()).substr(file.size() + 2) +
+                       "); " + Advice(from_urdf));
     }
     Throw(field, closed_error.what());
   }

@@ -182,7 +182,12 @@ std::unique_ptr<PreparedRun> Prepare(const std::string& path, const ValidateArgs
   }
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument(path + ": validate." + why);
-  run->scene = physics::BuildGraspScene(run->scenario.scene);
+  try {
+    run->scene = physics::BuildGraspScene(run->scenario.scene);
+  } catch (const physics::GraspSceneError& e) {
+    // As export-problem says it: the scenario file first, then what in it is wrong.
+    throw physics::GraspSceneError(path + ": " + e.what());
+  }
   run->problem_options.soft_gamma_m = run->scenario.solve.soft_gamma_m;
   run->hold = std::make_unique<physics::HoldScene>(
       physics::MakeHoldScene(*run->scene, run->problem_options));

@@ -1,0 +1,14 @@
+<?xml version="1.0"?>
+<!-- The visual mesh file does not exist. -->
+<robot name="bottle">
+  <link name="bottle">
+    <inertial>
+      <origin xyz="0 0 -0.022" rpy="0 0 0"/>
+      <mass value="0.298"/>
+      <inertia ixx="0.0017" iyy="0.0013" izz="0.0007" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+    <visual>
+      <geometry><mesh filename="meshes/no_such_visual.obj"/></geometry>
+    </visual>
+  </link>
+</robot>

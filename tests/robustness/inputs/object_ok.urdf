@@ -1,0 +1,18 @@
+<?xml version="1.0"?>
+<!-- A good object URDF: the bundled bottle with an inertial, a box collider and a friction. -->
+<robot name="bottle">
+  <link name="bottle">
+    <contact><lateral_friction value="0.5"/></contact>
+    <inertial>
+      <origin xyz="0 0 -0.022" rpy="0 0 0"/>
+      <mass value="0.298"/>
+      <inertia ixx="0.0017" iyy="0.0013" izz="0.0007" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+    <visual>
+      <geometry><mesh filename="../../../assets/objects/detergent_bottle.obj"/></geometry>
+    </visual>
+    <collision>
+      <geometry><box size="0.09 0.15 0.25"/></geometry>
+    </collision>
+  </link>
+</robot>
