@@ -117,8 +117,8 @@ bool ObjectSpec::IsValid(std::string* why) const {
     return Fail(why, "collision_mesh_file: the URDF's <collision> gives the Bullet shape");
   }
   if (shape == ObjectShape::kEllipsoid &&
-      (center_of_mass_m || inertia_kg_m2 || !collision_mesh_file.empty())) {
-    return Fail(why, "center_of_mass, inertia, collision_mesh_file: only for shape mesh");
+      (center_of_mass_m || inertia_kg_m2 || !collision_mesh_file.empty() || !urdf.empty())) {
+    return Fail(why, "urdf, center_of_mass, inertia, collision_mesh_file: only for shape mesh");
   }
   if (center_of_mass_m && !center_of_mass_m->allFinite()) {
     return Fail(why, "center_of_mass: not finite");

@@ -181,7 +181,10 @@ Scenario ApplyGraspVariant(const Scenario& scenario_template, const GraspVariant
     for (const auto& [finger, target] : it->second.targets) hand.setup.targets[finger] = target;
   }
   if (grasp.X_WO) scenario.scene.object.X_WO = *grasp.X_WO;
-  if (grasp.mass_kg) scenario.scene.object.mass_kg = *grasp.mass_kg;
+  if (grasp.mass_kg) {
+    scenario.scene.object.mass_kg = *grasp.mass_kg;
+    scenario.scene.object.mass_from_urdf = false;  // the grasp's mass, not the URDF's
+  }
   return scenario;
 }
 
