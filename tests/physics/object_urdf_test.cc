@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "bigrasp/physics/grasp_scene.h"
@@ -233,6 +234,48 @@ TEST(ObjectUrdfTest, ScenarioCentreAndInertiaOverrideTheUrdf) {
   EXPECT_EQ(model.inertia_source(), PropertySource::kScenario);
   EXPECT_TRUE(model.p_OCom().isApprox(Eigen::Vector3d(0.0, 0.001, 0.0), kTight));
   EXPECT_TRUE(model.principal_moments().isApprox(Eigen::Vector3d(3e-4, 4e-4, 5e-4), 1e-12));
+}
+
+// The smallest distance from `centre` to a face plane of a convex, outward-wound piece.
+double InnerRadius(const TriangleMesh& piece, const Eigen::Vector3d& centre) {
+  double inner = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3i& t : piece.triangles) {
+    const Eigen::Vector3d& a = piece.vertices[t[0]];
+    const Eigen::Vector3d n =
+        (piece.vertices[t[1]] - a).cross(piece.vertices[t[2]] - a).normalized();
+    inner = std::min(inner, n.dot(a - centre));
+  }
+  return inner;
+}
+
+TEST(ObjectUrdfTest, SphereAndCylinderCollisionsAreInscribedPolytopes) {
+  const std::string dir = Dir();
+  WriteFile(dir + "meshes/box_mm.obj", BoxObjMillimetres());
+  const std::string path =
+      WriteFile(dir + "primitives.urdf",
+                "<robot name=\"p\"><link name=\"p\"><visual><geometry><mesh "
+                "filename=\"meshes/box_mm.obj\" scale=\"0.001 0.001 0.001\"/></geometry></visual>"
+                "<collision><origin xyz=\"0 0 0.2\"/><geometry><sphere radius=\"0.03\"/></geometry>"
+                "</collision><collision><origin xyz=\"0.1 0 0\" rpy=\"1.5707963267948966 0 0\"/>"
+                "<geometry><cylinder radius=\"0.02\" length=\"0.08\"/></geometry></collision>"
+                "</link></robot>");
+  const std::vector<TriangleMesh> pieces = LoadCollisionPieces(ParseObjectUrdf(path));
+  ASSERT_EQ(pieces.size(), 2u);
+  // Every vertex on the primitive, every face within 0.5 % of the radius of it.
+  const Eigen::Vector3d sphere_centre(0, 0, 0.2);
+  for (const Eigen::Vector3d& v : pieces[0].vertices) {
+    EXPECT_NEAR((v - sphere_centre).norm(), 0.03, 1e-15);
+  }
+  EXPECT_GT(InnerRadius(pieces[0], sphere_centre), 0.995 * 0.03);
+  // The cylinder's axis (z of its element) turned onto -y: its vertices 0.04 m off along y at
+  // most, 0.02 m from the axis.
+  const Eigen::Vector3d axis_centre(0.1, 0, 0);
+  for (const Eigen::Vector3d& v : pieces[1].vertices) {
+    const Eigen::Vector3d d = v - axis_centre;
+    EXPECT_NEAR(std::abs(d.y()), 0.04, 1e-15);
+    EXPECT_NEAR(std::hypot(d.x(), d.z()), 0.02, 1e-15);
+  }
+  EXPECT_GT(InnerRadius(pieces[1], axis_centre), 0.995 * 0.02);
 }
 
 std::string ParseError(const std::string& path) {
