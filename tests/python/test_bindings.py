@@ -209,3 +209,13 @@ def test_load_scenario_is_a_dict_usable_anywhere(tmp_path, monkeypatch):
     from_dict, from_file = bigrasp.export_problem(scenario), bigrasp.export_problem(RUGBY)
     assert from_dict["contacts"] == from_file["contacts"]
     assert from_dict["wrench"] == from_file["wrench"]
+
+
+def test_load_scenario_resolves_the_object_urdf(tmp_path, monkeypatch):
+    path = os.path.join(SOURCE_DIR, "tests", "scenario", "scanned_bottle_urdf.yaml")
+    scenario = bigrasp.load_scenario(path)
+    assert os.path.isabs(scenario["object"]["urdf"])
+    monkeypatch.chdir(tmp_path)
+    from_dict, from_file = bigrasp.export_problem(scenario), bigrasp.export_problem(path)
+    assert from_dict["reference_point"] == from_file["reference_point"]
+    assert from_dict["wrench"] == from_file["wrench"]

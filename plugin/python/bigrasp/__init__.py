@@ -48,7 +48,7 @@ def _absolute(path, base_dir):
 
 def load_scenario(path):
     """Reads and checks a scenario file; returns it as a Scenario (a dict) with its relative
-    paths (hand URDFs, package paths, mesh file) made absolute."""
+    paths (hand URDFs, package paths, the object's mesh files and URDF) made absolute."""
     path = os.fspath(path)
     data = json.loads(_bigrasp.load_scenario_json(path))
     base_dir = os.path.dirname(os.path.abspath(path))
@@ -61,8 +61,12 @@ def load_scenario(path):
                     k: _absolute(v, base_dir) for k, v in hand["package_paths"].items()
                 }
     obj = data.get("object")
-    if isinstance(obj, dict) and "mesh_file" in obj:
-        obj["mesh_file"] = _absolute(obj["mesh_file"], base_dir)
+    if isinstance(obj, dict):
+        for key in ("mesh_file", "collision_mesh_file", "urdf"):
+            if key in obj:
+                obj[key] = _absolute(obj[key], base_dir)
+        if isinstance(obj.get("package_paths"), dict):
+            obj["package_paths"] = {k: _absolute(v, base_dir) for k, v in obj["package_paths"].items()}
     return Scenario(data, path)
 
 
