@@ -19,13 +19,15 @@ namespace {
   throw std::runtime_error("object." + field + ": " + message);
 }
 
-// What to do with a decomposition given where the exact surface belongs.
-std::string Advice(bool from_urdf) {
-  return from_urdf ? "a convex decomposition is no exact surface: give it as the URDF's "
-                     "<collision> and the object's one closed surface as its <visual>"
-                   : "a convex decomposition is no exact surface: give it as "
-                     "object.collision_mesh_file (or a URDF <collision>) and the object's one "
-                     "closed surface as mesh_file";
+// What to do with a decomposition given where the exact surface belongs. `overlap`: its pieces
+// overlap, so it is one; otherwise it may also be a surface that is merely not closed.
+std::string Advice(bool from_urdf, bool overlap) {
+  const std::string lead = overlap ? "a convex decomposition is no exact surface: give it as "
+                                   : "if it is a convex decomposition, give it as ";
+  return lead + (from_urdf ? "the URDF's <collision> and the object's one closed surface as its "
+                             "<visual>"
+                           : "object.collision_mesh_file (or a URDF <collision>) and the "
+                             "object's one closed surface as mesh_file");
 }
 
 // The exact surface from `load` (a loader taking the mesh options), refused when it is a set of
@@ -47,13 +49,14 @@ TriangleMesh LoadExactSurface(const std::string& field, const std::string& file,
     }
     if (pieces > 1) {
       Throw(field, file + ": not one closed 2-manifold but " + std::to_string(pieces) +
-                       " separate pieces (" + std::string(closed_error.what()).substr(file.size() + 2) +
-                       "); " + Advice(from_urdf));
+                       " separate pieces (" +
+                       std::string(closed_error.what()).substr(file.size() + 2) + "); " +
+                       Advice(from_urdf, false));
     }
     Throw(field, closed_error.what());
   }
   const std::string overlap = FindOverlappingPieces(mesh);
-  if (!overlap.empty()) Throw(field, file + ": " + overlap + "; " + Advice(from_urdf));
+  if (!overlap.empty()) Throw(field, file + ": " + overlap + "; " + Advice(from_urdf, true));
   return mesh;
 }
 
