@@ -15,6 +15,7 @@
 #include "bigrasp/gfo/grasp_solver.h"
 #include "bigrasp/physics/grasp_scene.h"
 #include "bigrasp/physics/grasp_stiffness.h"
+#include "bigrasp/physics/joint_impedance.h"
 #include "bigrasp/physics/simulation_world.h"
 #include "bigrasp/physics/standard_gravity.h"
 
@@ -52,12 +53,6 @@ struct PlanningOptions {
   bool IsValid(std::string* why) const;
   /// Writes both fields onto `problem` (its mu stays the scene's).
   void ApplyTo(gfo::GraspProblem* problem) const;
-};
-
-/// Joint-space gains of the finger controller.
-struct JointGains {
-  double kp = 0.0;  ///< stiffness about q0 (N m/rad, or N/m for a prismatic joint)
-  double kd = 0.0;  ///< damping (N m s/rad, or N s/m)
 };
 
 /// Pass/fail thresholds of one hold. Each may be overridden per scenario.
@@ -111,6 +106,10 @@ struct ValidatorOptions {
   /// unplanned-load deflection terms). false holds
   /// every plan at impedance_gains.kp (a scenario's validate.kp, or the --kp flag, sets that).
   bool stiffness_from_plan = true;
+  /// How the joint impedance enters each step (joint_impedance.h): auto is explicit at the
+  /// default 2 ms on the bundled hands and implicit at steps past 0.9 of the explicit law's
+  /// stable step, where the explicit law alone would shake the fingers apart.
+  ImpedanceLaw impedance_law = ImpedanceLaw::kAuto;
   StiffnessRule stiffness_rule;  ///< its nominal_kp is impedance_gains.kp
 
   // Simulation (WorldOptions of simulation_world.h). 2 ms steps with 30 iterations every step:
@@ -316,6 +315,11 @@ struct HoldReport {
   } friction;
   int contacts_lost = 0;     ///< planned contacts lost after settling
   int saturation_steps = 0;  ///< steps in which at least one joint command was clamped
+  /// Steps (substeps of the start counted once each) whose joint impedance was implicit
+  /// (ValidatorOptions::impedance_law; with auto: the steps past its switch point).
+  int implicit_impedance_steps = 0;
+  /// The explicit law's stable step on the hands (the smallest over them; s), NaN when not run.
+  double explicit_stable_step_s = std::numeric_limits<double>::quiet_NaN();
   double max_slip_mm = 0.0;  ///< max over contacts of slip_mm
   struct ForceError {
     double max_rel = 0.0;       ///< max over contacts of force_error_max_rel
