@@ -25,6 +25,7 @@
 #include "bigrasp/plugin/grasp_view.h"
 #include "bigrasp/plugin/internal/hold_scene_pool.h"
 #include "bigrasp/plugin/internal/parallel_for.h"
+#include "bigrasp/plugin/object_info.h"
 #include "bigrasp/plugin/report_json.h"
 #include "bigrasp/plugin/scenario.h"
 #include "commands.h"
@@ -198,7 +199,12 @@ std::unique_ptr<PreparedRun> Prepare(const std::string& path, const ValidateArgs
   }
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument(path + ": validate." + why);
-  run->scene = physics::BuildGraspScene(run->scenario.scene);
+  try {
+    run->scene = physics::BuildGraspScene(run->scenario.scene);
+  } catch (const physics::GraspSceneError& e) {
+    // As export-problem says it: the scenario file first, then what in it is wrong.
+    throw physics::GraspSceneError(path + ": " + e.what());
+  }
   run->problem_options.soft_gamma_m = run->scenario.solve.soft_gamma_m;
   run->hold = std::make_unique<physics::HoldScene>(
       physics::MakeHoldScene(*run->scene, run->problem_options));
@@ -316,7 +322,9 @@ int RunValidate(const ValidateArgs& args) {
   nlohmann::json reports = nlohmann::json::array();
   bool all_pass = true;
   for (const auto& run : runs) {
-    std::cout << run->scenario.name << " (" << run->path << ")\n" << physics::Summary(run->report);
+    std::cout << run->scenario.name << " (" << run->path << ")\n"
+              << physics::Summary(run->report)
+              << plugin::ObjectInfoSummary(*run->hold->object, run->hold->mu);
     all_pass = all_pass && run->report.verdict == physics::Verdict::kPass;
     nlohmann::json j = nlohmann::json::parse(plugin::WriteReportJson(*run->hold, run->report));
     j["scenario"] = run->scenario.name;
