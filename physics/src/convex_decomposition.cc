@@ -4,12 +4,17 @@
 
 #include <Eigen/Geometry>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <mutex>
 #include <numeric>
 #include <stdexcept>
+
+#include "bigrasp/physics/internal/decomposition_cache.h"
+#include "bigrasp/physics/internal/vertex_clustering.h"
 
 namespace bigrasp::physics {
 namespace {
@@ -27,14 +32,74 @@ std::uint64_t ContentHash(const TriangleMesh& mesh, const ConvexDecompositionOpt
   std::uint64_t h = 14695981039346656037ull;
   for (const Eigen::Vector3d& v : mesh.vertices) Hash(&h, v.data(), 3 * sizeof(double));
   for (const Eigen::Vector3i& t : mesh.triangles) Hash(&h, t.data(), 3 * sizeof(int));
+  // The version of the algorithm and of the entry format: a change makes old entries unused.
+  const int version = 2;
+  Hash(&h, &version, sizeof(int));
   Hash(&h, &options.concavity_fraction, sizeof(double));
+  Hash(&h, &options.max_concavity_m, sizeof(double));
   Hash(&h, &options.convex_volume_tolerance, sizeof(double));
   Hash(&h, &options.max_pieces_per_component, sizeof(int));
+  Hash(&h, &options.max_hacd_triangles, sizeof(int));
   return h;
 }
 
 // HACD's model scale: it normalises the mesh to this size, and its concavity is in these units.
 constexpr double kHacdScale = 1000.0;
+
+// HACD's progress callback has no user data: the state of this thread's decomposition.
+struct Progress {
+  bool enabled = false;
+  std::chrono::steady_clock::time_point start, last;
+  int num_triangles = 0;
+};
+thread_local Progress progress;
+
+bool ReportProgress(const char* /*message*/, double percent, double /*concavity*/,
+                    size_t /*vertices*/) {
+  if (!progress.enabled) return true;
+  const auto now = std::chrono::steady_clock::now();
+  if (now - progress.start < std::chrono::seconds(1) ||
+      now - progress.last < std::chrono::seconds(1)) {
+    return true;
+  }
+  progress.last = now;
+  std::fprintf(stderr, "bigrasp: convex decomposition of %d triangles: %.0f%%\n",
+               progress.num_triangles, percent);
+  return true;
+}
+
+// HACD's partition of `mesh`'s triangles into clusters, and their number.
+std::vector<long> HacdPartition(const TriangleMesh& mesh, double concavity_fraction,
+                                std::size_t* clusters) {
+  std::vector<HACD::Vec3<HACD::Real>> points;
+  points.reserve(mesh.vertices.size());
+  for (const Eigen::Vector3d& v : mesh.vertices) points.emplace_back(v.x(), v.y(), v.z());
+  std::vector<HACD::Vec3<long>> triangles;
+  triangles.reserve(mesh.triangles.size());
+  for (const Eigen::Vector3i& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
+  HACD::HACD hacd;
+  hacd.SetPoints(points.data());
+  hacd.SetNPoints(points.size());
+  hacd.SetTriangles(triangles.data());
+  hacd.SetNTriangles(triangles.size());
+  hacd.SetScaleFactor(kHacdScale);
+  hacd.SetConcavity(concavity_fraction * kHacdScale);
+  hacd.SetNClusters(1);
+  hacd.SetCompacityWeight(0.1);
+  hacd.SetVolumeWeight(0.0);
+  hacd.SetNVerticesPerCH(1000);
+  hacd.SetAddExtraDistPoints(true);
+  hacd.SetAddNeighboursDistPoints(true);
+  hacd.SetAddFacesPoints(true);
+  hacd.SetCallBack(&ReportProgress);
+  if (!hacd.Compute(/*fullCH=*/true)) throw MeshError("mesh", "convex decomposition failed");
+  const long* partition = hacd.GetPartition();
+  *clusters = hacd.GetNClusters();
+  if (partition == nullptr || *clusters == 0) {
+    throw MeshError("mesh", "convex decomposition gave no pieces");
+  }
+  return std::vector<long>(partition, partition + mesh.triangles.size());
+}
 
 std::vector<TriangleMesh> DecomposeComponent(const TriangleMesh& component,
                                              const ConvexDecompositionOptions& options) {
@@ -43,46 +108,46 @@ std::vector<TriangleMesh> DecomposeComponent(const TriangleMesh& component,
   if (ComputeMassProperties(hull).volume_m3 <= volume * (1.0 + options.convex_volume_tolerance)) {
     return {hull};
   }
-  std::vector<HACD::Vec3<HACD::Real>> points;
-  points.reserve(component.vertices.size());
-  for (const Eigen::Vector3d& v : component.vertices) points.emplace_back(v.x(), v.y(), v.z());
-  std::vector<HACD::Vec3<long>> triangles;
-  triangles.reserve(component.triangles.size());
-  for (const Eigen::Vector3i& t : component.triangles) triangles.emplace_back(t[0], t[1], t[2]);
-  HACD::HACD hacd;
-  hacd.SetPoints(points.data());
-  hacd.SetNPoints(points.size());
-  hacd.SetTriangles(triangles.data());
-  hacd.SetNTriangles(triangles.size());
-  hacd.SetScaleFactor(kHacdScale);
-  hacd.SetConcavity(options.concavity_fraction * kHacdScale);
-  hacd.SetNClusters(1);
-  hacd.SetCompacityWeight(0.1);
-  hacd.SetVolumeWeight(0.0);
-  hacd.SetNVerticesPerCH(1000);
-  hacd.SetAddExtraDistPoints(true);
-  hacd.SetAddNeighboursDistPoints(true);
-  hacd.SetAddFacesPoints(true);
-  if (!hacd.Compute(/*fullCH=*/true)) throw MeshError("mesh", "convex decomposition failed");
-  // Each piece: the hull of the mesh vertices of one cluster (HACD's partition of the
-  // triangles), so that every triangle is inside its piece.
-  const long* partition = hacd.GetPartition();
-  const std::size_t clusters = hacd.GetNClusters();
-  if (partition == nullptr || clusters == 0) {
-    throw MeshError("mesh", "convex decomposition gave no pieces");
-  }
-  if (static_cast<int>(clusters) > options.max_pieces_per_component) {
-    throw MeshError("mesh", "convex decomposition needs " + std::to_string(clusters) +
-                                " pieces, more than max_pieces_per_component");
-  }
-  // A flat cluster (one triangle, or a planar patch such as a fan of the floor) has no volume:
-  // it is thickened inward, against its triangles' outward normals, by the concavity bound.
   Eigen::Vector3d lo = component.vertices.front(), hi = lo;
   for (const Eigen::Vector3d& v : component.vertices) {
     lo = lo.cwiseMin(v);
     hi = hi.cwiseMax(v);
   }
-  const double thickness = options.concavity_fraction * (hi - lo).norm();
+  const double diagonal_m = (hi - lo).norm();
+  const double fraction = options.max_concavity_m > 0.0
+                              ? std::min(0.5, options.max_concavity_m / diagonal_m)
+                              : options.concavity_fraction;
+  // A large component is partitioned in its simplified form; each original triangle then
+  // belongs to the cluster of a simplified triangle at one of its corners' cells.
+  std::vector<long> partition;
+  std::size_t clusters = 0;
+  if (component.num_triangles() > options.max_hacd_triangles) {
+    const internal::ClusteredMesh simple =
+        internal::SimplifyToTriangles(component, options.max_hacd_triangles);
+    const std::vector<long> simple_partition = HacdPartition(simple.mesh, fraction, &clusters);
+    std::vector<long> cluster_of_cell(simple.mesh.vertices.size(), -1);
+    for (std::size_t t = 0; t < simple.mesh.triangles.size(); ++t) {
+      for (int k = 0; k < 3; ++k) cluster_of_cell[simple.mesh.triangles[t][k]] = simple_partition[t];
+    }
+    partition.resize(component.triangles.size(), -1);
+    for (std::size_t t = 0; t < component.triangles.size(); ++t) {
+      for (int k = 0; k < 3 && partition[t] < 0; ++k) {
+        partition[t] = cluster_of_cell[simple.cell_of_vertex[component.triangles[t][k]]];
+      }
+      if (partition[t] < 0) partition[t] = simple_partition.front();
+    }
+  } else {
+    partition = HacdPartition(component, fraction, &clusters);
+  }
+  if (static_cast<int>(clusters) > options.max_pieces_per_component) {
+    throw MeshError("mesh", "convex decomposition needs " + std::to_string(clusters) +
+                                " pieces, more than " + options.max_pieces_name + " (" +
+                                std::to_string(options.max_pieces_per_component) +
+                                "): raise it, or allow a larger concavity");
+  }
+  // A flat cluster (one triangle, or a planar patch such as a fan of the floor) has no volume:
+  // it is thickened inward, against its triangles' outward normals, by the concavity bound.
+  const double thickness = fraction * diagonal_m;
   std::map<long, TriangleMesh> by_cluster;
   std::map<long, TriangleMesh> thickened;
   for (std::size_t t = 0; t < component.triangles.size(); ++t) {
@@ -127,7 +192,11 @@ bool ConvexDecompositionOptions::IsValid(std::string* why) const {
   if (!(std::isfinite(convex_volume_tolerance) && convex_volume_tolerance >= 0.0)) {
     return fail("convex_volume_tolerance must be >= 0");
   }
+  if (!(std::isfinite(max_concavity_m) && max_concavity_m >= 0.0)) {
+    return fail("max_concavity_m must be finite and >= 0 m (0: unset)");
+  }
   if (max_pieces_per_component < 1) return fail("max_pieces_per_component must be >= 1");
+  if (max_hacd_triangles < 4) return fail("max_hacd_triangles must be >= 4");
   return true;
 }
 
@@ -176,21 +245,52 @@ ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh,
   out.content_hash = ContentHash(mesh, options);
   {
     std::lock_guard<std::mutex> lock(mutex);
+    if (internal::forget_decompositions_in_memory) cache.clear();
+    internal::forget_decompositions_in_memory = false;
     const auto it = cache.find(out.content_hash);
     if (it != cache.end()) {
       out.pieces = it->second;
       out.from_cache = true;
+      out.source = DecompositionSource::kMemoryCache;
       return out;
     }
   }
-  for (const TriangleMesh& component : ConnectedComponents(mesh)) {
-    for (TriangleMesh& piece : DecomposeComponent(component, options)) {
-      out.pieces.push_back(std::move(piece));
+  const std::string dir = options.use_disk_cache ? internal::DecompositionCacheDir() : "";
+  std::optional<std::vector<TriangleMesh>> stored;
+  if (!dir.empty()) stored = internal::ReadCachedDecomposition(dir, out.content_hash);
+  if (stored) {
+    out.pieces = std::move(*stored);
+    out.from_cache = true;
+    out.source = DecompositionSource::kDiskCache;
+  } else {
+    progress.enabled = options.report_progress;
+    progress.start = progress.last = std::chrono::steady_clock::now();
+    progress.num_triangles = mesh.num_triangles();
+    for (const TriangleMesh& component : ConnectedComponents(mesh)) {
+      for (TriangleMesh& piece : DecomposeComponent(component, options)) {
+        out.pieces.push_back(std::move(piece));
+      }
+    }
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - progress.start).count();
+    if (options.report_progress && seconds >= 1.0) {
+      std::fprintf(stderr, "bigrasp: convex decomposition of %d triangles: %zu pieces in %.1f s\n",
+                   mesh.num_triangles(), out.pieces.size(), seconds);
+    }
+    std::string why;
+    if (!dir.empty() && !internal::WriteCachedDecomposition(dir, out.content_hash, out.pieces,
+                                                            &why)) {
+      std::fprintf(stderr, "bigrasp: warning: convex decomposition cache not written: %s\n",
+                   why.c_str());
     }
   }
   std::lock_guard<std::mutex> lock(mutex);
   cache.emplace(out.content_hash, out.pieces);
   return out;
 }
+
+namespace internal {
+bool forget_decompositions_in_memory = false;
+}  // namespace internal
 
 }  // namespace bigrasp::physics
