@@ -202,10 +202,21 @@ int GraspScene::UpdateContacts(const Eigen::Isometry3d& X_WO) {
   return static_cast<int>(contacts_.size());
 }
 
+btRigidBody& GraspScene::object_body() {
+  if (object_body_ == nullptr) {
+    // Bullet multiplies the two bodies' friction coefficients: the hands carry
+    // options.hand_friction (1 by default), so the tip-object pair sees mu.
+    object_body_ = object_->MakeRigidBody(
+        spec_.object.X_WO,
+        options_.hand_friction > 0 ? spec_.mu / options_.hand_friction : spec_.mu);
+  }
+  return *object_body_;
+}
+
 void GraspScene::AddToWorld(btMultiBodyDynamicsWorld& world) {
   if (world_ != nullptr) throw std::logic_error("GraspScene::AddToWorld: already in a world");
   for (auto& hand : hands_) hand->AddToWorld(world);
-  world.addRigidBody(object_body_.get());
+  world.addRigidBody(&object_body());
   world_ = &world;
 }
 
@@ -248,10 +259,13 @@ std::unique_ptr<GraspScene> BuildGraspScene(const SceneSpec& spec,
     throw GraspSceneError(Prefix(spec) + e.what());
   }
   scene->contact_query_ = std::make_unique<ContactQuery>(*scene->object_);
-  // Bullet multiplies the two bodies' friction coefficients: the hands carry
-  // options.hand_friction (1 by default), so the tip-object pair sees mu.
-  scene->object_body_ = scene->object_->MakeRigidBody(
-      spec.object.X_WO, options.hand_friction > 0 ? spec.mu / options.hand_friction : spec.mu);
+  if (options.build_object_body) {
+    try {
+      scene->object_body();
+    } catch (const MeshError& e) {
+      throw GraspSceneError(Prefix(spec) + "object: " + e.what());
+    }
+  }
 
   for (size_t h = 0; h < spec.hands.size(); ++h) {
     const HandSpec& hand = spec.hands[h];

@@ -90,9 +90,23 @@ ObjectModel ObjectModel::FromMesh(TriangleMesh mesh, double mass_kg, const std::
   return FromMesh(std::move(mesh), source, options);
 }
 
-void ObjectModel::UsePieces(std::vector<TriangleMesh> pieces) {
+void ObjectModel::Decompose() const {
+  if (pending_decomposition_ == nullptr) return;
+  std::lock_guard<std::mutex> lock(pending_decomposition_->mutex);
+  if (pending_decomposition_->done) return;
+  try {
+    UsePieces(DecomposeConvex(*mesh_, pending_decomposition_->options).pieces);
+  } catch (const MeshError& e) {
+    std::string what = e.what();
+    const std::string own = e.source() + ": ";
+    if (what.compare(0, own.size(), own) == 0) what.erase(0, own.size());
+    throw MeshError(source_, what);
+  }
+  pending_decomposition_->done = true;
+}
+
+void ObjectModel::UsePieces(std::vector<TriangleMesh> pieces) const {
   pieces_ = std::move(pieces);
-  mesh_collision_ = MeshCollision::kConvexDecomposition;
   // The compound, in B: the hull (spheres only, with the exact mesh query) and the pieces,
   // each shrunk by the margin like the hull so that Bullet's rounded surface lies on its faces.
   auto compound = std::make_unique<btCompoundShape>(/*enableDynamicAabbTree=*/true,
@@ -180,13 +194,16 @@ ObjectModel ObjectModel::FromMesh(TriangleMesh mesh, const std::string& source,
       }
     }
     model.collision_source_ = options.collision_source;
+    model.mesh_collision_ = MeshCollision::kConvexDecomposition;
     model.UsePieces(std::move(hulls));
   } else if (options.collision == MeshCollision::kConvexDecomposition) {
-    try {
-      model.UsePieces(DecomposeConvex(*model.mesh_).pieces);
-    } catch (const MeshError& e) {
-      throw MeshError(source, e.what());
+    std::string why;
+    if (!options.decomposition.IsValid(&why)) {
+      throw std::invalid_argument(source + ": decomposition: " + why);
     }
+    model.mesh_collision_ = MeshCollision::kConvexDecomposition;
+    model.pending_decomposition_ = std::make_unique<PendingDecomposition>();
+    model.pending_decomposition_->options = options.decomposition;
   }
   return model;
 }

@@ -591,7 +591,15 @@ Eigen::Isometry3d ObjectModel::ObjectPoseFromBodyPose(const Eigen::Isometry3d& X
   return X_WB * X_OB_.inverse();
 }
 
-btCollisionShape& ObjectModel::bullet_shape() const { return *bullet_shape_; }
+btCollisionShape& ObjectModel::bullet_shape() const {
+  Decompose();
+  return *bullet_shape_;
+}
+
+const std::vector<TriangleMesh>& ObjectModel::pieces() const {
+  Decompose();
+  return pieces_;
+}
 
 std::unique_ptr<btRigidBody> ObjectModel::MakeRigidBody(const Eigen::Isometry3d& X_WO,
                                                         double friction) const {

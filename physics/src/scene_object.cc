@@ -126,6 +126,8 @@ ObjectModel MakeObjectModel(const ObjectSpec& spec) {
   options.mass_kg = spec.mass_kg;
   options.mass_source = spec.mass_from_urdf ? PropertySource::kUrdf : PropertySource::kScenario;
   options.collision = spec.mesh_collision;
+  options.decomposition = spec.decomposition;
+  options.decomposition.max_pieces_name = "object.decomposition.max_pieces";
   if (spec.center_of_mass_m) {
     options.p_OCom = spec.center_of_mass_m;
     options.com_source = PropertySource::kScenario;

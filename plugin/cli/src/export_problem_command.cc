@@ -24,7 +24,11 @@ int RunExportProblem(const ExportProblemArgs& args) {
   std::string json;
   try {
     const plugin::Scenario scenario = plugin::LoadScenario(args.scenario);
-    const std::unique_ptr<physics::GraspScene> scene = physics::BuildGraspScene(scenario.scene);
+    // The GFO problem needs no Bullet body: a convex decomposition is not computed.
+    physics::GraspSceneOptions scene_options;
+    scene_options.build_object_body = false;
+    const std::unique_ptr<physics::GraspScene> scene =
+        physics::BuildGraspScene(scenario.scene, scene_options);
     physics::GraspProblemOptions options;
     options.soft_gamma_m = scenario.solve.soft_gamma_m;
     // The robust-planning constraints `bigrasp validate` plans this scenario with.

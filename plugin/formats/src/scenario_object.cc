@@ -31,7 +31,7 @@ Eigen::Matrix3d ReadInertia(const Reader& r, const YAML::Node& node, const std::
 // The keys that only a mesh object has.
 void RefuseMeshKeys(const Reader& r, const YAML::Node& node, const std::string& field) {
   for (const char* key : {"mesh_file", "urdf", "package_paths", "collision_mesh_file",
-                          "center_of_mass", "inertia", "bullet_shape"}) {
+                          "center_of_mass", "inertia", "bullet_shape", "decomposition"}) {
     if (node[key]) r.Fail(node[key], Reader::Join(field, key), "only for shape: mesh");
   }
 }
@@ -67,6 +67,24 @@ physics::ObjectUrdf ReadObjectUrdf(const Reader& r, const YAML::Node& node,
   return urdf;
 }
 
+// object.decomposition: the limits of a computed convex decomposition.
+void ReadDecomposition(const Reader& r, const YAML::Node& node, const std::string& field,
+                       physics::ConvexDecompositionOptions* options) {
+  r.CheckMap(node, field, {"max_pieces", "max_concavity_m", "simplify_to_triangles"});
+  if (node["max_pieces"]) {
+    options->max_pieces_per_component =
+        r.Integer(node["max_pieces"], Reader::Join(field, "max_pieces"), 1, 100000);
+  }
+  if (node["max_concavity_m"]) {
+    options->max_concavity_m = r.Bounded(
+        node["max_concavity_m"], Reader::Join(field, "max_concavity_m"), false, 1.0, "m");
+  }
+  if (node["simplify_to_triangles"]) {
+    options->max_hacd_triangles = r.Integer(
+        node["simplify_to_triangles"], Reader::Join(field, "simplify_to_triangles"), 100, 1000000);
+  }
+}
+
 void ReadMeshObject(const Reader& r, const YAML::Node& node, const std::string& field,
                     physics::ObjectSpec* object, std::optional<physics::ObjectUrdf>* urdf) {
   object->shape = physics::ObjectShape::kMesh;
@@ -97,6 +115,13 @@ void ReadMeshObject(const Reader& r, const YAML::Node& node, const std::string& 
                                  ? physics::ObjectModel::MeshCollision::kConvexHull
                                  : physics::ObjectModel::MeshCollision::kConvexDecomposition;
   }
+  if (node["decomposition"]) {
+    const std::string f = Reader::Join(field, "decomposition");
+    if (object->mesh_collision != physics::ObjectModel::MeshCollision::kConvexDecomposition) {
+      r.Fail(node["decomposition"], f, "only with bullet_shape: convex_decomposition");
+    }
+    ReadDecomposition(r, node["decomposition"], f, &object->decomposition);
+  }
   if (node["center_of_mass"]) {
     object->center_of_mass_m =
         r.Numbers(node["center_of_mass"], Reader::Join(field, "center_of_mass"), 3);
@@ -111,7 +136,8 @@ void ReadMeshObject(const Reader& r, const YAML::Node& node, const std::string& 
 physics::ObjectSpec ReadObject(const Reader& r, const YAML::Node& node, const std::string& field) {
   r.CheckMap(node, field,
              {"shape", "semi_axes", "mesh_file", "urdf", "package_paths", "collision_mesh_file",
-              "center_of_mass", "inertia", "mass_kg", "weight_n", "pose", "bullet_shape"});
+              "center_of_mass", "inertia", "mass_kg", "weight_n", "pose", "bullet_shape",
+              "decomposition"});
   physics::ObjectSpec object;
   // A URDF object is a mesh object: `shape` may be left out.
   const std::string shape = node["urdf"] && !node["shape"]

@@ -67,6 +67,9 @@ struct ObjectSpec {
   /// mesh: Bullet's shape of it (ObjectModel::MeshCollision) when no pieces are given (no
   /// collision_mesh_file, no URDF <collision>); FCL always has the exact mesh.
   ObjectModel::MeshCollision mesh_collision = ObjectModel::MeshCollision::kConvexHull;
+  /// mesh, kConvexDecomposition: the decomposition's limits (MakeObjectModel names
+  /// max_pieces_per_component "object.decomposition.max_pieces" in its error).
+  ConvexDecompositionOptions decomposition;
   /// The mass used (kg). A URDF's <inertial> inertia is scaled by mass_kg / its mass.
   double mass_kg = 0.218;
   /// mass_kg was read from the URDF's <inertial> (the scenario gives no mass); for reports.
@@ -116,6 +119,10 @@ struct GraspSceneOptions {
   /// Bullet multiplies the two bodies' coefficients, so the object body gets
   /// SceneSpec::mu / hand_friction and every fingertip-object pair sees exactly mu.
   double hand_friction = 1.0;
+  /// Build the object's Bullet body (and so its Bullet shape: a convex decomposition is
+  /// computed or read from its cache here, and its errors are GraspSceneError). False leaves
+  /// it to the first GraspScene::object_body(), for callers that never step Bullet.
+  bool build_object_body = true;
 
   bool IsValid(std::string* why) const;
 };
@@ -166,8 +173,9 @@ class GraspScene {
   const Eigen::Isometry3d& X_WO() const { return spec_.object.X_WO; }
   /// The object's centre of mass in W: the GFO reference point (m).
   Eigen::Vector3d p_WCom() const;
-  /// The object's dynamic rigid body, at X_WO (see GraspSceneOptions::hand_friction).
-  btRigidBody& object_body() { return *object_body_; }
+  /// The object's dynamic rigid body, at X_WO (see GraspSceneOptions::hand_friction); built on
+  /// the first call unless GraspSceneOptions::build_object_body built it.
+  btRigidBody& object_body();
 
   /// Every fingertip in contact, hands in spec order, fingers in fingertip order.
   const std::vector<SceneContact>& contacts() const { return contacts_; }

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 #include <BulletCollision/CollisionShapes/btConvexHullShape.h>
 #include <BulletCollision/CollisionShapes/btConvexInternalShape.h>
 
+#include "bigrasp/physics/convex_decomposition.h"
 #include "bigrasp/physics/triangle_mesh.h"
 
 class btCollisionShape;
@@ -230,6 +232,9 @@ class ObjectModel {
     PropertySource inertia_source = PropertySource::kScenario;  ///< of a set I_Com_O
     /// Bullet's shape when no pieces are given.
     MeshCollision collision = MeshCollision::kConvexHull;
+    /// The limits of the decomposition with kConvexDecomposition. It is computed (or read from
+    /// the cache) on the first call of bullet_shape() or pieces(), not by FromMesh.
+    ConvexDecompositionOptions decomposition;
     /// Convex pieces in O for Bullet (each is replaced by its convex hull): when non-empty, the
     /// compound of them and the spheres-only hull, as for kConvexDecomposition, and `collision`
     /// is not used. A piece of fewer than 4 points or a flat one is a MeshError.
@@ -284,8 +289,9 @@ class ObjectModel {
 
   /// The Bullet shape kind of a mesh object (kConvexHull for an ellipsoid).
   MeshCollision mesh_collision() const { return mesh_collision_; }
-  /// The convex pieces (in O) of a decomposed mesh object; empty otherwise.
-  const std::vector<TriangleMesh>& pieces() const { return pieces_; }
+  /// The convex pieces (in O) of a decomposed mesh object; empty otherwise. Computes a
+  /// pending decomposition (see bullet_shape()).
+  const std::vector<TriangleMesh>& pieces() const;
 
   ObjectModel(ObjectModel&&) noexcept;
   ObjectModel& operator=(ObjectModel&&) noexcept;
@@ -332,7 +338,10 @@ class ObjectModel {
   /// btConvexHullShape of the mesh's convex hull shrunk by kBulletMarginM, with
   /// that margin and polyhedral features initialised (CONVEX: concavities of
   /// the mesh are filled in Bullet; no convex decomposition is done). Hulls of
-  /// more than kMaxShrunkHullVertices vertices are not shrunk.
+  /// more than kMaxShrunkHullVertices vertices are not shrunk. With kConvexDecomposition the
+  /// first call computes the decomposition (DecomposeConvex, or its cache) and builds the
+  /// compound; it throws MeshError (naming source()) when the decomposition fails or exceeds
+  /// its limits. Thread-safe.
   btCollisionShape& bullet_shape() const;
 
   /// How far Bullet's collision surface lies outside the true surface (m),
@@ -352,7 +361,16 @@ class ObjectModel {
  private:
   ObjectModel();
   // Makes the Bullet shape the compound of the spheres-only hull and `pieces` (in O, convex).
-  void UsePieces(std::vector<TriangleMesh> pieces);
+  void UsePieces(std::vector<TriangleMesh> pieces) const;
+  // Computes the decomposition that FromMesh left pending, once.
+  void Decompose() const;
+
+  // A decomposition to compute on first use, and the lock of that computation.
+  struct PendingDecomposition {
+    ConvexDecompositionOptions options;
+    std::mutex mutex;
+    bool done = false;
+  };
 
   Shape shape_ = Shape::kEllipsoid;
   std::string source_;
@@ -365,11 +383,13 @@ class ObjectModel {
   Eigen::Matrix3d I_Com_O_ = Eigen::Matrix3d::Zero();
   Eigen::Isometry3d X_OB_ = Eigen::Isometry3d::Identity();
   Eigen::Vector3d principal_moments_ = Eigen::Vector3d::Zero();
-  std::unique_ptr<btCollisionShape> bullet_shape_;
+  // Set once by Decompose (under its lock) for a pending decomposition.
+  mutable std::unique_ptr<btCollisionShape> bullet_shape_;
   // With a decomposition: the compound's children (the spheres-only hull, the pieces).
-  std::vector<std::unique_ptr<btCollisionShape>> bullet_children_;
+  mutable std::vector<std::unique_ptr<btCollisionShape>> bullet_children_;
   MeshCollision mesh_collision_ = MeshCollision::kConvexHull;
-  std::vector<TriangleMesh> pieces_;
+  mutable std::vector<TriangleMesh> pieces_;
+  std::unique_ptr<PendingDecomposition> pending_decomposition_;
   double bullet_surface_offset_m_ = 0.0;
   PropertySource mass_source_ = PropertySource::kScenario;
   PropertySource com_source_ = PropertySource::kSurface;
