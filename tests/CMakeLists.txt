@@ -14,7 +14,8 @@ function(bigrasp_add_module_tests module)
   target_compile_definitions(bigrasp_${module}_tests PRIVATE
     BIGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BIGRASP_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(bigrasp_${module}_tests TEST_PREFIX "${module}." DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS "unit;${module}")
+                       PROPERTIES LABELS "unit;${module}"
+                       ENVIRONMENT "BIGRASP_CACHE_DIR=${PROJECT_BINARY_DIR}/decomposition_cache")
 endfunction()
 
 bigrasp_add_module_tests(gfo bigrasp::gfo)
@@ -115,3 +116,11 @@ if(TARGET bigrasp_python)
   set_tests_properties(python.pytest PROPERTIES LABELS "python" TIMEOUT 900
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${CMAKE_CURRENT_SOURCE_DIR}/python;BIGRASP_CLI=$<TARGET_FILE:bigrasp_cli>;BIGRASP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
+
+# A computed convex decomposition: export-problem and hand-info never compute one (no cache
+# entry), and a limit it exceeds is one line naming object.decomposition.max_pieces, exit 2.
+add_test(NAME plugin.decomposition_cli
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/plugin/decomposition_cli.py
+                 $<TARGET_FILE:bigrasp_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/decomposition_cli)
+set_tests_properties(plugin.decomposition_cli PROPERTIES LABELS "cli;plugin" TIMEOUT 300)

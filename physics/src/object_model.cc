@@ -606,7 +606,7 @@ std::unique_ptr<btRigidBody> ObjectModel::MakeRigidBody(const Eigen::Isometry3d&
   if (!(std::isfinite(friction) && friction >= 0.0)) {
     throw std::invalid_argument(source_ + ": friction must be finite and >= 0");
   }
-  btRigidBody::btRigidBodyConstructionInfo info(mass_kg_, nullptr, bullet_shape_.get(),
+  btRigidBody::btRigidBodyConstructionInfo info(mass_kg_, nullptr, &bullet_shape(),
                                                 ToBullet(principal_moments_));
   info.m_startWorldTransform = ToBullet(BodyPoseFromObjectPose(X_WO));
   info.m_friction = friction;

@@ -96,7 +96,9 @@ TEST(ConvexDecompositionTest, MugPiecesCoverTheMeshButNotItsCavityOrHandleOpenin
   EXPECT_EQ(again.pieces.size(), d.pieces.size());
   TriangleMesh moved = mug;
   moved.vertices[0].x() += 1e-6;
-  const ConvexDecomposition other = DecomposeConvex(moved);
+  ConvexDecompositionOptions memory_only;
+  memory_only.use_disk_cache = false;
+  const ConvexDecomposition other = DecomposeConvex(moved, memory_only);
   EXPECT_FALSE(other.from_cache);
   EXPECT_NE(other.content_hash, d.content_hash);
 }
@@ -117,6 +119,77 @@ TEST(ConvexDecompositionTest, ConvexComponentsAreOnePieceEach) {
   ConvexDecompositionOptions bad;
   bad.concavity_fraction = 0.0;
   EXPECT_THROW(DecomposeConvex(two, bad), std::invalid_argument);
+}
+
+std::string BottlePath() {
+  return std::string(BIGRASP_SOURCE_DIR) + "/tests/scenario/data/scanned_bottle/meshes/visual.obj";
+}
+
+TEST(ConvexDecompositionTest, LargeScanIsSimplifiedAndItsPiecesHoldEveryVertex) {
+  const TriangleMesh bottle = LoadTriangleMesh(BottlePath());
+  ASSERT_GT(bottle.num_triangles(), 15000);
+  ConvexDecompositionOptions options;
+  options.use_disk_cache = false;
+  const ConvexDecomposition d = DecomposeConvex(bottle, options);
+  std::printf("[ measured ] scanned bottle (%d triangles): %zu pieces\n", bottle.num_triangles(),
+              d.pieces.size());
+  ASSERT_GE(d.pieces.size(), 1u);
+  EXPECT_LE(static_cast<int>(d.pieces.size()), options.max_pieces_per_component);
+  // Each piece is the hull of original vertices: every one of them is in a piece. Checked on
+  // the pieces' vertices along 64 fixed directions (a 64-DOP of each piece, which contains it),
+  // not on their face planes: the hull of a noisy scan has sliver faces whose normals rounding
+  // turns.
+  std::vector<Eigen::Vector3d> directions;
+  for (int i = 0; i < 64; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / 64.0, r = std::sqrt(1.0 - z * z);
+    const double phi = i * kPi * (3.0 - std::sqrt(5.0));
+    directions.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
+  }
+  std::vector<std::vector<double>> support(d.pieces.size());
+  for (size_t k = 0; k < d.pieces.size(); ++k) {
+    for (const Eigen::Vector3d& u : directions) {
+      double best = -1e300;
+      for (const Eigen::Vector3d& v : d.pieces[k].vertices) best = std::max(best, u.dot(v));
+      support[k].push_back(best);
+    }
+  }
+  for (const Eigen::Vector3d& v : bottle.vertices) {
+    bool inside = false;
+    for (size_t k = 0; k < d.pieces.size() && !inside; ++k) {
+      inside = true;
+      for (size_t j = 0; j < directions.size() && inside; ++j) {
+        inside = directions[j].dot(v) <= support[k][j] + 1e-9;
+      }
+    }
+    ASSERT_TRUE(inside) << v.transpose();
+  }
+  // Covering the surface, they hold the solid's volume (they overlap where they meet).
+  double pieces_volume = 0.0;
+  for (const TriangleMesh& piece : d.pieces)
+    pieces_volume += ComputeMassProperties(piece).volume_m3;
+  EXPECT_GE(pieces_volume, 0.95 * ComputeMassProperties(bottle).volume_m3);
+}
+
+TEST(ConvexDecompositionTest, TooManyPiecesNamesTheLimitsKey) {
+  if (!std::ifstream(MugPath())) GTEST_SKIP() << MugPath() << " not checked in";
+  const TriangleMesh mug = LoadTriangleMesh(MugPath());
+  ConvexDecompositionOptions options;
+  options.max_pieces_per_component = 1;
+  options.max_pieces_name = "object.decomposition.max_pieces";
+  options.use_disk_cache = false;
+  try {
+    DecomposeConvex(mug, options);
+    FAIL() << "no MeshError";
+  } catch (const MeshError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("more than object.decomposition.max_pieces (1)"), std::string::npos)
+        << what;
+  }
+  options.max_hacd_triangles = 3;
+  EXPECT_THROW(DecomposeConvex(mug, options), std::invalid_argument);
+  options.max_hacd_triangles = 3000;
+  options.max_concavity_m = -1.0;
+  EXPECT_THROW(DecomposeConvex(mug, options), std::invalid_argument);
 }
 
 // Contact points Bullet makes between a static collider at p_W and the mug at rest at the

@@ -22,5 +22,7 @@ foreach(_file IN LISTS _bigrasp_scenarios)
     string(REGEX REPLACE "^name:[ \t]*([A-Za-z0-9_.-]+).*$" "\\1" _name "${_name_line}")
   endif()
   add_test(NAME scenario.${_name} COMMAND bigrasp_scenario_check ${_file})
-  set_tests_properties(scenario.${_name} PROPERTIES LABELS "scenario" TIMEOUT 300)
+  # Computed convex decompositions are cached in the build tree, not in the user's cache.
+  set_tests_properties(scenario.${_name} PROPERTIES LABELS "scenario" TIMEOUT 300
+                       ENVIRONMENT "BIGRASP_CACHE_DIR=${PROJECT_BINARY_DIR}/decomposition_cache")
 endforeach()

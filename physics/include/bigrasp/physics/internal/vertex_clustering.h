@@ -18,8 +18,9 @@ struct ClusteredMesh {
 // box's lower corner. The result need not be a 2-manifold.
 ClusteredMesh ClusterVertices(const TriangleMesh& mesh, double cell_m);
 
-// Clusters `mesh` with the largest cell (halving from the bounding-box diagonal / 8) that
-// keeps at most `max_triangles` (>= 1) triangles and at least half of them.
+// Clusters `mesh` on the largest grid (a cell of the bounding-box diagonal / 8, halved and then
+// bisected) that keeps at most `max_triangles` (>= 1) triangles, aiming at three quarters of
+// them or more; the mesh's own triangles when it has no more than that.
 ClusteredMesh SimplifyToTriangles(const TriangleMesh& mesh, int max_triangles);
 
 }  // namespace bigrasp::physics::internal
