@@ -30,3 +30,7 @@ target_compile_definitions(gfo_solution_dump PRIVATE
 target_link_options(gfo_solution_dump PRIVATE
   -Wl,--wrap=_ZN7bigrasp3gfo17ConeProgramSolver5SolveERKNS0_11ConeProgramERKNS0_17ConeSolverOptionsERKNS0_13ConeWarmStartE
   -Wl,--wrap=_ZN7bigrasp3gfo16SolveConeProgramERKNS0_11ConeProgramERKNS0_17ConeSolverOptionsERKNS0_13ConeWarmStartE)
+
+# decomposition_time MESH: the CPU time of one convex decomposition (docs/measurements.md).
+add_executable(decomposition_time decomposition_time.cc)
+target_link_libraries(decomposition_time PRIVATE bigrasp::plugin bigrasp_warnings)

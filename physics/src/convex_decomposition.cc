@@ -127,7 +127,8 @@ std::vector<TriangleMesh> DecomposeComponent(const TriangleMesh& component,
     const std::vector<long> simple_partition = HacdPartition(simple.mesh, fraction, &clusters);
     std::vector<long> cluster_of_cell(simple.mesh.vertices.size(), -1);
     for (std::size_t t = 0; t < simple.mesh.triangles.size(); ++t) {
-      for (int k = 0; k < 3; ++k) cluster_of_cell[simple.mesh.triangles[t][k]] = simple_partition[t];
+      for (int k = 0; k < 3; ++k)
+        cluster_of_cell[simple.mesh.triangles[t][k]] = simple_partition[t];
     }
     partition.resize(component.triangles.size(), -1);
     for (std::size_t t = 0; t < component.triangles.size(); ++t) {
@@ -278,8 +279,8 @@ ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh,
                    mesh.num_triangles(), out.pieces.size(), seconds);
     }
     std::string why;
-    if (!dir.empty() && !internal::WriteCachedDecomposition(dir, out.content_hash, out.pieces,
-                                                            &why)) {
+    if (!dir.empty() &&
+        !internal::WriteCachedDecomposition(dir, out.content_hash, out.pieces, &why)) {
       std::fprintf(stderr, "bigrasp: warning: convex decomposition cache not written: %s\n",
                    why.c_str());
     }

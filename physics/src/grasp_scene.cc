@@ -206,9 +206,9 @@ btRigidBody& GraspScene::object_body() {
   if (object_body_ == nullptr) {
     // Bullet multiplies the two bodies' friction coefficients: the hands carry
     // options.hand_friction (1 by default), so the tip-object pair sees mu.
-    object_body_ = object_->MakeRigidBody(
-        spec_.object.X_WO,
-        options_.hand_friction > 0 ? spec_.mu / options_.hand_friction : spec_.mu);
+    object_body_ = object_->MakeRigidBody(spec_.object.X_WO, options_.hand_friction > 0
+                                                                 ? spec_.mu / options_.hand_friction
+                                                                 : spec_.mu);
   }
   return *object_body_;
 }

@@ -212,8 +212,7 @@ TEST(DecompositionCacheTest, UnwritableCacheIsAWarningNotAFailure) {
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_EQ(d.source, DecompositionSource::kComputed);
   EXPECT_EQ(d.pieces.size(), 1u);
-  EXPECT_NE(err.find("warning: convex decomposition cache not written"), std::string::npos)
-      << err;
+  EXPECT_NE(err.find("warning: convex decomposition cache not written"), std::string::npos) << err;
 }
 
 }  // namespace

@@ -76,8 +76,8 @@ void ReadDecomposition(const Reader& r, const YAML::Node& node, const std::strin
         r.Integer(node["max_pieces"], Reader::Join(field, "max_pieces"), 1, 100000);
   }
   if (node["max_concavity_m"]) {
-    options->max_concavity_m = r.Bounded(
-        node["max_concavity_m"], Reader::Join(field, "max_concavity_m"), false, 1.0, "m");
+    options->max_concavity_m =
+        r.Bounded(node["max_concavity_m"], Reader::Join(field, "max_concavity_m"), false, 1.0, "m");
   }
   if (node["simplify_to_triangles"]) {
     options->max_hacd_triangles = r.Integer(
