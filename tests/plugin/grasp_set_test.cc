@@ -45,6 +45,23 @@ TEST(GraspSet, BadLinesNameFileLineAndField) {
             "g.jsonl:1: mas_kg: unknown field (allowed: id, hands, object_pose, mass_kg)");
 }
 
+TEST(GraspSet, NumbersBeyondDoubleNameTheLineAndTheField) {
+  // json::parse rejects 1e309 (out of the double range) without saying where: the message
+  // names the file, the line, the field and the column (the byte after the number).
+  const std::string second = "{\"id\": \"b\", \"mass_kg\": 1e309}";
+  EXPECT_EQ(MessageOf("{\"id\": \"a\"}\n" + second + "\n"),
+            "g.jsonl:2: mass_kg: invalid JSON at column " +
+                std::to_string(second.find("1e309") + 5) + " (number overflow parsing '1e309')");
+  const std::string pose = "{\"id\": \"a\", \"object_pose\": {\"xyz\": [0, -1e400, 0]}}";
+  EXPECT_EQ(MessageOf(pose), "g.jsonl:1: object_pose.xyz[1]: invalid JSON at column " +
+                                 std::to_string(pose.find("-1e400") + 6) +
+                                 " (number overflow parsing '-1e400')");
+  // A syntax error names the field being read, too.
+  const std::string bad = MessageOf("{\"id\": \"a\", \"mass_kg\": 1.0.0}");
+  EXPECT_EQ(bad.rfind("g.jsonl:1: mass_kg: invalid JSON at column ", 0), 0u) << bad;
+  EXPECT_NE(bad.find("syntax error"), std::string::npos) << bad;
+}
+
 TEST(GraspSet, VariantReplacesOnlyWhatItNames) {
   const Scenario rugby = Rugby();
   const std::vector<GraspVariant> grasps = ParseGraspSet(

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "bigrasp/gfo/internal/math_constants.h"
+#include "bigrasp/plugin/internal/json_error.h"
 
 namespace bigrasp::plugin {
 namespace {
@@ -151,8 +152,11 @@ std::vector<GraspVariant> ParseGraspSet(const std::string& text, const std::stri
     Json j;
     try {
       j = Json::parse(line_text);
-    } catch (const Json::parse_error& e) {
-      r.Fail("", std::string("invalid JSON: ") + e.what());
+    } catch (const Json::exception& e) {
+      // A syntax error, or a number beyond the double range ("1e309"): say which field.
+      const internal::JsonErrorSite site = internal::LocateJsonError(line_text, e.what());
+      r.Fail(site.field,
+             "invalid JSON at column " + std::to_string(site.column) + " (" + site.reason + ")");
     }
     GraspVariant grasp = ReadLine(r, j, scenario_template);
     grasp.line = line;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "bigrasp/plugin/internal/json_error.h"
 #include "bigrasp/plugin/quality_json.h"
 #include "json_number.h"
 #include "one_line.h"
@@ -59,82 +60,6 @@ std::string Member(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
 
-// Re-reads a document that json::parse rejected, to say where: the byte offset of the error
-// (as line and column) and the field being read there. json::parse's own message has a line
-// only for syntax errors; a number beyond the double range (out_of_range 406, "1e400") has
-// none. The SAX parser is iterative, so deep nesting costs heap, not stack.
-class ErrorLocator : public nlohmann::json_sax<json> {
- public:
-  bool null() override { return Value(); }
-  bool boolean(bool) override { return Value(); }
-  bool number_integer(number_integer_t) override { return Value(); }
-  bool number_unsigned(number_unsigned_t) override { return Value(); }
-  bool number_float(number_float_t, const string_t&) override { return Value(); }
-  bool string(string_t&) override { return Value(); }
-  bool binary(binary_t&) override { return Value(); }
-  bool start_object(std::size_t) override {
-    Value();
-    path_.push_back({true, 0, ""});
-    return true;
-  }
-  bool key(string_t& k) override {
-    path_.back().key = k;
-    return true;
-  }
-  bool end_object() override {
-    path_.pop_back();
-    return true;
-  }
-  bool start_array(std::size_t) override {
-    Value();
-    path_.push_back({false, -1, ""});
-    return true;
-  }
-  bool end_array() override {
-    path_.pop_back();
-    return true;
-  }
-  bool parse_error(std::size_t position, const std::string&,
-                   const nlohmann::detail::exception&) override {
-    position_ = position;
-    failed_ = true;
-    return false;
-  }
-
-  bool failed() const { return failed_; }
-  std::size_t position() const { return position_; }
-  // The field being read when the error struck, e.g. "contacts[1].normal[2]". The value
-  // that failed never reached a callback, so in the innermost array it is the one after the
-  // last value seen (outer arrays counted the nested array when it started).
-  std::string Field() const {
-    std::string out;
-    for (size_t i = 0; i < path_.size(); ++i) {
-      const Level& l = path_[i];
-      if (l.is_object) {
-        if (!l.key.empty()) out = Member(out, l.key);
-      } else {
-        const long long index = i + 1 == path_.size() ? l.index + 1 : l.index;
-        if (index >= 0) out = Index(out, static_cast<size_t>(index));
-      }
-    }
-    return out;
-  }
-
- private:
-  struct Level {
-    bool is_object = false;
-    long long index = -1;  // arrays: index of the current element
-    std::string key;       // objects: the current member
-  };
-  bool Value() {
-    if (!path_.empty() && !path_.back().is_object) ++path_.back().index;
-    return true;
-  }
-  std::vector<Level> path_;
-  std::size_t position_ = 0;
-  bool failed_ = false;
-};
-
 // Reads typed values out of a parsed document, naming the file and field on error.
 class FieldReader {
  public:
@@ -148,31 +73,10 @@ class FieldReader {
     try {
       return json::parse(text);
     } catch (const json::exception& e) {
-      // parse_error, or out_of_range for a number beyond double (1e999). e.what() is
-      // "[json.exception.parse_error.101] parse error at line ..."; keep the tail.
-      std::string what = e.what();
-      const size_t close = what.find("] ");
-      if (close != std::string::npos) what = what.substr(close + 2);
-      // Drop json's own "parse error at line L, column C: " prefix: the location follows.
-      const std::string prefix = "parse error at ";
-      if (what.rfind(prefix, 0) == 0) {
-        const size_t colon = what.find(": ");
-        if (colon != std::string::npos) what = what.substr(colon + 2);
-      }
-      ErrorLocator locator;
-      json::sax_parse(text, &locator, json::input_format_t::json, /*strict=*/true);
-      if (!locator.failed()) Fail("", "not valid JSON (" + what + ")");  // not expected
-      const std::size_t end = std::min(locator.position(), text.size());
-      std::size_t line = 1;
-      std::size_t line_start = 0;
-      for (std::size_t i = 0; i < end; ++i) {
-        if (text[i] == '\n') {
-          ++line;
-          line_start = i + 1;
-        }
-      }
-      Fail(locator.Field(), "not valid JSON at line " + std::to_string(line) + ", column " +
-                                std::to_string(end - line_start) + " (" + what + ")");
+      // parse_error, or out_of_range for a number beyond double (1e999).
+      const internal::JsonErrorSite site = internal::LocateJsonError(text, e.what());
+      Fail(site.field, "not valid JSON at line " + std::to_string(site.line) + ", column " +
+                           std::to_string(site.column) + " (" + site.reason + ")");
     }
   }
 

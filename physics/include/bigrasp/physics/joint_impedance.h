@@ -31,7 +31,7 @@ enum class ImpedanceLaw {
   /// Stable at any step and any gain.
   kImplicit,
   /// The torque Kp (q0 - q) - Kd qdot at the START of the step, added with addJointTorque. Stable
-  /// only while h < LargestStableStep(): 2.46 ms on the bundled hands at the default gains.
+  /// only while h < LargestStableStep(), a few milliseconds on a light fingertip link.
   kExplicit,
 };
 const char* ToString(ImpedanceLaw law);  ///< "auto" | "implicit" | "explicit"
@@ -39,9 +39,7 @@ bool ParseImpedanceLaw(const std::string& s, ImpedanceLaw* law);
 
 /// kAuto takes the explicit law up to this fraction of its stable step. The step is evaluated
 /// at the configuration the controller starts in, and the hand's mass matrix changes a little
-/// as the fingers move: 10 % is the margin for that. The bundled hands at the default gains
-/// (Kp 1 N m/rad, Kd 1e-3 N m s/rad) have a stable step of 2.46 ms, so 2 ms steps are taken
-/// explicitly and 3 ms and 1/240 s steps implicitly.
+/// as the fingers move: 10 % is the margin for that.
 constexpr double kAutoExplicitFraction = 0.9;
 
 /// The largest step (s) at which the explicit law keeps a joint of inertia `inertia` (kg m^2,

@@ -106,9 +106,9 @@ struct ValidatorOptions {
   /// unplanned-load deflection terms). false holds
   /// every plan at impedance_gains.kp (a scenario's validate.kp, or the --kp flag, sets that).
   bool stiffness_from_plan = true;
-  /// How the joint impedance enters each step (joint_impedance.h): auto is explicit at the
-  /// default 2 ms on the bundled hands and implicit at steps past 0.9 of the explicit law's
-  /// stable step, where the explicit law alone would shake the fingers apart.
+  /// How the joint impedance enters each step (joint_impedance.h): auto is explicit up to
+  /// kAutoExplicitFraction of the explicit law's stable step on the hands and implicit beyond,
+  /// where the explicit law alone would shake the fingers apart (docs/step_size.md).
   ImpedanceLaw impedance_law = ImpedanceLaw::kAuto;
   StiffnessRule stiffness_rule;  ///< its nominal_kp is impedance_gains.kp
 

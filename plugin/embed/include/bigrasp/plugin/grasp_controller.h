@@ -33,10 +33,10 @@ struct ControllerOptions {
   /// Joint gains; unset: the validator's defaults for `mode` (ValidatorOptions::gains()).
   std::optional<physics::JointGains> gains;
   /// How the joint impedance enters each internal step (physics/joint_impedance.h). The auto
-  /// law (the default) is explicit at steps well inside the explicit law's stable step (the
-  /// validator's 2 ms default on the bundled hands) and implicit beyond (pybullet's 1/240 s):
-  /// one soft constraint row per joint in the world's solver, stable at every step size. The
-  /// explicit law alone is stable only below physics::LargestStableStep (Enable() warns past it).
+  /// law (the default) is explicit at steps well inside the explicit law's stable step and
+  /// implicit beyond: one soft constraint row per joint in the world's solver, stable at every
+  /// step size. The explicit law alone is stable only below physics::LargestStableStep
+  /// (Enable() warns past it). docs/embedding.md measures both.
   physics::ImpedanceLaw impedance_law = physics::ImpedanceLaw::kAuto;
   /// The internal step the world will take (s), for Enable()'s check of the law's stable step;
   /// unset: the world's solver info (the step it last took, Bullet's default 1/60 s before its
