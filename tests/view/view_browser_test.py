@@ -107,6 +107,11 @@ def check_page(driver, path, name, figures):
     check("<script src" not in text and "<link " not in text,
           f"{name}: nothing loaded from outside the file")
 
+    # The side panel is as wide as its widest table: no value is cut off at the default size.
+    content, box = driver.execute_script(
+        "const p = document.getElementById('panel'); return [p.scrollWidth, p.clientWidth];")
+    check(content <= box, f"{name}: the side panel's tables fit ({content} px in {box} px)")
+
     view = "window.bigraspView"
     runs = data["runs"]
     samples = len(runs[0]["t_ms"]) if runs else 0
