@@ -23,23 +23,24 @@ JointController::JointController(ArticulatedBody& body, const Eigen::Ref<const E
                                  const Eigen::Ref<const Eigen::VectorXd>& tau_max,
                                  const JointGains& gains, const Eigen::Vector3d& gravity_W,
                                  ImpedanceLaw law)
-    : body_(&body.multibody()),
-      articulated_(&body),
-      q0_(q0),
-      tau_max_(tau_max),
-      gains_(gains),
-      gravity_W_(gravity_W),
-      law_(law) {
-  Init();
-}
+    : JointController(body.multibody(), &body, nullptr, q0, tau_max, gains, gravity_W, law) {}
 
 JointController::JointController(btMultiBodyDynamicsWorld& world, btMultiBody& body,
                                  const Eigen::Ref<const Eigen::VectorXd>& q0,
                                  const Eigen::Ref<const Eigen::VectorXd>& tau_max,
                                  const JointGains& gains, const Eigen::Vector3d& gravity_W,
                                  ImpedanceLaw law)
+    : JointController(body, nullptr, &world, q0, tau_max, gains, gravity_W, law) {}
+
+JointController::JointController(btMultiBody& body, const ArticulatedBody* articulated,
+                                 btMultiBodyDynamicsWorld* world,
+                                 const Eigen::Ref<const Eigen::VectorXd>& q0,
+                                 const Eigen::Ref<const Eigen::VectorXd>& tau_max,
+                                 const JointGains& gains, const Eigen::Vector3d& gravity_W,
+                                 ImpedanceLaw law)
     : body_(&body),
-      world_(&world),
+      articulated_(articulated),
+      world_(world),
       q0_(q0),
       tau_max_(tau_max),
       gains_(gains),

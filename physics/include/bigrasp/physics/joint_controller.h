@@ -94,6 +94,10 @@ class JointController {
   int SaturatedJoints() const;
 
  private:
+  JointController(btMultiBody& body, const ArticulatedBody* articulated,
+                  btMultiBodyDynamicsWorld* world, const Eigen::Ref<const Eigen::VectorXd>& q0,
+                  const Eigen::Ref<const Eigen::VectorXd>& tau_max, const JointGains& gains,
+                  const Eigen::Vector3d& gravity_W, ImpedanceLaw law);
   void Init();  // checks the arguments and sizes the state
   bool UseImplicit(double step_s) const;
 
