@@ -139,9 +139,14 @@ TEST(Solve, PaperDispatchAndAgreementOnTheAntipodalPinch) {
   // Paper's relaxation: residual up to sqrt(eps) = 1e-3 N moves forces by up to
   // sqrt(eps) / (2 mu) = 1e-3 N; twice that covers MMA's xtol stop.
   const double tol = 2 * std::sqrt(o.paper_equality_eps) / kMu;
-  if (paper.status != SolveStatus::kOptimal) return;  // a finding, reported above
+  // On this pinch MMA stops at its xtol with the relaxed equilibrium a fraction of a percent
+  // above eps, which the solver reports as numerical_error (the finding printed above). Its
+  // forces are still the paper's answer, and they must agree with the exact method's.
+  ASSERT_EQ(paper.contacts.size(), 2u);
+  EXPECT_TRUE(paper.status == SolveStatus::kOptimal || paper.status == SolveStatus::kNumericalError)
+      << ToString(paper.status);
   for (int i = 0; i < 2; ++i)
-    EXPECT_LT((paper.contacts[i].f_W - exact.contacts[i].f_W).norm(), tol);
+    EXPECT_LT((paper.contacts[i].f_W - exact.contacts[i].f_W).norm(), tol) << "contact " << i;
 }
 
 TEST(SolutionMetrics, HandComputedThreeHandsUnequalFingers) {

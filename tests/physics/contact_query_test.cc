@@ -400,7 +400,7 @@ TEST(ContactQueryTest, BadInputThrows) {
 
 TEST(ContactQueryTest, DetergentBottleContacts) {
   const std::string path = std::string(BIGRASP_SOURCE_DIR) + "/assets/objects/detergent_bottle.obj";
-  if (!std::ifstream(path)) GTEST_SKIP() << path << " not checked in yet";
+  ASSERT_TRUE(std::ifstream(path).good()) << path << " is missing";
   const ObjectModel bottle = ObjectModel::FromMeshFile(path, 2.923 / 9.81);
   const ContactQuery query(bottle);
   // Points pushed out along the surface normal from surface points found by

@@ -52,7 +52,7 @@ const Eigen::Vector3d kCavity(0.0, 0.0, 0.05);
 const Eigen::Vector3d kHandleOpening(0.063, 0.0, 0.0525);
 
 TEST(ConvexDecompositionTest, MugPiecesCoverTheMeshButNotItsCavityOrHandleOpening) {
-  if (!std::ifstream(MugPath())) GTEST_SKIP() << MugPath() << " not checked in";
+  ASSERT_TRUE(std::ifstream(MugPath()).good()) << MugPath() << " is missing";
   const TriangleMesh mug = LoadTriangleMesh(MugPath());
   EXPECT_EQ(ConnectedComponents(mug).size(), 2u);  // body and handle
   const ConvexDecomposition d = DecomposeConvex(mug);
@@ -166,7 +166,7 @@ BulletContacts Collide(const ObjectModel& mug, btCollisionShape& shape,
 // convex hull. A fingertip sphere against the inner wall has one contact, on the exact mesh,
 // with either shape.
 TEST(ConvexDecompositionTest, BulletSeesTheConcavitiesOnlyWithTheDecomposition) {
-  if (!std::ifstream(MugPath())) GTEST_SKIP() << MugPath() << " not checked in";
+  ASSERT_TRUE(std::ifstream(MugPath()).good()) << MugPath() << " is missing";
   const ObjectModel hull = ObjectModel::FromMeshFile(MugPath(), 0.15);
   const ObjectModel pieces =
       ObjectModel::FromMeshFile(MugPath(), 0.15, ObjectModel::MeshCollision::kConvexDecomposition);

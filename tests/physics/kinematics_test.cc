@@ -117,7 +117,7 @@ TEST(Kinematics, JacobiansMatchFiniteDifferencesOnTestTree) {
 
 TEST(Kinematics, FingertipJacobiansMatchFiniteDifferencesOnRightHand) {
   auto body = LoadRightHand(Pose(Eigen::Vector3d(0.0, 0.1, 0.3), Eigen::Vector3d(1.2, 0.3, -0.4)));
-  if (!body) GTEST_SKIP() << "assets/hands/right_hand.urdf not checked in yet";
+  ASSERT_TRUE(body != nullptr) << "assets/hands/right_hand.urdf is missing";
   std::mt19937 rng(11);
   FdErrors worst;
   const std::vector<Fingertip> tips = FindFingertips(*body);
@@ -287,7 +287,7 @@ TEST(Kinematics, GravityCompensatedHandHoldsItsPoseForTwoSeconds) {
   const Eigen::Isometry3d X_WR =
       Pose(Eigen::Vector3d(0.0, 0.0, 0.5), Eigen::Vector3d(M_PI / 2, 0.3, 0.2));
   auto body = LoadRightHand(X_WR);
-  if (!body) GTEST_SKIP() << "assets/hands/right_hand.urdf not checked in yet";
+  ASSERT_TRUE(body != nullptr) << "assets/hands/right_hand.urdf is missing";
   // Mid-range flexion: fingers curled, well inside every limit, not touching each other.
   const Eigen::VectorXd q0 = FractionOfRange(*body, 0.4);
   EXPECT_GT(UncompensatedSag(*body, q0), 1e-2);
@@ -301,7 +301,7 @@ TEST(Kinematics, GravityCompensatedHandHoldsItsPoseForTwoSeconds) {
 // a near-gimbal thumb origin).
 TEST(Kinematics, GravityCompensatedAllegroStyleHandHoldsItsPose) {
   const std::string dir = testing::SourceFile("tests/physics/data/allegro_style_description");
-  if (dir.empty()) GTEST_SKIP() << "tests/physics/data not checked in";
+  ASSERT_FALSE(dir.empty()) << "tests/physics/data is missing";
   UrdfLoadOptions options;
   options.package_paths["allegro_style_description"] = dir;
   options.X_WR = Pose(Eigen::Vector3d(0.0, 0.0, 0.5), Eigen::Vector3d(0.4, -M_PI / 2, 0.1));
@@ -333,7 +333,7 @@ TEST(Kinematics, FindsFingertipsOnTestTree) {
 
 TEST(Kinematics, FindsTheFourFingertipsOfTheRightHand) {
   auto body = LoadRightHand(Eigen::Isometry3d::Identity());
-  if (!body) GTEST_SKIP() << "assets/hands/right_hand.urdf not checked in yet";
+  ASSERT_TRUE(body != nullptr) << "assets/hands/right_hand.urdf is missing";
   const std::vector<Fingertip> tips = FindFingertips(*body);
   ASSERT_EQ(tips.size(), 4u);
   std::vector<std::string> fingers;

@@ -433,7 +433,7 @@ TEST(ObjectModelTest, SimulationWorldMeshContactIsTheContactQueryAnswer) {
   // Tolerance 1e-12 m / 1e-12: the same projection on the same mesh; only the pose algebra
   // (a few ulps of 0.25 m, ~1e-16 m) differs.
   const std::string path = BottlePath();
-  if (!std::ifstream(path)) GTEST_SKIP() << path << " not checked in yet";
+  ASSERT_TRUE(std::ifstream(path).good()) << path << " is missing";
   const ObjectModel bottle = ObjectModel::FromMeshFile(path, 2.923 / 9.81);
   const ContactQuery query(bottle);
   ASSERT_NE(dynamic_cast<const MeshHullShape*>(&bottle.bullet_shape()), nullptr);
@@ -494,7 +494,7 @@ TEST(MeshHullShapeTest, DistanceBoundsNeverExceedTheTrueDistance) {
   // difference, never below the true distance beyond rounding (~1e-15 m here): a bound above
   // it by more than 1e-9 m would be a bug, not rounding.
   const std::string path = BottlePath();
-  if (!std::ifstream(path)) GTEST_SKIP() << path << " not checked in yet";
+  ASSERT_TRUE(std::ifstream(path).good()) << path << " is missing";
   const ObjectModel bottle = ObjectModel::FromMeshFile(path, 2.923 / 9.81);
   const auto* hull = dynamic_cast<const MeshHullShape*>(&bottle.bullet_shape());
   ASSERT_NE(hull, nullptr);
@@ -559,7 +559,7 @@ TEST(MeshHullShapeTest, EdgeWalkSupportIsTheFullScan) {
   // the z and x axes and of the x-y plane, where faces of the bottle's prism-like hull are
   // almost orthogonal to the direction and the maxima nearly tie.
   const std::string path = BottlePath();
-  if (!std::ifstream(path)) GTEST_SKIP() << path << " not checked in yet";
+  ASSERT_TRUE(std::ifstream(path).good()) << path << " is missing";
   const ObjectModel bottle = ObjectModel::FromMeshFile(path, 2.923 / 9.81);
   const auto* hull = dynamic_cast<const MeshHullShape*>(&bottle.bullet_shape());
   ASSERT_NE(hull, nullptr);
@@ -611,7 +611,7 @@ TEST(MeshHullShapeTest, EdgeWalkSupportIsTheFullScan) {
 
 TEST(ObjectModelTest, DetergentBottleLoadsWithPlausibleMassProperties) {
   const std::string path = BottlePath();
-  if (!std::ifstream(path)) GTEST_SKIP() << path << " not checked in yet";
+  ASSERT_TRUE(std::ifstream(path).good()) << path << " is missing";
   const ObjectModel bottle = ObjectModel::FromMeshFile(path, 2.923 / 9.81);
   const TriangleMesh& mesh = bottle.mesh();
   CheckClosedManifold(mesh, path);

@@ -598,7 +598,7 @@ TEST(UrdfLoader, OptionsValidation) {
 TEST(UrdfLoader, ProjectHandsLoad) {
   for (const std::string side : {"right", "left"}) {
     const std::string path = testing::SourceFile("assets/hands/" + side + "_hand.urdf");
-    if (path.empty()) GTEST_SKIP() << "assets/hands/" << side << "_hand.urdf not checked in yet";
+    ASSERT_FALSE(path.empty()) << "assets/hands/" << side << "_hand.urdf is missing";
     UrdfLoadOptions options;
     options.X_WR = SomeRootPose();
     const auto body = LoadUrdf(path, options);
@@ -680,7 +680,7 @@ void CheckAgainstExpected(ArticulatedBody& body, const nlohmann::json& expected,
 }
 
 TEST(UrdfFixtures, AllegroStylePackageLoadsThroughPackagePaths) {
-  if (DataDir().empty()) GTEST_SKIP() << "tests/physics/data not checked in";
+  ASSERT_FALSE(DataDir().empty()) << "tests/physics/data is missing";
   const std::string urdf = DataDir() + "/allegro_style_description/urdf/allegro_style_right.urdf";
   UrdfLoadOptions options;
   options.X_WR = SomeRootPose();
@@ -725,7 +725,7 @@ TEST(UrdfFixtures, AllegroStylePackageLoadsThroughPackagePaths) {
 }
 
 TEST(UrdfFixtures, SmallModelsMatchExpectedValues) {
-  if (DataDir().empty()) GTEST_SKIP() << "tests/physics/data not checked in";
+  ASSERT_FALSE(DataDir().empty()) << "tests/physics/data is missing";
   for (const std::string model : {"pendulum_rotated_inertia", "prismatic_slider"}) {
     UrdfLoadOptions options;
     options.X_WR = SomeRootPose();
@@ -736,7 +736,7 @@ TEST(UrdfFixtures, SmallModelsMatchExpectedValues) {
 }
 
 TEST(UrdfFixtures, BadFilesNameTheirDefect) {
-  if (DataDir().empty()) GTEST_SKIP() << "tests/physics/data not checked in";
+  ASSERT_FALSE(DataDir().empty()) << "tests/physics/data is missing";
   const std::string bad = DataDir() + "/bad/";
   struct Case {
     std::string file, must_name;
@@ -978,7 +978,7 @@ TEST(UrdfLoader, FingertipsByNameOverrideTheNamingConvention) {
 // The public description's style (tests/physics/data README): nothing but package paths fails
 // on the first link without <inertial>; the gaps are listed; the hand keys load it completely.
 TEST(UrdfFixtures, PublicStyleHandLoadsWithTheHandKeysAndNothingElse) {
-  if (DataDir().empty()) GTEST_SKIP() << "tests/physics/data not checked in";
+  ASSERT_FALSE(DataDir().empty()) << "tests/physics/data is missing";
   for (const std::string side : {"right", "left"}) {
     const std::string urdf =
         DataDir() + "/allegro_style_description/urdf/allegro_style_public_" + side + ".urdf";
