@@ -570,7 +570,9 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
     int clamped = 0;
     const double step_s = dt / substeps;
     for (auto& controller : controllers) controller->ApplyTorques(step_s);
-    if (!controllers.empty() && controllers.front()->implicit_step()) ++r.implicit_impedance_steps;
+    if (std::any_of(controllers.begin(), controllers.end(),
+                    [](const auto& c) { return c->implicit_step(); }))
+      ++r.implicit_impedance_steps;
     if (apply_extra) {
       object->applyCentralForce(extra_force);
       object->applyTorque(extra_moment);
