@@ -101,6 +101,28 @@ std::vector<long> HacdPartition(const TriangleMesh& mesh, double concavity_fract
   return std::vector<long>(partition, partition + mesh.triangles.size());
 }
 
+// HACD's partition of `component` computed on its simplification to at most `max_triangles`:
+// each original triangle belongs to the cluster of a simplified triangle at one of its corners'
+// cells.
+std::vector<long> SimplifiedPartition(const TriangleMesh& component, int max_triangles,
+                                      double concavity_fraction, std::size_t* clusters) {
+  const internal::ClusteredMesh simple = internal::SimplifyToTriangles(component, max_triangles);
+  const std::vector<long> simple_partition =
+      HacdPartition(simple.mesh, concavity_fraction, clusters);
+  std::vector<long> cluster_of_cell(simple.mesh.vertices.size(), -1);
+  for (std::size_t t = 0; t < simple.mesh.triangles.size(); ++t) {
+    for (int k = 0; k < 3; ++k) cluster_of_cell[simple.mesh.triangles[t][k]] = simple_partition[t];
+  }
+  std::vector<long> partition(component.triangles.size(), -1);
+  for (std::size_t t = 0; t < component.triangles.size(); ++t) {
+    for (int k = 0; k < 3 && partition[t] < 0; ++k) {
+      partition[t] = cluster_of_cell[simple.cell_of_vertex[component.triangles[t][k]]];
+    }
+    if (partition[t] < 0) partition[t] = simple_partition.front();
+  }
+  return partition;
+}
+
 std::vector<TriangleMesh> DecomposeComponent(const TriangleMesh& component,
                                              const ConvexDecompositionOptions& options) {
   const TriangleMesh hull = ConvexHull(component);
@@ -117,29 +139,11 @@ std::vector<TriangleMesh> DecomposeComponent(const TriangleMesh& component,
   const double fraction = options.max_concavity_m > 0.0
                               ? std::min(0.5, options.max_concavity_m / diagonal_m)
                               : options.concavity_fraction;
-  // A large component is partitioned in its simplified form; each original triangle then
-  // belongs to the cluster of a simplified triangle at one of its corners' cells.
-  std::vector<long> partition;
   std::size_t clusters = 0;
-  if (component.num_triangles() > options.max_hacd_triangles) {
-    const internal::ClusteredMesh simple =
-        internal::SimplifyToTriangles(component, options.max_hacd_triangles);
-    const std::vector<long> simple_partition = HacdPartition(simple.mesh, fraction, &clusters);
-    std::vector<long> cluster_of_cell(simple.mesh.vertices.size(), -1);
-    for (std::size_t t = 0; t < simple.mesh.triangles.size(); ++t) {
-      for (int k = 0; k < 3; ++k)
-        cluster_of_cell[simple.mesh.triangles[t][k]] = simple_partition[t];
-    }
-    partition.resize(component.triangles.size(), -1);
-    for (std::size_t t = 0; t < component.triangles.size(); ++t) {
-      for (int k = 0; k < 3 && partition[t] < 0; ++k) {
-        partition[t] = cluster_of_cell[simple.cell_of_vertex[component.triangles[t][k]]];
-      }
-      if (partition[t] < 0) partition[t] = simple_partition.front();
-    }
-  } else {
-    partition = HacdPartition(component, fraction, &clusters);
-  }
+  const std::vector<long> partition =
+      component.num_triangles() > options.max_hacd_triangles
+          ? SimplifiedPartition(component, options.max_hacd_triangles, fraction, &clusters)
+          : HacdPartition(component, fraction, &clusters);
   if (static_cast<int>(clusters) > options.max_pieces_per_component) {
     throw MeshError("mesh", "convex decomposition needs " + std::to_string(clusters) +
                                 " pieces, more than " + options.max_pieces_name + " (" +

@@ -153,7 +153,11 @@ std::string ExportProblem(const py::tuple& source_tuple) {
     throw py::value_error(e.what());
   }
   try {
-    const std::unique_ptr<physics::GraspScene> scene = physics::BuildGraspScene(scenario.scene);
+    // As `bigrasp export-problem`: no Bullet body, so no convex decomposition.
+    physics::GraspSceneOptions scene_options;
+    scene_options.build_object_body = false;
+    const std::unique_ptr<physics::GraspScene> scene =
+        physics::BuildGraspScene(scenario.scene, scene_options);
     physics::GraspProblemOptions options;
     options.soft_gamma_m = scenario.solve.soft_gamma_m;
     physics::PlanningOptions planning;
