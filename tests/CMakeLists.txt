@@ -124,3 +124,11 @@ add_test(NAME plugin.decomposition_cli
                  $<TARGET_FILE:bigrasp_cli> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/decomposition_cli)
 set_tests_properties(plugin.decomposition_cli PROPERTIES LABELS "cli;plugin" TIMEOUT 300)
+
+# Every test of this directory caches computed convex decompositions in the build tree, not in
+# the user's cache (a test that needs another directory sets its own).
+get_property(_bigrasp_dir_tests DIRECTORY PROPERTY TESTS)
+foreach(_test IN LISTS _bigrasp_dir_tests)
+  set_property(TEST ${_test} APPEND PROPERTY ENVIRONMENT
+               "BIGRASP_CACHE_DIR=${PROJECT_BINARY_DIR}/decomposition_cache")
+endforeach()

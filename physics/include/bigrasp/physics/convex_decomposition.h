@@ -58,8 +58,9 @@ struct ConvexDecomposition {
 /// $XDG_CACHE_HOME/bigrasp, else ~/.cache/bigrasp (an entry that is not whole and valid is
 /// recomputed; a cache that cannot be written is a warning on stderr). Thread-safe, and
 /// processes may share the cache. Throws MeshError
-/// (source "mesh") when the mesh has no triangles or a piece is flat, std::invalid_argument for
-/// bad options.
+/// (source "mesh") when the mesh has no triangles, a piece is flat or a component needs more
+/// than max_pieces_per_component pieces (named max_pieces_name), std::invalid_argument for bad
+/// options.
 ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh,
                                     const ConvexDecompositionOptions& options = {});
 
