@@ -1009,8 +1009,8 @@ TEST(UrdfFixtures, PublicStyleHandLoadsWithTheHandKeysAndNothingElse) {
         EXPECT_EQ(j.effort, 0.7) << j.name;
       }
     }
-    // Box colliders: mass = density x box volume (link_1.0: 19.6 mm square, 54 mm long).
-    EXPECT_NEAR(body->link(body->LinkIndex("link_1.0")).mass_kg, 1100.0 * 0.0196 * 0.0196 * 0.054,
+    // Box colliders: mass = density x box volume (link_1.0: 19.6 x 27.5 mm, 54 mm long).
+    EXPECT_NEAR(body->link(body->LinkIndex("link_1.0")).mass_kg, 1100.0 * 0.0196 * 0.0275 * 0.054,
                 1e-15);
     const std::vector<Fingertip> tips = FindFingertips(*body);
     ASSERT_EQ(tips.size(), 4u);

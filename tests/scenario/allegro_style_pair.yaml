@@ -5,6 +5,9 @@
 # Allegro frames: fingers along +z of the root link, the palm faces +x, the thumb is on +y.
 # The hands hold the rugby ball as rugby_symmetric does: the right hand from -y with its palm
 # facing +y and fingers along -x (index at the bottom), the left hand its mirror image.
+# The colliders are the public description's: finger boxes 27.5 mm wide across the flexion axis.
+# With them the thumb target of rugby_symmetric (-60, -45) lays the distal box link_15.0 into the
+# ball (2.9 mm deep); 5 degrees nearer the equator, (-60, -40), the box clears it.
 name: allegro_style_pair
 description: Public-description-style Allegro pair (no inertials, effort 0), rugby ball
 mu: 0.4
@@ -31,7 +34,7 @@ hands:
         index:  {angles_deg: [-110, -30]}
         middle: {angles_deg: [-115, 0]}
         ring:   {angles_deg: [-110, 30]}
-        thumb:  {angles_deg: [-60, -45]}
+        thumb:  {angles_deg: [-60, -40]}
   - name: left
     urdf: ../physics/data/allegro_style_description/urdf/allegro_style_public_left.urdf
     package_paths: {allegro_style_description: ../physics/data/allegro_style_description}
@@ -66,19 +69,19 @@ hands:
         index:  {angles_deg: [110, -30]}
         middle: {angles_deg: [115, 0]}
         ring:   {angles_deg: [110, 30]}
-        thumb:  {angles_deg: [60, -45]}
+        thumb:  {angles_deg: [60, -40]}
 solve: {method: exact, cost: linf}
 expect:
   # solver_status and min_capacity measured on the exported problem with the exact method and
   # the default planning (friction margin 0.1, minimum normal force 0.2 N):
   #   bigrasp export-problem tests/scenario/allegro_style_pair.yaml | bigrasp solve /dev/stdin
-  # capacity 13.226 (x the weight); the bound sits 2 % below it.
+  # capacity 13.803 (x the weight); the bound sits 2 % below it.
   # verdict and drift: the same targets as configs/rugby_symmetric.yaml (<= 2 mm, <= 1 deg, no
   # friction violation over the 2 s impedance hold), not fitted to a run. Measured with
   #   bigrasp validate tests/scenario/allegro_style_pair.yaml
-  # (friction margin 0.05) 7.4e-5 mm, 3.3e-5 deg, force error max 6.5e-5, 0 violations.
+  # 5.0e-5 mm, 1.1e-5 deg, force error max 5.9e-5, 0 violations.
   solver_status: optimal
-  min_capacity: 12.9
+  min_capacity: 13.5
   verdict: pass
   max_translation_mm: 2.0
   max_rotation_deg: 1.0

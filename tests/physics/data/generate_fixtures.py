@@ -351,13 +351,21 @@ def allegro_urdf():
 # ---------------------------------------------------------------------------------------------
 
 
+# The public description's colliders (m): finger and thumb links are boxes of a W x SECTION_Y
+# cross-section from the joint to the next joint (or the tip centre); the thumb base link_12.0 is
+# its own box (centre, size); the palm is PALM_CENTER, PALM_SIZE; the tips are TIP_RADIUS spheres.
+SECTION_Y = 0.0275
+THUMB_BASE_CENTER, THUMB_BASE_SIZE = (-0.0179, 0.009, 0.0145), (0.0358, 0.034, 0.0455)
+
+
 def link_box(offset):
-    """A public description's collider of a link along +z: a box of the link's cross-section
-    from the joint to the next joint (or the tip centre), not padded at its ends; other
-    segments: segment_box."""
+    """A public description's collider of a link along +z (see SECTION_Y); link_12.0, whose
+    next joint is off its z axis, is THUMB_BASE_CENTER, THUMB_BASE_SIZE."""
     if offset[0] == 0.0 and offset[1] == 0.0:
-        return ("box", (-0.5 * W, -0.5 * W, 0.0), (0.5 * W, 0.5 * W, offset[2]))
-    return ("box",) + segment_box(offset)
+        return ("box", (-0.5 * W, -0.5 * SECTION_Y, 0.0), (0.5 * W, 0.5 * SECTION_Y, offset[2]))
+    lo = tuple(c - 0.5 * s for c, s in zip(THUMB_BASE_CENTER, THUMB_BASE_SIZE))
+    hi = tuple(c + 0.5 * s for c, s in zip(THUMB_BASE_CENTER, THUMB_BASE_SIZE))
+    return ("box", lo, hi)
 
 
 def public_model():

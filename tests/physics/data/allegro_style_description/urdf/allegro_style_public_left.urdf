@@ -32,7 +32,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0196 0.0196 0.0164"/>
+        <box size="0.0196 0.0275 0.0164"/>
       </geometry>
       <origin rpy="0 0 0" xyz="0 0 0.0082"/>
     </collision>
@@ -53,7 +53,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0196 0.0196 0.054"/>
+        <box size="0.0196 0.0275 0.054"/>
       </geometry>
       <origin rpy="0 0 0" xyz="0 0 0.027"/>
     </collision>
@@ -74,7 +74,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0196 0.0196 0.0384"/>
+        <box size="0.0196 0.0275 0.0384"/>
       </geometry>
       <origin rpy="0 0 0" xyz="0 0 0.0192"/>
     </collision>
@@ -95,7 +95,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0196 0.0196 0.0267"/>
+        <box size="0.0196 0.0275 0.0267"/>
       </geometry>
       <origin rpy="0 0 0" xyz="0 0 0.01335"/>
     </collision>
@@ -135,7 +135,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0196 0.0196 0.0164"/>
+        <box size="0.0196 0.0275 0.0164"/>
       </geometry>
       <origin rpy="0 0 0" xyz="0 0 0.0082"/>
     </collision>
@@ -156,7 +156,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0196 0.0196 0.054"/>
+        <box size="0.0196 0.0275 0.054"/>
       </geometry>
       <origin rpy="0 0 0" xyz="0 0 0.027"/>
     </collision>
@@ -177,7 +177,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0196 0.0196 0.0384"/>
+        <box size="0.0196 0.0275 0.0384"/>
       </geometry>
       <origin rpy="0 0 0" xyz="0 0 0.0192"/>
     </collision>
@@ -198,7 +198,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0196 0.0196 0.0267"/>
+        <box size="0.0196 0.0275 0.0267"/>
       </geometry>
       <origin rpy="0 0 0" xyz="0 0 0.01335"/>
     </collision>
@@ -238,7 +238,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0196 0.0196 0.0164"/>
+        <box size="0.0196 0.0275 0.0164"/>
       </geometry>
       <origin rpy="0 0 0" xyz="0 0 0.0082"/>
     </collision>
@@ -259,7 +259,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0196 0.0196 0.054"/>
+        <box size="0.0196 0.0275 0.054"/>
       </geometry>
       <origin rpy="0 0 0" xyz="0 0 0.027"/>
     </collision>
@@ -280,7 +280,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0196 0.0196 0.0384"/>
+        <box size="0.0196 0.0275 0.0384"/>
       </geometry>
       <origin rpy="0 0 0" xyz="0 0 0.0192"/>
     </collision>
@@ -301,7 +301,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0196 0.0196 0.0267"/>
+        <box size="0.0196 0.0275 0.0267"/>
       </geometry>
       <origin rpy="0 0 0" xyz="0 0 0.01335"/>
     </collision>
@@ -341,9 +341,9 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0466 0.0246 0.0595"/>
+        <box size="0.0358 0.034 0.0455"/>
       </geometry>
-      <origin rpy="0 0 0" xyz="-0.0135 -0.0025 0.01995"/>
+      <origin rpy="0 0 0" xyz="-0.0179 -0.009 0.0145"/>
     </collision>
   </link>
   <joint name="joint_12.0" type="revolute">
@@ -362,7 +362,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0196 0.0196 0.0177"/>
+        <box size="0.0196 0.0275 0.0177"/>
       </geometry>
       <origin rpy="0 0 0" xyz="0 0 0.00885"/>
     </collision>
@@ -383,7 +383,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0196 0.0196 0.0514"/>
+        <box size="0.0196 0.0275 0.0514"/>
       </geometry>
       <origin rpy="0 0 0" xyz="0 0 0.0257"/>
     </collision>
@@ -404,7 +404,7 @@
     </visual>
     <collision>
       <geometry>
-        <box size="0.0196 0.0196 0.0423"/>
+        <box size="0.0196 0.0275 0.0423"/>
       </geometry>
       <origin rpy="0 0 0" xyz="0 0 0.02115"/>
     </collision>
