@@ -44,6 +44,7 @@ set_tests_properties(consumer.find_package PROPERTIES LABELS "package" TIMEOUT 6
 foreach(_generator assets/hands/generate_hands.py assets/objects/generate_bottle.py
                    assets/objects/generate_mug.py
                    tests/physics/data/generate_fixtures.py
+                   tests/physics/data/generate_mesh_tip_hand.py
                    tests/scenario/data/generate_objects.py)
   get_filename_component(_name ${_generator} NAME_WE)
   add_test(NAME assets.${_name} COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/${_generator} --check)

@@ -197,7 +197,9 @@ double FingerClearance(const ArticulatedBody& hand, const Fingertip& tip,
     links.insert(l);
   }
   for (int l : links) {
-    const double d = LinkClearance(hand, l, object, X_WO, /*skip_spheres=*/l == tip.link_index);
+    const double d = l == tip.link_index
+                         ? LinkClearance(hand, l, object, X_WO, /*skip_spheres=*/true, &tip)
+                         : LinkClearance(hand, l, object, X_WO, /*skip_spheres=*/false);
     if (d < best) {
       best = d;
       *closest = hand.LinkName(l);
@@ -209,7 +211,10 @@ double FingerClearance(const ArticulatedBody& hand, const Fingertip& tip,
 }  // namespace
 
 double LinkClearance(const ArticulatedBody& hand, int link, const ContactQuery& object,
-                     const Eigen::Isometry3d& X_WO, bool skip_spheres) {
+                     const Eigen::Isometry3d& X_WO, bool skip_spheres, const Fingertip* covering) {
+  // Points within the covering sphere (to 1 um, above the float rounding of STL vertices) are
+  // at least as far from the object as the sphere is.
+  constexpr double kCoveredSlack_m = 1e-6;
   double best = std::numeric_limits<double>::infinity();
   const Eigen::Isometry3d X_OL = X_WO.inverse() * hand.X_WL(link);
   for (const LinkGeometry& g : hand.Geometries()) {
@@ -221,6 +226,10 @@ double LinkClearance(const ArticulatedBody& hand, int link, const ContactQuery& 
       continue;
     }
     for (const Eigen::Vector3d& p_G : SurfaceSamples(g)) {
+      if (covering != nullptr && covering->link_index == link &&
+          (g.X_LG * p_G - covering->p_LS).norm() <= covering->radius_m + kCoveredSlack_m) {
+        continue;
+      }
       best = std::min(best, object.SurfaceDistance(X_OG * p_G));
     }
   }

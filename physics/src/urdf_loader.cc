@@ -342,6 +342,9 @@ bool UrdfLoadOptions::IsValid(std::string* why) const {
     if (!(std::isfinite(f.radius_m) && f.radius_m > 0.0)) {
       return Fail(why, "fingertips." + f.finger + ".tip_radius_m must be > 0");
     }
+    if (f.p_LS && !f.p_LS->allFinite()) {
+      return Fail(why, "fingertips." + f.finger + ".center_m must be finite");
+    }
   }
   if (!(std::isfinite(collision_margin_m) && collision_margin_m >= 0.0 &&
         collision_margin_m <= 0.01)) {
@@ -580,8 +583,8 @@ std::unique_ptr<ArticulatedBody> LoadUrdf(const std::string& urdf_path,
   for (int k = 1; k <= num_links; ++k) {
     links[links[k].parent_index + 1].children.push_back(links[k].index);
   }
-  // The user's fingertips: each link's largest sphere collider, or a sphere added at the link
-  // origin (after the mass properties, so that it adds no mass).
+  // The user's fingertips: each link's largest sphere collider, or a sphere added at p_LS (the
+  // link origin by default; after the mass properties, so that it adds no mass).
   std::vector<DeclaredFingertip> declared;
   for (const FingertipOverride& f : options.fingertips) {
     const std::string at = urdf_path + ": fingertips." + f.finger;
@@ -608,12 +611,21 @@ std::unique_ptr<ArticulatedBody> LoadUrdf(const std::string& urdf_path,
           << "' has a sphere collider of radius " << sphere->description.radius_m << " m";
       throw UrdfError(msg.str());
     }
+    if (sphere != nullptr && f.p_LS &&
+        (sphere->description.X_LG.translation() - *f.p_LS).norm() > 1e-6) {
+      std::ostringstream msg;
+      msg << at << ".center_m: [" << f.p_LS->transpose() << "] m, but the sphere collider of link '"
+          << f.link << "' is centred at [" << sphere->description.X_LG.translation().transpose()
+          << "] m";
+      throw UrdfError(msg.str());
+    }
     if (sphere == nullptr) {
       BuiltGeometry g;
       g.description.link = f.link;
       g.description.link_index = found->second;
       g.description.shape = LinkGeometry::Shape::kSphere;
       g.description.radius_m = f.radius_m;
+      if (f.p_LS) g.description.X_LG.translation() = *f.p_LS;
       g.shape = std::make_unique<btSphereShape>(f.radius_m);
       geometry[k].push_back(std::move(g));
     }

@@ -942,7 +942,7 @@ TEST(UrdfLoader, FingertipsByNameOverrideTheNamingConvention) {
   ASSERT_EQ(FindFingertips(*plain).size(), 1u);  // only finger_a has a sphere
   EXPECT_EQ(FindFingertips(*plain)[0].finger, "finger_a");
   UrdfLoadOptions options;
-  options.fingertips = {{"thumb", "finger_b", 0.008}, {"index", "finger_a", 0.01}};
+  options.fingertips = {{"thumb", "finger_b", 0.008, std::nullopt}, {"index", "finger_a", 0.01, std::nullopt}};
   const auto body = LoadUrdf(path, options);
   const std::vector<Fingertip> tips = FindFingertips(*body);
   ASSERT_EQ(tips.size(), 2u);
@@ -960,19 +960,40 @@ TEST(UrdfLoader, FingertipsByNameOverrideTheNamingConvention) {
             plain->link(plain->LinkIndex("finger_b")).mass_kg);
 
   UrdfLoadOptions bad;
-  bad.fingertips = {{"index", "finger_a", 0.012}};
+  bad.fingertips = {{"index", "finger_a", 0.012, std::nullopt}};
   std::string error = LoadError(path, bad);
   EXPECT_TRUE(Contains(error, "fingertips.index.tip_radius_m") && Contains(error, "0.01")) << error;
-  bad.fingertips = {{"index", "no_link", 0.01}};
+  bad.fingertips = {{"index", "no_link", 0.01, std::nullopt}};
   error = LoadError(path, bad);
   EXPECT_TRUE(Contains(error, "fingertips.index.link") && Contains(error, "no_link")) << error;
-  bad.fingertips = {{"index", "base", 0.01}};
+  bad.fingertips = {{"index", "base", 0.01, std::nullopt}};
   error = LoadError(path, bad);
   EXPECT_TRUE(Contains(error, "root link")) << error;
-  bad.fingertips = {{"index", "finger_a", 0.01}, {"index", "finger_b", 0.01}};
+  bad.fingertips = {{"index", "finger_a", 0.01, std::nullopt}, {"index", "finger_b", 0.01, std::nullopt}};
   std::string why;
   EXPECT_FALSE(bad.IsValid(&why));
   EXPECT_TRUE(Contains(why, "fingertips.index")) << why;
+
+  // center_m: the added sphere sits there (in the link frame, so it moves with the link); on a
+  // link with a sphere collider it must be that sphere's centre.
+  const Eigen::Vector3d p_LS(0.004, -0.003, 0.025);
+  UrdfLoadOptions centred;
+  centred.fingertips = {{"thumb", "finger_b", 0.008, p_LS},
+                        {"index", "finger_a", 0.01, Eigen::Vector3d(0, 0, 0.03)}};
+  const auto moved = LoadUrdf(path, centred);
+  const std::vector<Fingertip> moved_tips = FindFingertips(*moved);
+  ASSERT_EQ(moved_tips.size(), 2u);
+  EXPECT_EQ(moved_tips[1].finger, "thumb");
+  EXPECT_LT((moved_tips[1].p_LS - p_LS).norm(), 1e-15);
+  EXPECT_LT((TipCenter_W(*moved, moved_tips[1]) - moved->X_WL(moved_tips[1].link_index) * p_LS)
+                .norm(),
+            1e-15);
+  bad.fingertips = {{"index", "finger_a", 0.01, Eigen::Vector3d(0, 0, 0.02)}};
+  error = LoadError(path, bad);
+  EXPECT_TRUE(Contains(error, "fingertips.index.center_m") && Contains(error, "0.03")) << error;
+  bad.fingertips = {{"index", "finger_a", 0.01, Eigen::Vector3d(0, std::nan(""), 0)}};
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_TRUE(Contains(why, "fingertips.index.center_m")) << why;
 }
 
 // The public description's style (tests/physics/data README): nothing but package paths fails
@@ -1000,7 +1021,7 @@ TEST(UrdfFixtures, PublicStyleHandLoadsWithTheHandKeysAndNothingElse) {
                                  {"middle", "link_7.0_tip"},
                                  {"ring", "link_11.0_tip"},
                                  {"thumb", "link_15.0_tip"}};
-    for (const auto& f : fingers) options.fingertips.push_back({f[0], f[1], 0.012});
+    for (const auto& f : fingers) options.fingertips.push_back({f[0], f[1], 0.012, std::nullopt});
     for (const UrdfGap& gap : FindUrdfGaps(urdf, options)) EXPECT_TRUE(gap.supplied) << gap.message;
     const auto body = LoadUrdf(urdf, options);
     EXPECT_EQ(body->num_dofs(), 16);

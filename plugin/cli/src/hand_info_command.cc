@@ -1,6 +1,6 @@
-// bigrasp hand-info URDF [--package-path NAME=DIR] [--inertia-density D] [--json]: what bigrasp
-// reads from a hand's URDF (fingers, joints with limits and effort, link masses, total mass) and
-// what it lacks for a grasp.
+// bigrasp hand-info URDF [--package-path NAME=DIR] [--inertia-density D] [--fit-fingertips]
+// [--json]: what bigrasp reads from a hand's URDF (fingers, joints with limits and effort, link
+// masses, total mass) and what it lacks for a grasp.
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "bigrasp/physics/fingertip_fit.h"
 #include "bigrasp/physics/urdf_loader.h"
 #include "bigrasp/plugin/hand_info.h"
 #include "commands.h"
@@ -25,6 +26,7 @@ struct HandInfoArgs {
   CLI::Option* effort_option = nullptr;
   double effort_limit_nm = 0.0;
   std::vector<std::string> fingertips;  // FINGER=LINK:RADIUS
+  bool fit_fingertips = false;
   bool json = false;
 };
 
@@ -100,6 +102,21 @@ int RunHandInfo(const HandInfoArgs& args) {
     std::cerr << "bigrasp hand-info: " << why << "\n";
     return kBadInput;
   }
+  if (args.fit_fingertips) {
+    if (!options.fingertips.empty()) {
+      std::cerr << "bigrasp hand-info: --fit-fingertips: give it or --fingertip, not both\n";
+      return kBadInput;
+    }
+    try {
+      for (const physics::FittedFingertip& fit :
+           physics::FitFingertipPads(args.urdf, options.package_paths)) {
+        options.fingertips.push_back({fit.link, fit.link, fit.pad.radius_m, fit.pad.p_LS});
+      }
+    } catch (const std::exception& e) {
+      std::cerr << "bigrasp hand-info: --fit-fingertips: " << e.what() << "\n";
+      return kBadInput;
+    }
+  }
   plugin::HandInfo info;
   std::vector<std::string> unsupplied;
   try {
@@ -127,6 +144,9 @@ int RunHandInfo(const HandInfoArgs& args) {
   } catch (const std::exception& e) {
     std::cerr << "bigrasp hand-info: " << e.what() << "\n";
     return kBadInput;
+  }
+  if (args.fit_fingertips) {
+    for (plugin::HandInfo::Finger& f : info.fingers) f.source = "fit_fingertips";
   }
   info.missing.insert(info.missing.begin(), unsupplied.begin(), unsupplied.end());
   std::cout << (args.json ? plugin::HandInfoJson(info) + "\n" : plugin::HandInfoText(info));
@@ -168,6 +188,9 @@ void RegisterHandInfo(CLI::App& app, Registry& registry) {
   sub->add_option("--fingertip", args->fingertips,
                   "FINGER=LINK:RADIUS_M: name a fingertip explicitly (repeatable; scenario key "
                   "fingertips)");
+  sub->add_flag("--fit-fingertips", args->fit_fingertips,
+                "Fit a sphere to the pad of each mesh fingertip (the distal end of its collision "
+                "mesh) and list the fingers with it (scenario value fingertips: auto)");
   sub->add_flag("--json", args->json, "Write JSON instead of text");
   sub->footer(
       "Examples:\n"
@@ -176,6 +199,8 @@ void RegisterHandInfo(CLI::App& app, Registry& registry) {
       "  bigrasp hand-info my_description/urdf/hand.urdf --package-path "
       "my_description=my_description \\\n"
       "      --inertia-density 1100 --effort-limit 0.7 --fingertip index=link_3.0_tip:0.012\n"
+      "  bigrasp hand-info leap_description/robot.urdf --fit-fingertips --json\n"
+      "      (each mesh fingertip's fitted sphere: fingers[].link, tip_radius_m, center_m)\n"
       "Exit codes: 0 the hand can be used, 2 it cannot (the listing is still printed; the\n"
       "first missing field on stderr, one line naming the file and the link or joint) or bad\n"
       "input.");

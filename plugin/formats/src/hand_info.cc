@@ -50,7 +50,7 @@ HandInfo DescribeLoadedHand(const physics::ArticulatedBody& body, const std::str
   const std::vector<physics::Fingertip> tips = physics::FindFingertips(body);
   const bool declared = !body.declared_fingertips().empty();
   for (const physics::Fingertip& tip : tips) {
-    info.fingers.push_back({tip.finger, tip.link, tip.radius_m,
+    info.fingers.push_back({tip.finger, tip.link, tip.radius_m, tip.p_LS,
                             declared ? "fingertips" : "naming_convention", tip.joints});
     for (const std::string& joint : tip.joints) {
       const physics::JointInfo& j = body.joints()[body.JointLinkIndex(joint)];
@@ -64,7 +64,8 @@ HandInfo DescribeLoadedHand(const physics::ArticulatedBody& body, const std::str
   if (tips.empty()) {
     info.missing.push_back(body.source_path() +
                            ": no fingertip (no leaf link with a sphere collider; name them with "
-                           "fingertips: finger -> {link, tip_radius_m})");
+                           "fingertips: finger -> {link, tip_radius_m, center_m}, or fit mesh "
+                           "tips with fingertips: auto / --fit-fingertips)");
   }
   return info;
 }
@@ -75,6 +76,7 @@ std::string HandInfoJson(const HandInfo& info) {
     fingers.push_back({{"name", f.name},
                        {"link", f.link},
                        {"tip_radius_m", f.tip_radius_m},
+                       {"center_m", {f.center_m.x(), f.center_m.y(), f.center_m.z()}},
                        {"source", f.source},
                        {"joints", f.joints}});
   }
@@ -114,7 +116,9 @@ std::string HandInfoText(const HandInfo& info) {
   out << info.fingers.size() << " fingers:\n";
   for (const HandInfo::Finger& f : info.fingers) {
     out << "  " << f.name << ": link " << f.link << ", tip radius " << Number(f.tip_radius_m)
-        << " m (" << f.source << "), " << f.joints.size() << " joints:";
+        << " m at [" << Number(f.center_m.x()) << ", " << Number(f.center_m.y()) << ", "
+        << Number(f.center_m.z()) << "] m (" << f.source << "), " << f.joints.size()
+        << " joints:";
     for (const std::string& j : f.joints) out << " " << j;
     out << "\n";
   }

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "bigrasp/gfo/internal/math_constants.h"
+#include "bigrasp/physics/fingertip_fit.h"
 #include "scenario_reader.h"
 
 namespace bigrasp::plugin {
@@ -197,6 +198,43 @@ physics::GraspSetup ReadGrasp(const Reader& r, const YAML::Node& node, const std
   return setup;
 }
 
+// `fingertips`: `auto` (a sphere fitted to the pad of each mesh fingertip, FitFingertipPads,
+// the finger named after its link) or finger -> {link, tip_radius_m, center_m}.
+std::vector<physics::FingertipOverride> ReadFingertips(
+    const Reader& r, const YAML::Node& node, const std::string& f, const std::string& urdf,
+    const std::map<std::string, std::string>& package_paths) {
+  std::vector<physics::FingertipOverride> tips;
+  if (node.IsScalar()) {
+    if (node.Scalar() != "auto") {
+      r.Fail(node, f, "expected auto or a mapping finger -> {link, tip_radius_m, center_m}");
+    }
+    try {
+      for (const physics::FittedFingertip& fit : physics::FitFingertipPads(urdf, package_paths)) {
+        tips.push_back({fit.link, fit.link, fit.pad.radius_m, fit.pad.p_LS});
+      }
+    } catch (const std::exception& e) {
+      r.Fail(node, f, std::string("auto: ") + e.what());
+    }
+    return tips;
+  }
+  for (const auto& [finger, value] : r.Entries(node, f)) {
+    const std::string g = f + "." + finger;
+    r.CheckMap(value, g, {"link", "tip_radius_m", "center_m"});
+    physics::FingertipOverride tip;
+    tip.finger = finger;
+    tip.link = r.String(r.Required(value, g, "link"), Reader::Join(g, "link"));
+    if (tip.link.empty()) r.Fail(value["link"], Reader::Join(g, "link"), "empty link name");
+    tip.radius_m =
+        r.Positive(r.Required(value, g, "tip_radius_m"), Reader::Join(g, "tip_radius_m"));
+    if (value["center_m"]) {
+      tip.p_LS = Eigen::Vector3d(r.Numbers(value["center_m"], Reader::Join(g, "center_m"), 3));
+    }
+    tips.push_back(tip);
+  }
+  if (tips.empty()) r.Fail(node, f, "expected at least one finger");
+  return tips;
+}
+
 physics::HandSpec ReadHand(const Reader& r, const YAML::Node& node, const std::string& field) {
   r.CheckMap(node, field,
              {"name", "urdf", "base_pose", "package_paths", "grasp", "inertia_density_kg_m3",
@@ -239,19 +277,8 @@ physics::HandSpec ReadHand(const Reader& r, const YAML::Node& node, const std::s
     }
   }
   if (node["fingertips"]) {
-    const std::string f = Reader::Join(field, "fingertips");
-    for (const auto& [finger, value] : r.Entries(node["fingertips"], f)) {
-      const std::string g = f + "." + finger;
-      r.CheckMap(value, g, {"link", "tip_radius_m"});
-      physics::FingertipOverride tip;
-      tip.finger = finger;
-      tip.link = r.String(r.Required(value, g, "link"), Reader::Join(g, "link"));
-      if (tip.link.empty()) r.Fail(value["link"], Reader::Join(g, "link"), "empty link name");
-      tip.radius_m =
-          r.Positive(r.Required(value, g, "tip_radius_m"), Reader::Join(g, "tip_radius_m"));
-      hand.fingertips.push_back(tip);
-    }
-    if (hand.fingertips.empty()) r.Fail(node["fingertips"], f, "expected at least one finger");
+    hand.fingertips = ReadFingertips(r, node["fingertips"], Reader::Join(field, "fingertips"),
+                                     hand.urdf_path, hand.package_paths);
   }
   return hand;
 }

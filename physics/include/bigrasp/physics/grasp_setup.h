@@ -185,9 +185,12 @@ FingerSetupResult ReachContactTarget(ArticulatedBody& hand, const Fingertip& tip
 /// capsules are sampled on their surface (rings <= r/2 apart with 16 points,
 /// faces on a <= 2.5 mm grid), which misses a penetration only if it is
 /// shallower than the sampling sag (<= 0.2 mm for the 9.8 mm phalanges);
-/// convex meshes by their vertices. +inf for a link without geometry.
+/// convex meshes by their vertices. With `covering` (a fingertip on `link`), sample points
+/// inside its tip sphere are skipped: the sphere's own distance bounds theirs from below, and
+/// the pad of a mesh fingertip lies on that sphere. +inf for a link without geometry.
 double LinkClearance(const ArticulatedBody& hand, int link, const ContactQuery& object,
-                     const Eigen::Isometry3d& X_WO, bool skip_spheres);
+                     const Eigen::Isometry3d& X_WO, bool skip_spheres,
+                     const Fingertip* covering = nullptr);
 
 /// Lower and upper position limits of every dof (rad or m); +-inf where the
 /// joint has none.

@@ -24,6 +24,9 @@ struct FingertipOverride {
   std::string finger;     ///< the finger's name ("index"); unique within the hand
   std::string link;       ///< URDF link that carries the tip
   double radius_m = 0.0;  ///< tip sphere radius (m), > 0
+  /// The tip sphere's centre in the link frame (m). Unset: the link origin (a sphere the loader
+  /// adds) or the centre of the link's sphere collider.
+  std::optional<Eigen::Vector3d> p_LS;
 };
 
 /// Options of LoadUrdf().
@@ -46,9 +49,10 @@ struct UrdfLoadOptions {
   /// joint that is unknown, fixed, or has a positive URDF effort is a UrdfError.
   std::map<std::string, double> effort_limits;
   /// When non-empty, exactly these are the body's fingertips (FindFingertips), whatever the link
-  /// names. A link with sphere colliders keeps its largest one, whose radius must be radius_m
-  /// (within 1e-6 m); a link without one gets a sphere collider of radius_m at its link origin
-  /// (not counted in derived mass properties).
+  /// names. A link with sphere colliders keeps its largest one, whose radius (and centre, when
+  /// p_LS is given) must be the override's (within 1e-6 m); a link without one gets a sphere
+  /// collider of radius_m at p_LS (default the link origin), not counted in derived mass
+  /// properties.
   std::vector<FingertipOverride> fingertips;
   /// Bullet collision margin of boxes, cylinders and convex hulls (m). Boxes and cylinders keep
   /// their exact outer size (Bullet shrinks the core); convex hulls are inflated by this margin.

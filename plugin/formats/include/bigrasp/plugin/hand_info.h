@@ -2,6 +2,7 @@
 // A loaded hand as bigrasp uses it, and where each value came from: the `hands` section of the
 // validation report and the output of `bigrasp hand-info`.
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,7 +18,10 @@ struct HandInfo {
     std::string name;  ///< the contacts' finger name
     std::string link;  ///< URDF link carrying the tip sphere
     double tip_radius_m = 0.0;
-    std::string source;               ///< "fingertips" (named by the user) | "naming_convention"
+    Eigen::Vector3d center_m = Eigen::Vector3d::Zero();  ///< the tip sphere's centre in the link
+    /// "fingertips" (named by the user) | "naming_convention" | "fit_fingertips" (fitted to the
+    /// pad of the tip's collision mesh)
+    std::string source;
     std::vector<std::string> joints;  ///< movable joints from the root to the tip
   };
   struct Joint {
@@ -54,7 +58,7 @@ struct HandInfo {
 HandInfo DescribeLoadedHand(const physics::ArticulatedBody& body, const std::string& name = "");
 
 /// The HandInfo as a JSON object (2-space indent): name, urdf, mass_source, density_kg_m3 (null
-/// when not derived), total_mass_kg, fingers [{name, link, tip_radius_m, source, joints}],
+/// when not derived), total_mass_kg, fingers [{name, link, tip_radius_m, center_m, source, joints}],
 /// joints [{name, type, lower, upper (null without limits), effort, urdf_effort,
 /// effort_source}], links [{name, mass_kg, mass_source, collision_volume_m3, open_meshes}],
 /// missing [..].
