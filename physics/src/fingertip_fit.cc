@@ -8,19 +8,18 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "bigrasp/gfo/internal/fail.h"
 #include "bigrasp/physics/internal/urdf_parse.h"
 #include "bigrasp/physics/triangle_mesh.h"
 #include "bigrasp/physics/urdf_loader.h"
 
 namespace bigrasp::physics {
+
+using bigrasp::internal::Fail;
+
 namespace {
 
 namespace fs = std::filesystem;
-
-bool Fail(std::string* why, const std::string& message) {
-  if (why != nullptr) *why = message;
-  return false;
-}
 
 // The sphere through `points` in the algebraic least-squares sense: |v|^2 = 2 v.c + k with
 // k = r^2 - |c|^2, linear in (c, k). Points are taken relative to their mean for conditioning.

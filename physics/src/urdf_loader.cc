@@ -7,7 +7,6 @@
 #include <BulletCollision/CollisionShapes/btEmptyShape.h>
 #include <BulletCollision/CollisionShapes/btSphereShape.h>
 #include <console_bridge/console.h>
-#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Eigenvalues>
@@ -34,26 +33,11 @@ using bigrasp::internal::Fail;
 namespace {
 
 namespace fs = std::filesystem;
+using internal::JointFileOrder;
 using internal::ParseUrdfOrThrow;
 using internal::ToBullet;
 using internal::ToBulletQuaternion;
 using internal::ToIsometry;
-
-// Joint names in the order the file lists them (urdfdom keeps joints in a name-sorted map);
-// children are visited in this order so that the dof order follows the file.
-std::map<std::string, int> JointFileOrder(const std::string& path) {
-  std::map<std::string, int> order;
-  TiXmlDocument doc;
-  if (!doc.LoadFile(path.c_str())) return order;
-  const TiXmlElement* robot = doc.FirstChildElement("robot");
-  if (!robot) return order;
-  int k = 0;
-  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j;
-       j = j->NextSiblingElement("joint")) {
-    if (const char* name = j->Attribute("name")) order.emplace(name, k++);
-  }
-  return order;
-}
 
 // --- small geometry helpers -----------------------------------------------------------------
 
@@ -90,7 +74,17 @@ struct BuiltGeometry {
   LinkGeometry description;
   MassInertia unit_density;  // mass properties at density 1 kg/m^3, in the link frame
   bool open_mesh = false;    // an open mesh: unit_density is its convex hull's
+  TriangleMesh hull;         // a mesh collider's convex hull
 };
+
+std::unique_ptr<btConvexHullShape> HullShape(const std::vector<Eigen::Vector3d>& points,
+                                             double margin) {
+  auto shape = std::make_unique<btConvexHullShape>();
+  for (const Eigen::Vector3d& v : points) shape->addPoint(ToBullet(v), false);
+  shape->recalcLocalAabb();
+  shape->setMargin(margin);
+  return shape;
+}
 
 // True when `mesh` (scaled, as read) is a closed oriented 2-manifold; a closed mesh wound
 // inside-out (or turned so by a mirroring scale) is flipped to outward winding.
@@ -239,11 +233,8 @@ BuiltGeometry BuildGeometry(const urdf::Collision& collision, const std::string&
       }
       g.shape = LinkGeometry::Shape::kConvexMesh;
       g.vertices_G = hull.vertices;
-      auto shape = std::make_unique<btConvexHullShape>();
-      for (const Eigen::Vector3d& v : hull.vertices) shape->addPoint(ToBullet(v), false);
-      shape->recalcLocalAabb();
-      shape->setMargin(margin);
-      out.shape = std::move(shape);
+      out.shape = HullShape(hull.vertices, margin);
+      out.hull = hull;
       // Mass properties, used only when inertia is derived: the mesh's own (divergence theorem,
       // exact for the polyhedron) when it is closed, its hull's when it is open (an open
       // surface encloses no volume).
@@ -614,12 +605,19 @@ std::unique_ptr<ArticulatedBody> LoadUrdf(const std::string& urdf_path,
     if (sphere != nullptr && f.p_LS &&
         (sphere->description.X_LG.translation() - *f.p_LS).norm() > 1e-6) {
       std::ostringstream msg;
-      msg << at << ".center_m: [" << f.p_LS->transpose() << "] m, but the sphere collider of link '"
-          << f.link << "' is centred at [" << sphere->description.X_LG.translation().transpose()
-          << "] m";
+      msg << at << ".center_m: [" << f.p_LS->transpose() << "] m, but link '" << f.link
+          << "' has a sphere collider centred at ["
+          << sphere->description.X_LG.translation().transpose() << "] m";
       throw UrdfError(msg.str());
     }
     if (sphere == nullptr) {
+      // A mesh tip's pad lies on the added sphere: its hulls get a core shrunk by the margin,
+      // so that in Bullet they reach no further than the mesh and the sphere is the pad.
+      for (BuiltGeometry& g : geometry[k]) {
+        if (g.description.shape != LinkGeometry::Shape::kConvexMesh) continue;
+        g.shape = HullShape(ConvexHull(g.hull, options.collision_margin_m).vertices,
+                            options.collision_margin_m);
+      }
       BuiltGeometry g;
       g.description.link = f.link;
       g.description.link_index = found->second;
@@ -754,48 +752,6 @@ std::unique_ptr<ArticulatedBody> LoadUrdf(const std::string& urdf_path,
   body->SetDeclaredFingertips(std::move(declared));
   body->UpdateKinematics();
   return body;
-}
-
-std::vector<UrdfGap> FindUrdfGaps(const std::string& urdf_path, const UrdfLoadOptions& options) {
-  const urdf::ModelInterfaceSharedPtr model = ParseUrdfOrThrow(urdf_path);
-  std::vector<UrdfGap> gaps;
-  const bool mass_supplied =
-      options.derive_inertia_density_kg_m3.has_value() || options.derive_total_mass_kg.has_value();
-  std::vector<urdf::LinkSharedPtr> links;
-  model->getLinks(links);
-  std::sort(links.begin(), links.end(),
-            [](const auto& a, const auto& b) { return a->name < b->name; });
-  for (const urdf::LinkSharedPtr& link : links) {
-    if (link->inertial) continue;
-    gaps.push_back({"inertial", link->name, mass_supplied,
-                    LinkWhere(urdf_path, link->name) +
-                        ": no <inertial> (supply inertia_density_kg_m3 or mass_kg)"});
-  }
-  const std::map<std::string, int> file_order = JointFileOrder(urdf_path);
-  std::vector<urdf::JointSharedPtr> joints;
-  for (const auto& [name, joint] : model->joints_) joints.push_back(joint);
-  auto rank = [&file_order](const urdf::JointSharedPtr& j) {
-    const auto it = file_order.find(j->name);
-    return it == file_order.end() ? 1 << 30 : it->second;
-  };
-  std::stable_sort(joints.begin(), joints.end(),
-                   [&](const auto& a, const auto& b) { return rank(a) < rank(b); });
-  for (const urdf::JointSharedPtr& joint : joints) {
-    if (joint->type == urdf::Joint::FIXED) continue;
-    if (joint->limits && joint->limits->effort > 0.0) continue;
-    const bool supplied =
-        options.effort_limits.count(joint->name) > 0 || options.default_effort_limit.has_value();
-    gaps.push_back({"effort", joint->name, supplied,
-                    urdf_path + ": joint '" + joint->name + "': <limit effort> is " +
-                        (joint->limits ? "0" : "missing") + " (supply effort_limits_nm)"});
-  }
-  for (const FingertipOverride& f : options.fingertips) {
-    if (model->getLink(f.link)) continue;
-    gaps.push_back(
-        {"fingertip_link", f.link, false,
-         urdf_path + ": fingertips." + f.finger + ".link: no link named '" + f.link + "'"});
-  }
-  return gaps;
 }
 
 }  // namespace bigrasp::physics

@@ -1,6 +1,7 @@
 #include "bigrasp/physics/internal/urdf_parse.h"
 
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <fstream>
@@ -84,6 +85,20 @@ Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
           .normalized()
           .toRotationMatrix();
   return X;
+}
+
+std::map<std::string, int> JointFileOrder(const std::string& path) {
+  std::map<std::string, int> order;
+  TiXmlDocument doc;
+  if (!doc.LoadFile(path.c_str())) return order;
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (!robot) return order;
+  int k = 0;
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j;
+       j = j->NextSiblingElement("joint")) {
+    if (const char* name = j->Attribute("name")) order.emplace(name, k++);
+  }
+  return order;
 }
 
 }  // namespace bigrasp::physics::internal

@@ -10,6 +10,8 @@ Usage: hand_info_cli.py BIGRASP SOURCE_DIR
   listing four fingers of four joints; with a density but no effort limit, exit 2 naming a finger
   joint's effort; with both, exit 0 and box / sphere masses equal to density x volume; with a total
   mass, the masses add up to it; --fingertip names the fingers.
+- tests/physics/data/leap_style_description/robot.urdf (mesh fingertips): no finger without
+  --fit-fingertips; with it, the four pads' spheres as its generator built them.
 - bad flags: exit 2 and one line naming the flag.
 """
 import json
@@ -101,9 +103,9 @@ def fixture(bigrasp, source):
     check(all(j["effort"] == 0.7 and j["effort_source"] == "effort_limits_nm" and j["urdf_effort"] == 0.0
               for j in info["joints"]) and len(info["joints"]) == 16, "density + effort: joints")
     masses = {ln["name"]: ln["mass_kg"] for ln in info["links"]}
-    # Box colliders of the link cross-section 19.6 mm from joint to joint (proximal 54 mm) and
+    # Box colliders of the 19.6 x 27.5 mm link section from joint to joint (proximal 54 mm) and
     # the tip spheres of radius 12 mm: mass = density x volume.
-    check(close(masses["link_1.0"], density * 0.0196 ** 2 * 0.054, 1e-12), "link_1.0 %s" % masses["link_1.0"])
+    check(close(masses["link_1.0"], density * 0.0196 * 0.0275 * 0.054, 1e-12), "link_1.0 %s" % masses["link_1.0"])
     check(close(masses["link_3.0_tip"], density * 4.0 / 3.0 * math.pi * 0.012 ** 3, 1e-12),
           "link_3.0_tip %s" % masses["link_3.0_tip"])
     check(close(masses["base_link"], density * 0.0408 * 0.113 * 0.095, 1e-12), "base_link %s" % masses["base_link"])
@@ -137,10 +139,36 @@ def fixture(bigrasp, source):
     check(code == 0 and len(json.loads(out)["fingers"]) == 4, "mesh URDF with its package: %d %s" % (code, err))
 
 
+def mesh_tips(bigrasp, source):
+    """--fit-fingertips on the mesh-fingertip fixture: the fitted spheres are the pads its
+    generator built (expected_pads.json; STL stores float32, so 1e-6 m, far below any wrong
+    choice of pad or centre); without it the hand has no finger."""
+    root = os.path.join(source, "tests", "physics", "data", "leap_style_description")
+    urdf = os.path.join(root, "robot.urdf")
+    pads = json.load(open(os.path.join(root, "expected_pads.json")))
+    code, out, err = run(bigrasp, urdf, "--json")
+    check(code == 2 and json.loads(out)["fingers"] == [] and "no fingertip" in error_line(err),
+          "mesh tips without the fit: exit %d: %s" % (code, err))
+    code, out, err = run(bigrasp, urdf, "--fit-fingertips", "--json")
+    check(code == 0, "--fit-fingertips: exit %d: %s" % (code, err))
+    fingers = json.loads(out)["fingers"] if code == 0 else []
+    check(sorted(f["link"] for f in fingers) == sorted(k for k in pads if not k.startswith("_")),
+          "--fit-fingertips: links %s" % [f["link"] for f in fingers])
+    for f in fingers:
+        pad = pads.get(f["link"], {"center_m": [math.inf] * 3, "radius_m": math.inf})
+        error = max(abs(a - b) for a, b in zip(f["center_m"], pad["center_m"]))
+        check(error < 1e-6 and abs(f["tip_radius_m"] - pad["radius_m"]) < 1e-6 and
+              f["source"] == "fit_fingertips" and f["name"] == f["link"] and len(f["joints"]) == 4,
+              "--fit-fingertips: %s" % f)
+    code, out, err = run(bigrasp, urdf, "--fit-fingertips", "--fingertip", "index=fingertip:0.012")
+    check(code == 2 and "--fit-fingertips" in error_line(err), "--fit-fingertips with --fingertip: %s" % err)
+
+
 def main():
     bigrasp, source = sys.argv[1:3]
     shipped(bigrasp, source)
     fixture(bigrasp, source)
+    mesh_tips(bigrasp, source)
     for f in FAILURES:
         print("FAIL:", f)
     print("hand_info_cli: %d failures" % len(FAILURES))

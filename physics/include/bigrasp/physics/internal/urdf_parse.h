@@ -7,6 +7,7 @@
 #include <urdf_world/types.h>
 
 #include <Eigen/Geometry>
+#include <map>
 #include <string>
 
 namespace bigrasp::physics::internal {
@@ -18,5 +19,9 @@ urdf::ModelInterfaceSharedPtr ParseUrdfOrThrow(const std::string& path);
 
 /// A urdfdom pose as a rigid transform (the quaternion normalised).
 Eigen::Isometry3d ToIsometry(const urdf::Pose& pose);
+
+/// Joint names in the order the file lists them (urdfdom keeps joints in a name-sorted map), as
+/// name -> rank; empty when the file does not read as XML.
+std::map<std::string, int> JointFileOrder(const std::string& path);
 
 }  // namespace bigrasp::physics::internal
