@@ -111,7 +111,8 @@ std::vector<Eigen::Vector3d> TipVertices_L(const urdf::Link& link, const std::st
     }
     const Eigen::Vector3d scale(m.scale.x, m.scale.y, m.scale.z);
     const Eigen::Isometry3d X_LG = internal::ToIsometry(c->origin);
-    for (const Eigen::Vector3d& v_G : mesh.vertices) vertices_L.push_back(X_LG * scale.cwiseProduct(v_G));
+    for (const Eigen::Vector3d& v_G : mesh.vertices)
+      vertices_L.push_back(X_LG * scale.cwiseProduct(v_G));
   }
   return vertices_L;
 }
@@ -119,7 +120,8 @@ std::vector<Eigen::Vector3d> TipVertices_L(const urdf::Link& link, const std::st
 }  // namespace
 
 bool PadFitOptions::IsValid(std::string* why) const {
-  if (!(std::isfinite(pad_depth_m) && pad_depth_m > 0.0)) return Fail(why, "pad_depth_m must be > 0");
+  if (!(std::isfinite(pad_depth_m) && pad_depth_m > 0.0))
+    return Fail(why, "pad_depth_m must be > 0");
   if (min_pad_vertices < 4) return Fail(why, "min_pad_vertices must be >= 4");
   if (!(std::isfinite(max_radius_m) && max_radius_m > 0.0)) {
     return Fail(why, "max_radius_m must be > 0");
@@ -136,9 +138,8 @@ Eigen::Vector3d DistalDirection(const std::vector<Eigen::Vector3d>& vertices_L) 
   }
   const Eigen::Vector3d centre = 0.5 * (lo + hi);
   if (!(centre.norm() > 1e-4)) {
-    throw std::invalid_argument(
-        "the mesh is centred on the link origin (bounding-box centre " + Mm(centre.norm()) +
-        " from it): no distal direction");
+    throw std::invalid_argument("the mesh is centred on the link origin (bounding-box centre " +
+                                Mm(centre.norm()) + " from it): no distal direction");
   }
   return centre.normalized();
 }
@@ -150,7 +151,8 @@ PadSphere FitPadSphere(const std::vector<Eigen::Vector3d>& vertices_L,
   PadSphere out;
   out.distal_L = DistalDirection(vertices_L);
   double distal_most = -std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector3d& v : vertices_L) distal_most = std::max(distal_most, v.dot(out.distal_L));
+  for (const Eigen::Vector3d& v : vertices_L)
+    distal_most = std::max(distal_most, v.dot(out.distal_L));
   // The pad; vertices shared by several triangles of an STL appear once.
   std::set<std::tuple<double, double, double>> seen;
   std::vector<Eigen::Vector3d> pad;
@@ -167,8 +169,8 @@ PadSphere FitPadSphere(const std::vector<Eigen::Vector3d>& vertices_L,
   }
   Eigen::Vector3d c;
   double r = 0.0;
-  if (!AlgebraicSphere(pad, &c, &r) || r > options.max_radius_m ||
-      !GeometricSphere(pad, &c, &r) || !(r > 0.0) || r > options.max_radius_m) {
+  if (!AlgebraicSphere(pad, &c, &r) || r > options.max_radius_m || !GeometricSphere(pad, &c, &r) ||
+      !(r > 0.0) || r > options.max_radius_m) {
     throw std::invalid_argument("the pad is flat (no sphere of radius up to " +
                                 Mm(options.max_radius_m) + " fits it)");
   }

@@ -606,8 +606,8 @@ std::unique_ptr<ArticulatedBody> LoadUrdf(const std::string& urdf_path,
         (sphere->description.X_LG.translation() - *f.p_LS).norm() > 1e-6) {
       const Eigen::IOFormat list(Eigen::StreamPrecision, Eigen::DontAlignCols, ", ", ", ");
       std::ostringstream msg;
-      msg << at << ".center_m: [" << f.p_LS->transpose().format(list) << "] m, but link '"
-          << f.link << "' has a sphere collider centred at ["
+      msg << at << ".center_m: [" << f.p_LS->transpose().format(list) << "] m, but link '" << f.link
+          << "' has a sphere collider centred at ["
           << sphere->description.X_LG.translation().transpose().format(list) << "] m";
       throw UrdfError(msg.str());
     }

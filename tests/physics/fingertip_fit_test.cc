@@ -100,7 +100,8 @@ TEST(FitPadSphere, FlatPadsFewVerticesAndCentredMeshesAreRefused) {
     FitPadSphere(box);
     ADD_FAILURE() << "a box was fitted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("4 vertices, fewer than 8"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("4 vertices, fewer than 8"), std::string::npos)
+        << e.what();
   }
   PadFitOptions four;
   four.min_pad_vertices = 4;

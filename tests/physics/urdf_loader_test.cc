@@ -942,7 +942,8 @@ TEST(UrdfLoader, FingertipsByNameOverrideTheNamingConvention) {
   ASSERT_EQ(FindFingertips(*plain).size(), 1u);  // only finger_a has a sphere
   EXPECT_EQ(FindFingertips(*plain)[0].finger, "finger_a");
   UrdfLoadOptions options;
-  options.fingertips = {{"thumb", "finger_b", 0.008, std::nullopt}, {"index", "finger_a", 0.01, std::nullopt}};
+  options.fingertips = {{"thumb", "finger_b", 0.008, std::nullopt},
+                        {"index", "finger_a", 0.01, std::nullopt}};
   const auto body = LoadUrdf(path, options);
   const std::vector<Fingertip> tips = FindFingertips(*body);
   ASSERT_EQ(tips.size(), 2u);
@@ -969,7 +970,8 @@ TEST(UrdfLoader, FingertipsByNameOverrideTheNamingConvention) {
   bad.fingertips = {{"index", "base", 0.01, std::nullopt}};
   error = LoadError(path, bad);
   EXPECT_TRUE(Contains(error, "root link")) << error;
-  bad.fingertips = {{"index", "finger_a", 0.01, std::nullopt}, {"index", "finger_b", 0.01, std::nullopt}};
+  bad.fingertips = {{"index", "finger_a", 0.01, std::nullopt},
+                    {"index", "finger_b", 0.01, std::nullopt}};
   std::string why;
   EXPECT_FALSE(bad.IsValid(&why));
   EXPECT_TRUE(Contains(why, "fingertips.index")) << why;
@@ -985,9 +987,9 @@ TEST(UrdfLoader, FingertipsByNameOverrideTheNamingConvention) {
   ASSERT_EQ(moved_tips.size(), 2u);
   EXPECT_EQ(moved_tips[1].finger, "thumb");
   EXPECT_LT((moved_tips[1].p_LS - p_LS).norm(), 1e-15);
-  EXPECT_LT((TipCenter_W(*moved, moved_tips[1]) - moved->X_WL(moved_tips[1].link_index) * p_LS)
-                .norm(),
-            1e-15);
+  EXPECT_LT(
+      (TipCenter_W(*moved, moved_tips[1]) - moved->X_WL(moved_tips[1].link_index) * p_LS).norm(),
+      1e-15);
   bad.fingertips = {{"index", "finger_a", 0.01, Eigen::Vector3d(0, 0, 0.02)}};
   error = LoadError(path, bad);
   EXPECT_TRUE(Contains(error, "fingertips.index.center_m") && Contains(error, "0.03")) << error;

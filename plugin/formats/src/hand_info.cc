@@ -117,8 +117,7 @@ std::string HandInfoText(const HandInfo& info) {
   for (const HandInfo::Finger& f : info.fingers) {
     out << "  " << f.name << ": link " << f.link << ", tip radius " << Number(f.tip_radius_m)
         << " m at [" << Number(f.center_m.x()) << ", " << Number(f.center_m.y()) << ", "
-        << Number(f.center_m.z()) << "] m (" << f.source << "), " << f.joints.size()
-        << " joints:";
+        << Number(f.center_m.z()) << "] m (" << f.source << "), " << f.joints.size() << " joints:";
     for (const std::string& j : f.joints) out << " " << j;
     out << "\n";
   }

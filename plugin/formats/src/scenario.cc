@@ -343,7 +343,8 @@ ScenarioValidate ReadValidate(const Reader& r, const YAML::Node& node, const std
   if (node["kp"]) v.kp = r.NonNegative(node["kp"], f("kp"));
   if (node["kd"]) v.kd = r.NonNegative(node["kd"], f("kd"));
   if (node["impedance_law"]) {
-    v.impedance_law = r.OneOf(node["impedance_law"], f("impedance_law"), {"auto", "implicit", "explicit"});
+    v.impedance_law =
+        r.OneOf(node["impedance_law"], f("impedance_law"), {"auto", "implicit", "explicit"});
   }
   // The same upper bounds as physics::ValidatorOptions::IsValid, reported here with the line.
   using Limits = physics::ValidatorOptions;

@@ -58,8 +58,8 @@ struct HandInfo {
 HandInfo DescribeLoadedHand(const physics::ArticulatedBody& body, const std::string& name = "");
 
 /// The HandInfo as a JSON object (2-space indent): name, urdf, mass_source, density_kg_m3 (null
-/// when not derived), total_mass_kg, fingers [{name, link, tip_radius_m, center_m, source, joints}],
-/// joints [{name, type, lower, upper (null without limits), effort, urdf_effort,
+/// when not derived), total_mass_kg, fingers [{name, link, tip_radius_m, center_m, source,
+/// joints}], joints [{name, type, lower, upper (null without limits), effort, urdf_effort,
 /// effort_source}], links [{name, mass_kg, mass_source, collision_volume_m3, open_meshes}],
 /// missing [..].
 std::string HandInfoJson(const HandInfo& info);
