@@ -573,6 +573,10 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
       start_substeps > 1 ? static_cast<int>(std::ceil(options.start_s / dt - 1e-9)) : 0;
 
   for (int step = 0; step < total_steps; ++step) {
+    if (step % 64 == 0 && std::chrono::steady_clock::now() > options.deadline) {
+      throw TimeLimitExceeded("the hold '" + load.name + "' passed its wall-time limit at step " +
+                              std::to_string(step) + " of " + std::to_string(total_steps));
+    }
     const int substeps = step < start_steps ? start_substeps : 1;
     int clamped = 0;
     const double step_s = dt / substeps;

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <memory>
 #include <mutex>
@@ -23,6 +24,10 @@ bool GraspBatchOptions::IsValid(std::string* why) const {
   if (jobs < 1 || jobs > kMaxJobs) {
     if (why)
       *why = "jobs: must be in [1, " + std::to_string(kMaxJobs) + "], got " + std::to_string(jobs);
+    return false;
+  }
+  if (!(std::isfinite(grasp_timeout_s) && grasp_timeout_s >= 0.0)) {
+    if (why) *why = "grasp_timeout_s: must be finite and >= 0 s (0: no limit)";
     return false;
   }
   if (quality_edges < 3) {
@@ -70,7 +75,12 @@ GraspBatchRow RunOne(const Scenario& scenario_template, const GraspVariant& gras
     physics::GraspProblemOptions problem_options;
     problem_options.soft_gamma_m = scenario.solve.soft_gamma_m;
     const physics::HoldScene hold = physics::MakeHoldScene(*scene, problem_options);
-    const physics::ValidationReport report = physics::Validate(hold, options);
+    physics::ValidatorOptions timed = options;
+    if (batch.grasp_timeout_s > 0.0) {
+      timed.deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                   std::chrono::duration<double>(batch.grasp_timeout_s));
+    }
+    const physics::ValidationReport report = physics::Validate(hold, timed);
     row.status = report.solver.status;
     row.reason = report.solver.reason;
     row.phi0 = report.solver.phi0;
@@ -95,6 +105,11 @@ GraspBatchRow RunOne(const Scenario& scenario_template, const GraspVariant& gras
         row.quality_status = gfo::ToString(gfo::QualityStatus::kNumericalError);
       }
     }
+  } catch (const physics::TimeLimitExceeded& e) {
+    char text[64];
+    std::snprintf(text, sizeof(text),
+                  "timed out after %g s (grasp_timeout_s): ", batch.grasp_timeout_s);
+    row.error = text + std::string(e.what());
   } catch (const std::exception& e) {
     row.error = e.what();
     if (row.error.empty()) row.error = "unknown error";

@@ -28,6 +28,7 @@ struct BatchArgs {
   double settle_s = 0.0;  // 0: the template's (or the validator's default) settle phase
   bool no_quality = false;
   int quality_edges = 8;
+  double grasp_timeout_s = 0.0;  // 0: no limit
 };
 
 int RunBatch(const BatchArgs& args) {
@@ -38,6 +39,7 @@ int RunBatch(const BatchArgs& args) {
   options.robustness = args.robustness;
   options.quality = !args.no_quality;
   options.quality_edges = args.quality_edges;
+  options.grasp_timeout_s = args.grasp_timeout_s;
   try {
     // Checked here, before ValidatorOptions::IsValid, so that the messages name the flags.
     constexpr double kMaxHold = physics::ValidatorOptions::kMaxPhaseSeconds;
@@ -49,6 +51,12 @@ int RunBatch(const BatchArgs& args) {
         out << flag << ": must be in (0, " << kMaxHold << "] s, got " << value;
         throw std::invalid_argument(out.str());
       }
+    }
+    if (!(std::isfinite(args.grasp_timeout_s) && args.grasp_timeout_s >= 0.0)) {
+      std::ostringstream out;
+      out << "--grasp-timeout-s: must be finite and >= 0 s (0: no limit), got "
+          << args.grasp_timeout_s;
+      throw std::invalid_argument(out.str());
     }
     if (args.quality_edges < 3)
       throw std::invalid_argument("--quality-edges: must be >= 3, got " +
@@ -123,10 +131,14 @@ void RegisterBatch(CLI::App& app, Registry& registry) {
                 "leave the quality columns empty (no analytic metrics: faster)");
   sub->add_option("--quality-edges", args->quality_edges,
                   "edges of each linearised friction cone for the quality columns (default 8)");
+  sub->add_option("--grasp-timeout-s", args->grasp_timeout_s,
+                  "wall-time limit of one grasp's holds (s; default 0: none): a grasp past it "
+                  "becomes a row with error 'timed out', and the batch goes on");
   sub->footer(
       "Examples:\n"
       "  bigrasp batch-generate configs/rugby_symmetric.yaml --count 200 --seed 1 --out g.jsonl\n"
       "  bigrasp batch configs/rugby_symmetric.yaml g.jsonl --csv g.csv --jobs 2\n"
+      "  bigrasp batch configs/rugby_symmetric.yaml g.jsonl --csv g.csv --grasp-timeout-s 30\n"
       "Columns: id, status, reason, verdict, phi0, capacity, translation_mm, rotation_deg,\n"
       "contacts_lost, robustness_passed, robustness_judged, achieved_friction_margin, wall_s,\n"
       "error, quality_status, quality_force_closure, epsilon_l1, epsilon_linf,\n"

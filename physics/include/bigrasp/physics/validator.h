@@ -5,9 +5,11 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,12 @@ namespace bigrasp::physics {
 
 class ArticulatedBody;
 class ObjectModel;
+
+/// Thrown by a hold that passes ValidatorOptions::deadline.
+class TimeLimitExceeded : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// How each finger joint is driven (joint_controller.h):
 ///   tau_cmd = tau_gfo + tau_gravity(q) + Kp (q0 - q) - Kd qdot, clamped to +-tau_max.
@@ -240,6 +248,12 @@ struct ValidatorOptions {
   /// round(1 / (rate dt)) steps (at least every step), and after the first and the last step.
   /// 0 records nothing. 50 Hz draws a 2.2 s hold in 111 samples, smooth to the eye.
   double record_rate_hz = 0.0;
+
+  /// Every hold stops with TimeLimitExceeded once the wall clock passes this instant (checked
+  /// every 64 steps of each hold, so a validation overruns it by at most 64 steps). The default
+  /// never comes. A grasp batch sets it per grasp (GraspBatchOptions::grasp_timeout_s), so that
+  /// one grasp that stalls cannot hold up the rest.
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
 
   /// The gains of `mode`.
   const JointGains& gains() const;

@@ -27,6 +27,11 @@ struct GraspBatchOptions {
   /// (gfo::ComputeGraspQuality, as the report JSON's `quality` block) for the quality columns.
   bool quality = true;
   int quality_edges = 8;  ///< gfo::QualityOptions::friction_edges (>= 3)
+  /// Wall-time limit of one grasp (s; 0: none): a grasp whose holds pass it ends as a row with
+  /// `error` ("timed out ..."), and the batch goes on. The limit is checked inside the holds
+  /// (physics::ValidatorOptions::deadline), not while the scene is built. Which grasps time out
+  /// depends on the machine's speed: rows are reproducible only without it.
+  double grasp_timeout_s = 0.0;
 
   static constexpr int kMaxJobs = 256;
 
