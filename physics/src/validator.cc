@@ -209,13 +209,12 @@ bool ValidatorOptions::IsValid(std::string* why) const {
         solver_residual_threshold <= kMaxSolverResidualThreshold))
     return Fail(why, "solver_residual_threshold: must be in [0, 1e-4] (m/s)^2");
   if (!(contact_erp_per_s > 0.0 && contact_erp_per_s * time_step_s <= 1.0)) {
-    char text[200];
-    std::snprintf(text, sizeof(text),
-                  "contact_erp_per_s: must be in (0, 1 / time_step_s] 1/s (%g 1/s at a %g s step "
-                  "corrects more than the whole penetration in one step; the longest step at "
-                  "%g 1/s is %g s)",
-                  contact_erp_per_s, time_step_s, contact_erp_per_s, 1.0 / contact_erp_per_s);
-    return Fail(why, text);
+    std::ostringstream text;
+    text << "contact_erp_per_s: must be in (0, 1 / time_step_s] 1/s (" << contact_erp_per_s
+         << " 1/s at a " << time_step_s
+         << " s step corrects more than the whole penetration in one step; the longest step at "
+         << contact_erp_per_s << " 1/s is " << 1.0 / contact_erp_per_s << " s)";
+    return Fail(why, text.str());
   }
   if (!(start_s >= 0.0 && start_s <= kMaxPhaseSeconds))
     return Fail(why, "start_s: must be in [0, 3600] s");
