@@ -208,8 +208,14 @@ bool ValidatorOptions::IsValid(std::string* why) const {
   if (!(solver_residual_threshold >= 0.0 &&
         solver_residual_threshold <= kMaxSolverResidualThreshold))
     return Fail(why, "solver_residual_threshold: must be in [0, 1e-4] (m/s)^2");
-  if (!(contact_erp_per_s > 0.0 && contact_erp_per_s * time_step_s <= 1.0))
-    return Fail(why, "contact_erp_per_s: must be in (0, 1 / time_step_s] 1/s");
+  if (!(contact_erp_per_s > 0.0 && contact_erp_per_s * time_step_s <= 1.0)) {
+    std::ostringstream text;
+    text << "contact_erp_per_s: must be in (0, 1 / time_step_s] 1/s (" << contact_erp_per_s
+         << " 1/s at a " << time_step_s
+         << " s step corrects more than the whole penetration in one step; the longest step at "
+         << contact_erp_per_s << " 1/s is " << 1.0 / contact_erp_per_s << " s)";
+    return Fail(why, text.str());
+  }
   if (!(start_s >= 0.0 && start_s <= kMaxPhaseSeconds))
     return Fail(why, "start_s: must be in [0, 3600] s");
   if (!(start_max_step_s >= 1e-6 && start_max_step_s <= kMaxTimeStepSeconds))
@@ -566,11 +572,17 @@ HoldReport RunHold(const HoldScene& scene, const gfo::GraspSolution& solution, c
       start_substeps > 1 ? static_cast<int>(std::ceil(options.start_s / dt - 1e-9)) : 0;
 
   for (int step = 0; step < total_steps; ++step) {
+    if (step % 64 == 0 && std::chrono::steady_clock::now() > options.deadline) {
+      throw TimeLimitExceeded("the hold '" + load.name + "' passed its wall-time limit at step " +
+                              std::to_string(step) + " of " + std::to_string(total_steps));
+    }
     const int substeps = step < start_steps ? start_substeps : 1;
     int clamped = 0;
     const double step_s = dt / substeps;
     for (auto& controller : controllers) controller->ApplyTorques(step_s);
-    if (!controllers.empty() && controllers.front()->implicit_step()) ++r.implicit_impedance_steps;
+    if (std::any_of(controllers.begin(), controllers.end(),
+                    [](const auto& c) { return c->implicit_step(); }))
+      ++r.implicit_impedance_steps;
     if (apply_extra) {
       object->applyCentralForce(extra_force);
       object->applyTorque(extra_moment);
