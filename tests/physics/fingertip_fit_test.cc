@@ -3,23 +3,20 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "bigrasp/physics/urdf_loader.h"
+#include "multibody_test_urdfs.h"
 
 namespace bigrasp::physics {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string DataDir() {
-  const std::string dir = BIGRASP_SOURCE_DIR "/tests/physics/data";
-  return std::filesystem::exists(dir) ? dir : "";
-}
+std::string DataDir() { return testing::SourceFile("tests/physics/data"); }
 
 // A fingertip as the vertices of its mesh in the link frame: a phalanx (a grid of points on a
 // box from the joint, z in [0, 0.038]) and a spherical cap of radius R centred at c, around +z,
@@ -125,7 +122,7 @@ TEST(FitPadSphere, FlatPadsFewVerticesAndCentredMeshesAreRefused) {
 // The mesh-fingertip fixture: every fingertip link is found and its pad fitted to the sphere its
 // generator built (expected_pads.json); STL stores float32 coordinates, hence 1e-6 m.
 TEST(FitFingertipPads, TheMeshTipFixtureGivesTheGeneratorsPads) {
-  if (DataDir().empty()) GTEST_SKIP() << "tests/physics/data not checked in";
+  ASSERT_FALSE(DataDir().empty()) << "tests/physics/data is missing";
   const std::string root = DataDir() + "/leap_style_description";
   std::ifstream in(root + "/expected_pads.json");
   const nlohmann::json pads = nlohmann::json::parse(in);
@@ -141,7 +138,7 @@ TEST(FitFingertipPads, TheMeshTipFixtureGivesTheGeneratorsPads) {
 }
 
 TEST(FitFingertipPads, SphereTipsAndHandsWithoutMeshesAreUrdfErrors) {
-  if (DataDir().empty()) GTEST_SKIP() << "tests/physics/data not checked in";
+  ASSERT_FALSE(DataDir().empty()) << "tests/physics/data is missing";
   const std::string spheres =
       DataDir() + "/allegro_style_description/urdf/allegro_style_public_right.urdf";
   try {
