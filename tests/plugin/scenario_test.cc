@@ -480,6 +480,19 @@ TEST(ScenarioTest, HandKeysForMissingUrdfValues) {
   e = ErrorOf(Edit(text, "{link: right_thumb_tip, tip_radius_m: 0.012}",
                    "{link: right_thumb_tip, tip_radius_m: 0.012, radius: 1}"));
   EXPECT_NE(e.find("hands[0].fingertips.thumb.radius: unknown key"), std::string::npos) << e;
+
+  // center_m: the sphere's centre in the link frame, 3 numbers; unset when not given.
+  EXPECT_FALSE(hand.fingertips[1].p_LS.has_value());
+  const std::string centred = Edit(text, "{link: right_thumb_tip, tip_radius_m: 0.012}",
+                                   "{link: right_thumb_tip, tip_radius_m: 0.012, "
+                                   "center_m: [0.001, -0.002, 0.03]}");
+  const auto& tip = ParseScenario(centred, "configs/x.yaml", kSource).scene.hands[0].fingertips[1];
+  ASSERT_TRUE(tip.p_LS.has_value());
+  EXPECT_EQ(*tip.p_LS, Eigen::Vector3d(0.001, -0.002, 0.03));
+  e = ErrorOf(Edit(text, "{link: right_thumb_tip, tip_radius_m: 0.012}",
+                   "{link: right_thumb_tip, tip_radius_m: 0.012, center_m: [0, 0.03]}"));
+  EXPECT_NE(e.find("hands[0].fingertips.thumb.center_m: expected 3 numbers"), std::string::npos)
+      << e;
 }
 
 // The keys reach the loaded hands (rugby_symmetric's right hand): renamed fingertips name the
