@@ -37,8 +37,11 @@ struct BoxOptions {
   bool two_visuals = false;
 };
 
+// One directory per test: CTest runs the tests of this file as parallel processes, and files
+// of the same name written by two of them at once would race.
 std::string Dir() {
-  const std::string dir = ::testing::TempDir() + "bigrasp_object_urdf_test/";
+  const std::string dir = ::testing::TempDir() + "bigrasp_object_urdf_test_" +
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name() + "/";
   fs::create_directories(dir + "meshes");
   return dir;
 }
