@@ -486,7 +486,8 @@ TEST(ScenarioTest, HandKeysForMissingUrdfValues) {
   const std::string centred = Edit(text, "{link: right_thumb_tip, tip_radius_m: 0.012}",
                                    "{link: right_thumb_tip, tip_radius_m: 0.012, "
                                    "center_m: [0.001, -0.002, 0.03]}");
-  const auto& tip = ParseScenario(centred, "configs/x.yaml", kSource).scene.hands[0].fingertips[1];
+  const Scenario centred_scenario = ParseScenario(centred, "configs/x.yaml", kSource);
+  const auto& tip = centred_scenario.scene.hands[0].fingertips[1];
   ASSERT_TRUE(tip.p_LS.has_value());
   EXPECT_EQ(*tip.p_LS, Eigen::Vector3d(0.001, -0.002, 0.03));
   e = ErrorOf(Edit(text, "{link: right_thumb_tip, tip_radius_m: 0.012}",
